@@ -1,0 +1,148 @@
+//! The material file: named sections of `key = value` numbers.
+//!
+//! The format is deliberately tiny (see `resources/materials.txt`) so that a
+//! user can write one by hand. This module only parses; the DEM and the
+//! Bekker/Janosi model each turn a section into their own validated struct.
+
+use std::collections::BTreeMap;
+
+/// The built-in material file shipped in the FMU's `resources/`.
+pub const BUILTIN: &str = include_str!("../resources/materials.txt");
+
+/// One material section: key to value.
+pub type Section = BTreeMap<String, f64>;
+
+/// A parsed material file: section name to its keys.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MaterialFile {
+    /// Sections in the order of their names.
+    pub sections: BTreeMap<String, Section>,
+}
+
+impl MaterialFile {
+    /// Parse the text of a material file; errors name the line.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let mut out = MaterialFile::default();
+        let mut current: Option<String> = None;
+        for (no, raw) in text.lines().enumerate() {
+            let line = raw.split('#').next().unwrap_or("").trim();
+            if line.is_empty() {
+                continue;
+            }
+            if let Some(name) = line.strip_prefix('[') {
+                let name = name
+                    .strip_suffix(']')
+                    .ok_or_else(|| format!("line {}: section header without ']'", no + 1))?
+                    .trim();
+                if name.is_empty() {
+                    return Err(format!("line {}: empty section name", no + 1));
+                }
+                if out.sections.contains_key(name) {
+                    return Err(format!("line {}: section [{name}] appears twice", no + 1));
+                }
+                out.sections.insert(name.to_string(), Section::new());
+                current = Some(name.to_string());
+                continue;
+            }
+            let (k, v) = line
+                .split_once('=')
+                .ok_or_else(|| format!("line {}: expected `key = value`, got `{line}`", no + 1))?;
+            let k = k.trim();
+            let v: f64 = v
+                .trim()
+                .parse()
+                .map_err(|_| format!("line {}: `{}` is not a number", no + 1, v.trim()))?;
+            if !v.is_finite() {
+                return Err(format!("line {}: {k} = {v} is not finite", no + 1));
+            }
+            let sec = current
+                .as_ref()
+                .ok_or_else(|| format!("line {}: `{k}` before any [section]", no + 1))?;
+            let s = out.sections.get_mut(sec).expect("section exists");
+            if s.insert(k.to_string(), v).is_some() {
+                return Err(format!("line {}: key `{k}` appears twice in [{sec}]", no + 1));
+            }
+        }
+        Ok(out)
+    }
+
+    /// The built-in file, parsed.
+    pub fn builtin() -> Self {
+        Self::parse(BUILTIN).expect("built-in material file parses")
+    }
+
+    /// Resolve the `material` parameter: a built-in section name, `path#name`, or
+    /// a path to a file with exactly one section.
+    pub fn resolve(spec: &str) -> Result<(String, Section), String> {
+        let builtin = Self::builtin();
+        if let Some(s) = builtin.sections.get(spec) {
+            return Ok((spec.to_string(), s.clone()));
+        }
+        let (path, name) = match spec.rsplit_once('#') {
+            Some((p, n)) => (p, Some(n)),
+            None => (spec, None),
+        };
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            format!(
+                "material `{spec}` is neither a built-in material ({}) nor a readable file: {e}",
+                builtin.sections.keys().cloned().collect::<Vec<_>>().join(", ")
+            )
+        })?;
+        let file = Self::parse(&text).map_err(|e| format!("material file {path}: {e}"))?;
+        match name {
+            Some(n) => file
+                .sections
+                .get(n)
+                .map(|s| (n.to_string(), s.clone()))
+                .ok_or_else(|| format!("material file {path} has no section [{n}]")),
+            None if file.sections.len() == 1 => {
+                let (n, s) = file.sections.into_iter().next().expect("one section");
+                Ok((n, s))
+            }
+            None => Err(format!(
+                "material file {path} has {} sections; name one as `{path}#name`",
+                file.sections.len()
+            )),
+        }
+    }
+}
+
+/// Read a required key of a section, naming the material and key when missing.
+pub fn get(section: &Section, material: &str, key: &str) -> Result<f64, String> {
+    section
+        .get(key)
+        .copied()
+        .ok_or_else(|| format!("material `{material}` has no `{key}`"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtin_has_both_paper_materials_with_table2_values() {
+        let f = MaterialFile::builtin();
+        let a = &f.sections["1311"];
+        let b = &f.sections["1111"];
+        assert_eq!(a["friction_pp"], 0.68);
+        assert_eq!(b["friction_pp"], 0.44);
+        assert_eq!(a["shear_modulus"], 1.0e7);
+        assert_eq!(b["bekker.kphi"], 3.15e7);
+    }
+
+    #[test]
+    fn parse_errors_name_the_line() {
+        let e = MaterialFile::parse("[a]\nx = 1\ny = nope\n").unwrap_err();
+        assert!(e.contains("line 3"), "{e}");
+        let e = MaterialFile::parse("x = 1\n").unwrap_err();
+        assert!(e.contains("before any"), "{e}");
+        let e = MaterialFile::parse("[a]\nx = 1\nx = 2\n").unwrap_err();
+        assert!(e.contains("twice"), "{e}");
+    }
+
+    #[test]
+    fn resolve_unknown_material_lists_builtins() {
+        let e = MaterialFile::resolve("nonexistent-material").unwrap_err();
+        assert!(e.contains("1311") && e.contains("1111"), "{e}");
+    }
+}

@@ -1,0 +1,1 @@
+//! The analytical Bekker/Janosi model with side slip (paper section 5).

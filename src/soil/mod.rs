@@ -1,0 +1,3 @@
+//! The wheel–soil models behind the FMU.
+
+pub mod bekker;

@@ -1,1 +1,151 @@
-//! The generic FMI 2.0 Co-Simulation layer.
+//! The generic FMI 2.0 Co-Simulation layer. It knows no physics: any
+//! [`Model`](crate::model::Model) plugs in through [`export_fmi2!`](crate::export_fmi2).
+//!
+//! What lives here: the C types, the instance with its call-sequence state
+//! machine (allowed-state masks after modelica/Reference-FMUs), value access with
+//! all checks, FMU state snapshots and their serialised form, logging through the
+//! master's callback (always with a `"%s"` format), and panic containment: every
+//! entry point catches panics, so nothing unwinds into C.
+
+pub mod ffi;
+mod instance;
+mod state;
+pub mod uri;
+
+pub use instance::*;
+pub use state::{Snapshot, FORMAT_VERSION, MAGIC};
+
+/// Hash of the variable table: the GUID changes whenever the interface does.
+pub fn guid_of(info: &crate::model::ModelInfo) -> String {
+    let mut h = Fnv::new();
+    h.write(info.model_identifier.as_bytes());
+    h.write(info.version.as_bytes());
+    for v in info.variables {
+        h.write(v.name.as_bytes());
+        h.write(&v.vr.to_le_bytes());
+        h.write(format!("{:?}{:?}{:?}", v.ty, v.causality, v.start).as_bytes());
+    }
+    let a = h.finish();
+    h.write(b"second half");
+    let b = h.finish();
+    format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        (a >> 32) as u32,
+        (a >> 16) as u16,
+        a as u16,
+        (b >> 48) as u16,
+        b & 0xffff_ffff_ffff
+    )
+}
+
+/// FNV-1a, 64 bit: a dependency-free checksum for state blobs.
+#[derive(Debug, Clone)]
+pub struct Fnv(u64);
+
+impl Fnv {
+    /// Start a hash.
+    pub fn new() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+    /// Feed bytes.
+    pub fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    /// The hash so far.
+    pub fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Defines the 34 `fmi2*` Co-Simulation entry points for one model type.
+/// Invoke once per shared library.
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($model:ty) => {
+        mod __fmi2_exports {
+            use super::*;
+            use $crate::fmi2::ffi::*;
+            use $crate::fmi2 as f;
+            use std::os::raw::{c_char, c_int, c_void};
+            type M = $model;
+
+            #[no_mangle]
+            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char { f::types_platform() }
+            #[no_mangle]
+            pub extern "C" fn fmi2GetVersion() -> *const c_char { f::version() }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetDebugLogging(c: Fmi2Component, on: Fmi2Boolean, n: usize, cats: *const Fmi2String) -> Fmi2Status { f::set_debug_logging::<M>(c, on, n, cats) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Instantiate(name: Fmi2String, ty: c_int, guid: Fmi2String, res: Fmi2String, cb: *const Fmi2CallbackFunctions, visible: Fmi2Boolean, logging: Fmi2Boolean) -> Fmi2Component { f::instantiate::<M>(name, ty, guid, res, cb, visible, logging) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) { f::free_instance::<M>(c) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetupExperiment(c: Fmi2Component, tol_def: Fmi2Boolean, tol: f64, start: f64, stop_def: Fmi2Boolean, stop: f64) -> Fmi2Status { f::setup_experiment::<M>(c, tol_def, tol, start, stop_def, stop) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status { f::enter_initialization_mode::<M>(c) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status { f::exit_initialization_mode::<M>(c) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status { f::terminate::<M>(c) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status { f::reset::<M>(c) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetReal(c: Fmi2Component, vr: *const u32, n: usize, v: *mut f64) -> Fmi2Status { f::get_real::<M>(c, vr, n, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetInteger(c: Fmi2Component, vr: *const u32, n: usize, v: *mut c_int) -> Fmi2Status { f::get_integer::<M>(c, vr, n, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetBoolean(c: Fmi2Component, vr: *const u32, n: usize, v: *mut Fmi2Boolean) -> Fmi2Status { f::get_boolean::<M>(c, vr, n, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetString(c: Fmi2Component, vr: *const u32, n: usize, v: *mut Fmi2String) -> Fmi2Status { f::get_string::<M>(c, vr, n, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetReal(c: Fmi2Component, vr: *const u32, n: usize, v: *const f64) -> Fmi2Status { f::set_real::<M>(c, vr, n, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetInteger(c: Fmi2Component, vr: *const u32, n: usize, v: *const c_int) -> Fmi2Status { f::set_integer::<M>(c, vr, n, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetBoolean(c: Fmi2Component, vr: *const u32, n: usize, v: *const Fmi2Boolean) -> Fmi2Status { f::set_boolean::<M>(c, vr, n, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetString(c: Fmi2Component, vr: *const u32, n: usize, v: *const Fmi2String) -> Fmi2Status { f::set_string::<M>(c, vr, n, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, s: *mut *mut c_void) -> Fmi2Status { f::get_fmu_state::<M>(c, s) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, s: *mut c_void) -> Fmi2Status { f::set_fmu_state::<M>(c, s) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, s: *mut *mut c_void) -> Fmi2Status { f::free_fmu_state::<M>(c, s) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Fmi2Component, s: *mut c_void, size: *mut usize) -> Fmi2Status { f::serialized_size::<M>(c, s, size) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Fmi2Component, s: *mut c_void, bytes: *mut c_char, size: usize) -> Fmi2Status { f::serialize::<M>(c, s, bytes, size) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Fmi2Component, bytes: *const c_char, size: usize, s: *mut *mut c_void) -> Fmi2Status { f::deserialize::<M>(c, bytes, size, s) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: Fmi2Component, _u: *const u32, _nu: usize, _z: *const u32, _nz: usize, _dv: *const f64, _dz: *mut f64) -> Fmi2Status { f::unsupported::<M>(c, "fmi2GetDirectionalDerivative", f::MASK_GET_DIRECTIONAL_DERIVATIVE) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Fmi2Component, _vr: *const u32, _n: usize, _o: *const c_int, _v: *const f64) -> Fmi2Status { f::unsupported::<M>(c, "fmi2SetRealInputDerivatives", f::MASK_SET_REAL_INPUT_DERIVATIVES) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: Fmi2Component, _vr: *const u32, _n: usize, _o: *const c_int, _v: *mut f64) -> Fmi2Status { f::unsupported::<M>(c, "fmi2GetRealOutputDerivatives", f::MASK_GET_REAL_OUTPUT_DERIVATIVES) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2DoStep(c: Fmi2Component, t: f64, h: f64, no_prior: Fmi2Boolean) -> Fmi2Status { f::do_step::<M>(c, t, h, no_prior) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status { f::unsupported::<M>(c, "fmi2CancelStep", f::MASK_CANCEL_STEP) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetStatus(c: Fmi2Component, k: c_int, v: *mut c_int) -> Fmi2Status { f::get_status::<M>(c, k, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, k: c_int, v: *mut f64) -> Fmi2Status { f::get_real_status::<M>(c, k, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Fmi2Component, k: c_int, v: *mut c_int) -> Fmi2Status { f::get_integer_status::<M>(c, k, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Fmi2Component, k: c_int, v: *mut Fmi2Boolean) -> Fmi2Status { f::get_boolean_status::<M>(c, k, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetStringStatus(c: Fmi2Component, k: c_int, v: *mut Fmi2String) -> Fmi2Status { f::get_string_status::<M>(c, k, v) }
+        }
+    };
+}

@@ -72,7 +72,6 @@ impl Default for Fnv {
 macro_rules! export_fmi2 {
     ($model:ty) => {
         mod __fmi2_exports {
-            use super::*;
             use $crate::fmi2::ffi::*;
             use $crate::fmi2 as f;
             use std::os::raw::{c_char, c_int, c_void};

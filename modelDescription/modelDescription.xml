@@ -1,0 +1,336 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{9d2b4c79-f4f1-cef3-34f1-d4af7fb1fd30}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="WheelSoil" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+      <DisplayUnit name="mm" factor="1000.0"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="Pa">
+      <BaseUnit kg="1" m="-1" s="-2"/>
+      <DisplayUnit name="kPa" factor="0.001"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit rad="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+    <Unit name="N/m(n+1)">
+      <BaseUnit kg="1" s="-2"/>
+    </Unit>
+    <Unit name="N/m(n+2)">
+      <BaseUnit kg="1" m="-1" s="-2"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="Length">
+      <Real quantity="Length" unit="m"/>
+    </SimpleType>
+    <SimpleType name="Force">
+      <Real quantity="Force" unit="N"/>
+    </SimpleType>
+    <SimpleType name="Torque">
+      <Real quantity="Torque" unit="N.m"/>
+    </SimpleType>
+    <SimpleType name="Energy">
+      <Real quantity="Energy" unit="J"/>
+    </SimpleType>
+    <SimpleType name="Pressure">
+      <Real quantity="Pressure" unit="Pa"/>
+    </SimpleType>
+    <SimpleType name="Angle">
+      <Real quantity="Angle" unit="rad" displayUnit="deg"/>
+    </SimpleType>
+    <SimpleType name="AngularVelocity">
+      <Real quantity="AngularVelocity" unit="rad/s"/>
+    </SimpleType>
+    <SimpleType name="Velocity">
+      <Real quantity="Velocity" unit="m/s"/>
+    </SimpleType>
+    <SimpleType name="Time">
+      <Real quantity="Time" unit="s"/>
+    </SimpleType>
+    <SimpleType name="Dimensionless">
+      <Real quantity="Dimensionless" unit="1"/>
+    </SimpleType>
+    <SimpleType name="BekkerKc">
+      <Real quantity="BekkerCohesiveModulus" unit="N/m(n+1)"/>
+    </SimpleType>
+    <SimpleType name="BekkerKphi">
+      <Real quantity="BekkerFrictionalModulus" unit="N/m(n+2)"/>
+    </SimpleType>
+    <SimpleType name="SoilModel">
+      <Enumeration>
+        <Item name="bekker_janosi" value="1" description="Analytical Bekker/Janosi model with side slip (paper eqs. 19-27)"/>
+        <Item name="dem" value="2" description="Discrete element soil bed with a faceted rigid wheel"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="DriveMode">
+      <Enumeration>
+        <Item name="prescribed" value="1" description="v_travel and omega are inputs (prescribed slip)"/>
+        <Item name="towed" value="2" description="v_travel is an input, omega is free (no driving torque)"/>
+        <Item name="self_propelled" value="3" description="omega is an input, v_travel is free (no drawbar load)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="VerticalMode">
+      <Enumeration>
+        <Item name="load" value="1" description="the wheel carries wheel.load; its height is free"/>
+        <Item name="position" value="2" description="the wheel centre height z is an input"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logStatusError" description="Errors: bad input, illegal calls, failed steps"/>
+    <Category name="logStatusWarning" description="Warnings"/>
+    <Category name="logEvents" description="Initialization, mode changes, progress of long runs"/>
+    <Category name="logDebug" description="Debug detail of the FMI layer and the model"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="2.0" stepSize="0.01"/>
+  <ModelVariables>
+    <ScalarVariable name="soil_model" valueReference="1" description="Soil model: 1 bekker_janosi, 2 dem" causality="parameter" variability="fixed">
+      <Enumeration declaredType="SoilModel" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="material" valueReference="2" description="Material: built-in 1311 or 1111 (paper Tables 2 and 4), or path/to/file.txt#name of a material file" causality="parameter" variability="fixed">
+      <String start="1311"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel.diameter" valueReference="3" description="Wheel diameter D (paper Table 1)" causality="parameter" variability="fixed">
+      <Real declaredType="Length" min="0.001" start="0.5349"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel.width" valueReference="4" description="Wheel width b (paper Table 1)" causality="parameter" variability="fixed">
+      <Real declaredType="Length" min="0.001" start="0.1699"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel.load" valueReference="5" description="Vertical load carried by the wheel in vertical_mode = load" causality="parameter" variability="fixed">
+      <Real declaredType="Force" min="0.1" max="10000.0" start="980.33"/>
+    </ScalarVariable>
+    <ScalarVariable name="drive_mode" valueReference="6" description="Drive mode: 1 prescribed, 2 towed, 3 self_propelled" causality="parameter" variability="fixed">
+      <Enumeration declaredType="DriveMode" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="vertical_mode" valueReference="7" description="Vertical mode: 1 load (z free under wheel.load), 2 position (z is an input)" causality="parameter" variability="fixed">
+      <Enumeration declaredType="VerticalMode" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="output.filter_window" valueReference="8" description="Moving-average window for the force and moment outputs; 0 = no filter" causality="parameter" variability="fixed">
+      <Real declaredType="Time" min="0.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="bekker.kc" valueReference="20" description="Cohesive modulus kc [N/m^(n+1)]; default: the material&apos;s Table 4 preset" causality="parameter" variability="fixed">
+      <Real declaredType="BekkerKc" min="0.0" start="1.4"/>
+    </ScalarVariable>
+    <ScalarVariable name="bekker.kphi" valueReference="21" description="Friction modulus kphi [N/m^(n+2)] (Table 4 prints kN); default: preset" causality="parameter" variability="fixed">
+      <Real declaredType="BekkerKphi" min="0.0" start="9920000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="bekker.n" valueReference="22" description="Bekker exponent n; default: preset" causality="parameter" variability="fixed">
+      <Real declaredType="Dimensionless" min="0.001" start="1.48"/>
+    </ScalarVariable>
+    <ScalarVariable name="bekker.c" valueReference="23" description="Soil cohesion c (the paper omits it; default 0 for dry sand)" causality="parameter" variability="fixed">
+      <Real declaredType="Pressure" min="0.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="bekker.phi" valueReference="24" description="Internal friction angle phi (the paper omits it; default 34 deg, GEMM&apos;s angle of repose)" causality="parameter" variability="fixed">
+      <Real declaredType="Angle" min="0.0" max="1.5707" start="0.5934119456780721"/>
+    </ScalarVariable>
+    <ScalarVariable name="bekker.kx" valueReference="25" description="Longitudinal shear modulus Kx; default: preset" causality="parameter" variability="fixed">
+      <Real declaredType="Length" min="1e-9" start="0.164"/>
+    </ScalarVariable>
+    <ScalarVariable name="bekker.ky" valueReference="26" description="Lateral shear modulus Ky; default: preset" causality="parameter" variability="fixed">
+      <Real declaredType="Length" min="1e-9" start="0.00124"/>
+    </ScalarVariable>
+    <ScalarVariable name="bekker.d" valueReference="27" description="Bulldozing load scale D (eq. 22); default: preset" causality="parameter" variability="fixed">
+      <Real declaredType="Dimensionless" start="0.703"/>
+    </ScalarVariable>
+    <ScalarVariable name="bekker.e" valueReference="28" description="Bulldozing slip scale E (eq. 22); default: preset" causality="parameter" variability="fixed">
+      <Real declaredType="Dimensionless" start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="bekker.mu_rr" valueReference="29" description="Running resistance coefficient mu_rr (eq. 26); default: preset" causality="parameter" variability="fixed">
+      <Real declaredType="Dimensionless" min="0.0" start="0.207"/>
+    </ScalarVariable>
+    <ScalarVariable name="bekker.alpha" valueReference="30" description="Slip exponent alpha of the contact area (eq. 21); default: preset" causality="parameter" variability="fixed">
+      <Real declaredType="Dimensionless" min="0.0" start="0.684"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.dt_fraction" valueReference="40" description="DEM time step as a fraction of the Rayleigh time step" causality="parameter" variability="fixed">
+      <Real declaredType="Dimensionless" min="0.0001" max="1.0" start="0.2"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.threads" valueReference="41" description="Worker threads for the DEM (0 = all cores); results do not depend on it" causality="parameter" variability="fixed">
+      <Integer min="0" max="1024" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.seed" valueReference="42" description="Seed of the particle factory" causality="parameter" variability="fixed">
+      <Integer min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.particle_radius" valueReference="43" description="Radius of the spheres of a particle (paper: 9.5 mm)" causality="parameter" variability="fixed">
+      <Real declaredType="Length" min="0.0001" start="0.0095"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.clump_spheres" valueReference="44" description="Spheres per multi-sphere particle (1-4)" causality="parameter" variability="fixed">
+      <Integer min="1" max="4" start="2"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.clump_distance" valueReference="45" description="Centre distance of neighbouring spheres in a particle, in sphere radii" causality="parameter" variability="fixed">
+      <Real declaredType="Dimensionless" min="0.0" max="2.0" start="0.7"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.bed_length" valueReference="46" description="Soil bin length along x (paper: 3.015 m)" causality="parameter" variability="fixed">
+      <Real declaredType="Length" min="0.01" start="1.2"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.bed_width" valueReference="47" description="Soil bin width along y (paper: 0.48 m)" causality="parameter" variability="fixed">
+      <Real declaredType="Length" min="0.01" start="0.48"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.bed_depth" valueReference="48" description="Soil depth (paper: 0.60 m)" causality="parameter" variability="fixed">
+      <Real declaredType="Length" min="0.01" start="0.2"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.active_zone" valueReference="49" description="Half-size of the active soil zone around the wheel, in wheel radii" causality="parameter" variability="fixed">
+      <Real declaredType="Dimensionless" min="0.5" start="2.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.bed_cache" valueReference="50" description="Folder of the bed cache; empty = the FMU&apos;s resources or the system cache folder" causality="parameter" variability="fixed">
+      <String start=""/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.stress_csv" valueReference="51" description="CSV file for stress profiles along the contact patch; empty = none" causality="parameter" variability="fixed">
+      <String start=""/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.stress_interval" valueReference="52" description="Interval of stress-profile output" causality="parameter" variability="fixed">
+      <Real declaredType="Time" min="1e-6" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.settle_time" valueReference="53" description="Time the wheel settles under its load before the velocities ramp up" causality="parameter" variability="fixed">
+      <Real declaredType="Time" min="0.0" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.ramp_time" valueReference="54" description="Time over which v_travel and omega ramp from 0 to their inputs" causality="parameter" variability="fixed">
+      <Real declaredType="Time" min="0.0" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_travel" valueReference="100" description="Travel speed of the carriage along ground x (input except in self_propelled)" causality="input" variability="continuous">
+      <Real declaredType="Velocity" start="0.07651840000000001"/>
+    </ScalarVariable>
+    <ScalarVariable name="omega" valueReference="101" description="Wheel spin rate about the wheel y axis, positive rolling forward (input except in towed)" causality="input" variability="continuous">
+      <Real declaredType="AngularVelocity" start="0.36492802392970647"/>
+    </ScalarVariable>
+    <ScalarVariable name="slip_angle" valueReference="102" description="Side-slip angle beta: yaw of the wheel heading from the travel direction, positive to the left (|beta| &lt;= 89 deg)" causality="input" variability="continuous">
+      <Real declaredType="Angle" min="-1.5533430342749532" max="1.5533430342749532" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="z" valueReference="103" description="Wheel centre height above the undisturbed soil surface (vertical_mode = position)" causality="input" variability="continuous">
+      <Real declaredType="Length" start="0.25"/>
+    </ScalarVariable>
+    <ScalarVariable name="Fx" valueReference="200" description="Soil force on the wheel along wheel x (heading)" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="Fy" valueReference="201" description="Soil force on the wheel along wheel y (spin axis, left)" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="Fz" valueReference="202" description="Soil force on the wheel along z (up)" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="Mx" valueReference="203" description="Soil moment on the wheel about wheel x through the wheel centre (overturning); 0 in bekker_janosi: not modelled" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="My" valueReference="204" description="Soil moment on the wheel about the spin axis through the wheel centre; negative when it resists a driving torque" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="Mz" valueReference="205" description="Soil moment on the wheel about z through the wheel centre (self-aligning); 0 in bekker_janosi: not modelled" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="drawbar_pull" valueReference="206" description="Net traction: soil force along the travel direction" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="side_force" valueReference="207" description="Soil force perpendicular to travel in the ground plane, positive left" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="sinkage" valueReference="208" description="Depth of the wheel&apos;s lowest point below the undisturbed surface" causality="output" variability="continuous">
+      <Real declaredType="Length"/>
+    </ScalarVariable>
+    <ScalarVariable name="slip_ratio" valueReference="209" description="i = 1 - v_travel*cos(beta)/(omega*r)" causality="output" variability="continuous">
+      <Real declaredType="Dimensionless"/>
+    </ScalarVariable>
+    <ScalarVariable name="omega_wheel" valueReference="210" description="Spin rate in use: the input, or the free degree of freedom in towed" causality="output" variability="continuous">
+      <Real declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_wheel" valueReference="211" description="Travel speed in use: the input, or the free degree of freedom in self_propelled" causality="output" variability="continuous">
+      <Real declaredType="Velocity"/>
+    </ScalarVariable>
+    <ScalarVariable name="gross_traction" valueReference="212" description="Gross tractive effort -My/r (positive when the soil drives the wheel forward)" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="gross_traction_eq16" valueReference="213" description="Gross tractive effort by the paper&apos;s eq. 16 (sum of rim-tangential contact forces times lever arm, over r)" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="entry_angle" valueReference="214" description="Angle from the bottom of the wheel, forward, at which the rim enters the soil" causality="output" variability="continuous">
+      <Real declaredType="Angle"/>
+    </ScalarVariable>
+    <ScalarVariable name="exit_angle" valueReference="215" description="Angle from the bottom of the wheel, backward, at which the rim leaves the soil" causality="output" variability="continuous">
+      <Real declaredType="Angle"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.contacts" valueReference="220" description="Number of wheel-particle contacts (DEM)" causality="output" variability="discrete">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.active_particles" valueReference="221" description="Number of particles integrated this step (DEM)" causality="output" variability="discrete">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.kinetic_energy" valueReference="222" description="Kinetic energy of the soil bed (DEM)" causality="output" variability="continuous">
+      <Real declaredType="Energy"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.max_overlap_ratio" valueReference="223" description="Largest overlap over sphere radius (DEM)" causality="output" variability="continuous">
+      <Real declaredType="Dimensionless"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.wall_per_sim" valueReference="224" description="Wall-clock seconds per simulated second of the last step" causality="output" variability="continuous">
+      <Real declaredType="Dimensionless"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

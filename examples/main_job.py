@@ -1,0 +1,88 @@
+"""The main job: drive the default scene through the FMU with fmpy.
+
+Material 1311, Bekker/Janosi soil (the DEM soil plugs in behind the same
+interface), slip -5.9 ... 54.8 % at side slip 0, 3, 6 and 12 degrees, the
+paper's circumferential speed v_c = 0.0976 m/s. Prints a table and writes a
+PNG of drawbar pull, gross traction and sinkage against slip.
+"""
+
+import argparse
+import math
+import os
+import sys
+
+import numpy as np
+from fmpy import extract, read_model_description, simulate_fmu
+
+V_C = 0.0976
+SLIPS = [-0.059, 0.0, 0.05, 0.10, 0.155, 0.216, 0.30, 0.40, 0.548]
+SIDE_SLIPS_DEG = [0.0, 3.0, 6.0, 12.0]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--fmu", required=True)
+    ap.add_argument("--out", default="out/main_job.png")
+    ap.add_argument("--material", default="1311")
+    args = ap.parse_args()
+
+    md = read_model_description(args.fmu)
+    unzipdir = extract(args.fmu)
+    start = {v.name: v.start for v in md.modelVariables}
+    r = float(start["wheel.diameter"]) / 2.0
+    omega = V_C / r
+
+    rows = []
+    for beta_deg in SIDE_SLIPS_DEG:
+        beta = math.radians(beta_deg)
+        for i in SLIPS:
+            v = V_C * (1.0 - i) / math.cos(beta)
+            res = simulate_fmu(
+                unzipdir,
+                model_description=md,
+                start_values={"material": args.material, "slip_angle": beta,
+                              "v_travel": v, "omega": omega},
+                stop_time=0.02,
+                step_size=0.01,
+                output=["drawbar_pull", "gross_traction", "sinkage", "side_force",
+                        "Fz", "slip_ratio", "My"],
+            )
+            last = res[-1]
+            rows.append((beta_deg, 100 * last["slip_ratio"], last["drawbar_pull"],
+                         last["gross_traction"], 1000 * last["sinkage"],
+                         last["side_force"], last["Fz"]))
+
+    print(f"Wheel D = {2 * r:.4f} m, material {args.material}, soil model bekker_janosi, "
+          f"v_c = {V_C} m/s")
+    print(f"{'beta[deg]':>9} {'slip[%]':>8} {'DBP[N]':>9} {'GTE[N]':>9} "
+          f"{'sink[mm]':>9} {'Fside[N]':>9} {'Fz[N]':>8}")
+    for b, s, dbp, gte, z, fs, fz in rows:
+        print(f"{b:9.1f} {s:8.1f} {dbp:9.2f} {gte:9.2f} {z:9.2f} {fs:9.2f} {fz:8.2f}")
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    data = np.array(rows)
+    fig, ax = plt.subplots(1, 3, figsize=(14, 4.2))
+    for b in SIDE_SLIPS_DEG:
+        d = data[data[:, 0] == b]
+        ax[0].plot(d[:, 1], d[:, 2], "o-", label=f"beta = {b:g} deg")
+        ax[1].plot(d[:, 1], d[:, 3], "o-", label=f"beta = {b:g} deg")
+        ax[2].plot(d[:, 1], d[:, 4], "o-", label=f"beta = {b:g} deg")
+    for a, t in zip(ax, ["Drawbar pull [N]", "Gross traction -My/r [N]", "Sinkage [mm]"]):
+        a.set_xlabel("Slip [%]")
+        a.set_ylabel(t)
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=8)
+    fig.suptitle(f"WheelSoil FMU via fmpy: material {args.material}, Bekker/Janosi, "
+                 f"W = {float(start['wheel.load']):.0f} N")
+    fig.tight_layout()
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    fig.savefig(args.out, dpi=110)
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

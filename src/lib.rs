@@ -14,6 +14,7 @@
 pub mod dem;
 pub mod fmi2;
 pub mod geom;
+pub mod io;
 pub mod materials;
 pub mod model;
 pub mod model_description;

@@ -1,0 +1,414 @@
+//! Neighbour search: a cell grid filled by counting sort, and a Verlet list of
+//! sphere pairs within `r_i + r_j + skin`, rebuilt when any active sphere has
+//! moved more than skin/2 since the last build. Contact history is carried
+//! across rebuilds and reorders by matching pairs through the previous list
+//! (via the reorder permutation), and across freezing by a side store keyed
+//! by sphere tags.
+
+use crate::dem::contact::History;
+use crate::dem::particles::Particles;
+use nalgebra::Vector3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Spheres per parallel work item; fixed so the partition (and so every
+/// result) is independent of the thread count.
+pub const CHUNK: usize = 512;
+
+/// The simulation domain. Periodic axes wrap at `lo`/`hi`; on the others the
+/// bounds only size the grid (walls are geometry bodies).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Domain {
+    /// Lower corner [m].
+    pub lo: Vector3<f64>,
+    /// Upper corner [m].
+    pub hi: Vector3<f64>,
+    /// Periodicity along x and y.
+    pub periodic: [bool; 2],
+}
+
+impl Domain {
+    /// Minimum-image correction of a separation vector.
+    #[inline(always)]
+    pub fn min_image(&self, d: &mut Vector3<f64>) {
+        for k in 0..2 {
+            if self.periodic[k] {
+                let l = self.hi[k] - self.lo[k];
+                if d[k] > 0.5 * l {
+                    d[k] -= l;
+                } else if d[k] < -0.5 * l {
+                    d[k] += l;
+                }
+            }
+        }
+    }
+    /// Wrap a position into the periodic box.
+    #[inline(always)]
+    pub fn wrap(&self, p: &mut Vector3<f64>) {
+        for k in 0..2 {
+            if self.periodic[k] {
+                let l = self.hi[k] - self.lo[k];
+                if p[k] >= self.hi[k] {
+                    p[k] -= l * ((p[k] - self.lo[k]) / l).floor();
+                } else if p[k] < self.lo[k] {
+                    p[k] += l * ((self.hi[k] - p[k]) / l).floor();
+                }
+                if p[k] >= self.hi[k] {
+                    p[k] = self.lo[k];
+                }
+            }
+        }
+    }
+}
+
+/// A uniform grid over the spheres, items sorted by cell.
+#[derive(Debug, Clone, Default)]
+pub struct Grid {
+    lo: Vector3<f64>,
+    inv_h: Vector3<f64>,
+    n: [usize; 3],
+    periodic: [bool; 3],
+    /// Items of cell c are `items[start[c]..start[c+1]]`.
+    pub start: Vec<u32>,
+    /// Item indices in cell order (stable within a cell).
+    pub items: Vec<u32>,
+}
+
+impl Grid {
+    /// Bin `points` into cells of edge ≥ `h`.
+    pub fn build(points: &[Vector3<f64>], h: f64, dom: &Domain) -> Grid {
+        let mut lo = Vector3::repeat(f64::MAX);
+        let mut hi = Vector3::repeat(f64::MIN);
+        for p in points {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        if points.is_empty() {
+            lo = Vector3::zeros();
+            hi = Vector3::zeros();
+        }
+        let mut h = h.max(1e-12);
+        let cap = 8 * points.len() + 1024;
+        let mut g;
+        loop {
+            g = Grid { periodic: [dom.periodic[0], dom.periodic[1], false], ..Default::default() };
+            for k in 0..3 {
+                if k < 2 && dom.periodic[k] {
+                    let l = dom.hi[k] - dom.lo[k];
+                    let n = ((l / h).floor() as usize).max(1);
+                    g.n[k] = n;
+                    g.lo[k] = dom.lo[k];
+                    g.inv_h[k] = n as f64 / l;
+                } else {
+                    let n = (((hi[k] - lo[k]) / h).floor() as usize) + 1;
+                    g.n[k] = n;
+                    g.lo[k] = lo[k];
+                    g.inv_h[k] = 1.0 / h;
+                }
+            }
+            if g.n[0].saturating_mul(g.n[1]).saturating_mul(g.n[2]) <= cap {
+                break;
+            }
+            h *= 1.5;
+        }
+        let ncell = g.n[0] * g.n[1] * g.n[2];
+        let cells: Vec<u32> = points.iter().map(|p| g.cell_of(p) as u32).collect();
+        let mut count = vec![0u32; ncell + 1];
+        for &c in &cells {
+            count[c as usize + 1] += 1;
+        }
+        for c in 0..ncell {
+            count[c + 1] += count[c];
+        }
+        let mut fill = count.clone();
+        let mut items = vec![0u32; points.len()];
+        for (i, &c) in cells.iter().enumerate() {
+            items[fill[c as usize] as usize] = i as u32;
+            fill[c as usize] += 1;
+        }
+        g.start = count;
+        g.items = items;
+        g
+    }
+
+    #[inline]
+    fn coord(&self, p: &Vector3<f64>) -> [usize; 3] {
+        let mut c = [0usize; 3];
+        for k in 0..3 {
+            let x = ((p[k] - self.lo[k]) * self.inv_h[k]).floor();
+            let n = self.n[k] as isize;
+            let mut i = x as isize;
+            if self.periodic[k] {
+                i = i.rem_euclid(n);
+            } else {
+                i = i.clamp(0, n - 1);
+            }
+            c[k] = i as usize;
+        }
+        c
+    }
+
+    /// Linear cell index of a point.
+    #[inline]
+    pub fn cell_of(&self, p: &Vector3<f64>) -> usize {
+        let c = self.coord(p);
+        (c[2] * self.n[1] + c[1]) * self.n[0] + c[0]
+    }
+
+    /// Call `f` with each distinct cell of the 3×3×3 block around `p`.
+    #[inline]
+    pub fn for_each_neighbor_cell(&self, p: &Vector3<f64>, mut f: impl FnMut(usize)) {
+        let c = self.coord(p);
+        let mut r: [[usize; 3]; 3] = [[0; 3]; 3];
+        let mut len = [0usize; 3];
+        for k in 0..3 {
+            let n = self.n[k] as isize;
+            let ci = c[k] as isize;
+            for d in -1isize..=1 {
+                let mut i = ci + d;
+                if self.periodic[k] {
+                    i = i.rem_euclid(n);
+                } else if i < 0 || i >= n {
+                    continue;
+                }
+                let i = i as usize;
+                if !r[k][..len[k]].contains(&i) {
+                    r[k][len[k]] = i;
+                    len[k] += 1;
+                }
+            }
+        }
+        for &z in &r[2][..len[2]] {
+            for &y in &r[1][..len[1]] {
+                let base = (z * self.n[1] + y) * self.n[0];
+                for &x in &r[0][..len[0]] {
+                    f(base + x);
+                }
+            }
+        }
+    }
+}
+
+/// A half Verlet list (each pair once, i < j) in rows by i, with the reverse
+/// index for gathering, and the contact history of every listed pair.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct NeighborList {
+    /// Verlet skin [m].
+    pub skin: f64,
+    /// First sphere of each pair.
+    pub pair_i: Vec<u32>,
+    /// Second sphere of each pair.
+    pub pair_j: Vec<u32>,
+    /// History of each pair, oriented as i relative to j.
+    pub hist: Vec<History>,
+    /// Pairs with first sphere s: `row_start[s]..row_start[s+1]`.
+    pub row_start: Vec<u32>,
+    /// Pairs with second sphere s: `rev_pair[rev_start[s]..rev_start[s+1]]`.
+    pub rev_start: Vec<u32>,
+    /// See `rev_start`.
+    pub rev_pair: Vec<u32>,
+    /// Sphere positions at the last build.
+    pub ref_pos: Vec<Vector3<f64>>,
+    /// Histories of touching pairs whose spheres are both frozen (not listed),
+    /// as (lower tag, higher tag, history oriented lower relative to higher), sorted.
+    pub frozen_hist: Vec<(u32, u32, History)>,
+    /// False when the list must be rebuilt before the next force evaluation.
+    pub valid: bool,
+    /// Number of builds so far.
+    pub builds: u64,
+}
+
+impl NeighborList {
+    /// Whether any active sphere moved more than skin/2 since the last build.
+    pub fn needs_rebuild(&self, p: &Particles, dom: &Domain) -> bool {
+        if !self.valid || self.ref_pos.len() != p.n_spheres() {
+            return true;
+        }
+        let lim2 = 0.25 * self.skin * self.skin;
+        let moved = |range: std::ops::Range<usize>| {
+            range.into_iter().any(|s| {
+                if !p.s_active[s] {
+                    return false;
+                }
+                let mut d = p.s_pos[s] - self.ref_pos[s];
+                dom.min_image(&mut d);
+                d.norm_squared() > lim2
+            })
+        };
+        let n = p.n_spheres();
+        if n <= 4 * CHUNK {
+            moved(0..n)
+        } else {
+            (0..n.div_ceil(CHUNK)).into_par_iter().any(|c| moved(c * CHUNK..((c + 1) * CHUNK).min(n)))
+        }
+    }
+
+    /// Move the history of touching pairs whose spheres are both frozen into
+    /// the side store: such pairs leave the list (they cost nothing) but keep
+    /// their history for when a partner wakes up. Call before any reorder.
+    pub fn park_frozen(&mut self, p: &Particles) {
+        let n = p.n_spheres();
+        let mut parked = false;
+        for k in 0..self.pair_i.len() {
+            let h = self.hist[k];
+            let (i, j) = (self.pair_i[k] as usize, self.pair_j[k] as usize);
+            if !h.touching || i >= n || j >= n || p.s_active[i] || p.s_active[j] {
+                continue;
+            }
+            let (ti, tj) = (p.s_tag[i], p.s_tag[j]);
+            let h = if ti < tj { h } else { negate(h) };
+            self.frozen_hist.push((ti.min(tj), ti.max(tj), h));
+            parked = true;
+        }
+        if parked {
+            self.frozen_hist.sort_by_key(|e| (e.0, e.1));
+            self.frozen_hist.dedup_by_key(|e| (e.0, e.1));
+        }
+    }
+
+    /// Rebuild the list from the current positions. `prev` maps each current
+    /// sphere index to its index in the old list (identity without a reorder).
+    pub fn rebuild(&mut self, p: &Particles, dom: &Domain, prev: Option<&[u32]>) {
+        let n = p.n_spheres();
+        let rmax = p.s_radius.iter().copied().fold(0.0, f64::max);
+        let skin = self.skin;
+        let grid = Grid::build(&p.s_pos, 2.0 * rmax + skin, dom);
+        let nch = n.div_ceil(CHUNK);
+        let rows: Vec<(Vec<u32>, Vec<u32>)> = (0..nch)
+            .into_par_iter()
+            .map(|c| {
+                let (a, b) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
+                let mut counts = Vec::with_capacity(b - a);
+                let mut js = Vec::with_capacity((b - a) * 8);
+                for i in a..b {
+                    let before = js.len();
+                    let xi = p.s_pos[i];
+                    let ri = p.s_radius[i];
+                    let bi = p.s_body[i];
+                    let ai = p.s_active[i];
+                    grid.for_each_neighbor_cell(&xi, |cell| {
+                        let (s, e) = (grid.start[cell] as usize, grid.start[cell + 1] as usize);
+                        for &j in &grid.items[s..e] {
+                            let ju = j as usize;
+                            if ju <= i || p.s_body[ju] == bi || !(ai || p.s_active[ju]) {
+                                continue;
+                            }
+                            let mut d = xi - p.s_pos[ju];
+                            dom.min_image(&mut d);
+                            let cut = ri + p.s_radius[ju] + skin;
+                            if d.norm_squared() < cut * cut {
+                                js.push(j);
+                            }
+                        }
+                    });
+                    // Sorting a row makes it independent of cell layout, and
+                    // keeps j accesses monotone.
+                    js[before..].sort_unstable();
+                    counts.push((js.len() - before) as u32);
+                }
+                (counts, js)
+            })
+            .collect();
+        let mut row_start = Vec::with_capacity(n + 1);
+        row_start.push(0u32);
+        let mut pair_j = Vec::new();
+        for (counts, js) in &rows {
+            for &c in counts {
+                let last = *row_start.last().unwrap();
+                row_start.push(last + c);
+            }
+            pair_j.extend_from_slice(js);
+        }
+        let np = pair_j.len();
+        let mut pair_i = vec![0u32; np];
+        for s in 0..n {
+            for k in row_start[s]..row_start[s + 1] {
+                pair_i[k as usize] = s as u32;
+            }
+        }
+        // Carry history over from the old list.
+        let old = (&self.row_start, &self.pair_j, &self.hist);
+        let mut hist = vec![History::default(); np];
+        let lookup = |i: usize, j: usize| -> Option<History> {
+            let (oi, oj) = match prev {
+                Some(m) => (m[i] as usize, m[j] as usize),
+                None => (i, j),
+            };
+            let (lo, hi, flip) = if oi < oj { (oi, oj, false) } else { (oj, oi, true) };
+            if lo + 1 >= old.0.len() {
+                return None;
+            }
+            let (a, b) = (old.0[lo] as usize, old.0[lo + 1] as usize);
+            old.1[a..b].iter().position(|&x| x as usize == hi).map(|k| {
+                let h = old.2[a + k];
+                if flip { negate(h) } else { h }
+            })
+        };
+        hist.par_chunks_mut(CHUNK).enumerate().for_each(|(c, hs)| {
+            for (k, h) in hs.iter_mut().enumerate() {
+                let q = c * CHUNK + k;
+                if let Some(o) = lookup(pair_i[q] as usize, pair_j[q] as usize) {
+                    *h = o;
+                }
+            }
+        });
+        if !self.frozen_hist.is_empty() {
+            let mut used = vec![false; self.frozen_hist.len()];
+            for q in 0..np {
+                if hist[q].touching {
+                    continue;
+                }
+                let (ti, tj) = (p.s_tag[pair_i[q] as usize], p.s_tag[pair_j[q] as usize]);
+                let key = (ti.min(tj), ti.max(tj));
+                if let Ok(k) = self.frozen_hist.binary_search_by_key(&key, |e| (e.0, e.1)) {
+                    let h = self.frozen_hist[k].2;
+                    hist[q] = if ti < tj { h } else { negate(h) };
+                    used[k] = true;
+                }
+            }
+            let mut k = 0;
+            self.frozen_hist.retain(|_| {
+                k += 1;
+                !used[k - 1]
+            });
+        }
+        // Reverse index by counting sort on j.
+        let mut rev_start = vec![0u32; n + 1];
+        for &j in &pair_j {
+            rev_start[j as usize + 1] += 1;
+        }
+        for s in 0..n {
+            rev_start[s + 1] += rev_start[s];
+        }
+        let mut fill = rev_start.clone();
+        let mut rev_pair = vec![0u32; np];
+        for (q, &j) in pair_j.iter().enumerate() {
+            rev_pair[fill[j as usize] as usize] = q as u32;
+            fill[j as usize] += 1;
+        }
+        self.pair_i = pair_i;
+        self.pair_j = pair_j;
+        self.hist = hist;
+        self.row_start = row_start;
+        self.rev_start = rev_start;
+        self.rev_pair = rev_pair;
+        self.ref_pos = p.s_pos.clone();
+        self.valid = true;
+        self.builds += 1;
+    }
+}
+
+#[inline]
+fn negate(mut h: History) -> History {
+    for x in &mut h.xi {
+        *x = -*x;
+    }
+    h
+}
+
+/// Order of bodies by the grid cell of their centre of mass (new → old), for
+/// memory locality.
+pub fn cell_order(p: &Particles, h: f64, dom: &Domain) -> Vec<u32> {
+    let pts: Vec<Vector3<f64>> = p.body.iter().map(|k| k.pos).collect();
+    Grid::build(&pts, h, dom).items
+}

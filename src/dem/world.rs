@@ -433,6 +433,11 @@ impl World {
         (self.st.pp, self.st.pg)
     }
 
+    /// Change gravity (e.g. tilt it to emulate an incline).
+    pub fn set_gravity(&mut self, g: Vector3<f64>) {
+        self.st.gravity = g;
+    }
+
     /// Time step [s].
     pub fn dt(&self) -> f64 {
         self.st.dt

@@ -1,0 +1,287 @@
+//! World-level tests: rigid clump dynamics, friction on an incline, thread
+//! determinism, history continuity across rebuilds and reorders, save/restore,
+//! freezing and bad input.
+
+use nalgebra::{UnitQuaternion, Vector3};
+use wheelsoil::dem::neighbor::Domain;
+use wheelsoil::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig};
+
+fn zero() -> Vector3<f64> {
+    Vector3::zeros()
+}
+
+fn clump2(r: f64, rho: f64) -> ClumpTemplate {
+    ClumpTemplate::new(&[(Vector3::new(-0.35 * r, 0.0, 0.0), r), (Vector3::new(0.35 * r, 0.0, 0.0), r)], rho).unwrap()
+}
+
+#[test]
+fn asymmetric_clump_spinning_freely_conserves_energy_and_momentum() {
+    let mat = Material::resolve("1311").unwrap();
+    let t = ClumpTemplate::new(
+        &[
+            (Vector3::new(0.0, 0.0, 0.0), 0.0095),
+            (Vector3::new(0.012, 0.0, 0.0), 0.007),
+            (Vector3::new(0.002, 0.011, 0.003), 0.005),
+        ],
+        mat.density,
+    )
+    .unwrap();
+    // Distinct principal moments: a genuinely asymmetric top.
+    let i = t.inertia;
+    assert!((i.x - i.y).abs() > 0.05 * i.max() && (i.y - i.z).abs() > 0.05 * i.max());
+    let mut cfg = WorldConfig::new(mat, vec![t]);
+    cfg.gravity = zero();
+    let mut w = World::new(cfg).unwrap();
+    let b = w.add_body(0, zero(), Vector3::new(0.01, 0.0, 0.0), UnitQuaternion::from_euler_angles(0.3, -0.2, 0.9), Vector3::new(8.0, -5.0, 12.0)).unwrap();
+    let l0 = w.body(b).angmom;
+    let e0 = w.kinetic_energy();
+    let mut emax = 0.0f64;
+    for _ in 0..100 {
+        w.step_n(1000);
+        emax = emax.max(((w.kinetic_energy() - e0) / e0).abs());
+    }
+    let l1 = w.body(b).angmom;
+    let q = w.body(b).orient;
+    assert_eq!(w.steps(), 100_000);
+    assert!(emax < 1e-3, "energy drift {emax}");
+    assert!((l1 - l0).norm() / l0.norm() < 1e-3, "angular momentum drift {}", (l1 - l0).norm() / l0.norm());
+    // Angular momentum recomputed from the integrated orientation and spin.
+    let t = w.body_template(b).clone();
+    let l_from_w = q.transform_vector(&q.inverse_transform_vector(&w.body(b).omega).component_mul(&t.inertia));
+    assert!((l_from_w - l0).norm() / l0.norm() < 1e-3);
+    // The orientation actually moved (a frozen orientation would conserve trivially).
+    assert!(q.angle_to(&UnitQuaternion::from_euler_angles(0.3, -0.2, 0.9)) > 0.1);
+}
+
+/// A 2-sphere clump lying along x on a plane, gravity tilted by `deg` about y;
+/// returns (displacement along the slope after 0.3 s, final speed).
+fn incline(deg: f64) -> (f64, f64) {
+    let mat = Material::resolve("1311").unwrap();
+    let r = 0.0095;
+    let t = clump2(r, mat.density);
+    let mut cfg = WorldConfig::new(mat, vec![t]);
+    cfg.gravity = Vector3::new(0.0, 0.0, -9.81);
+    let mut w = World::new(cfg).unwrap();
+    w.add_geometry(Box::new(PlaneWall::new(zero(), Vector3::z())));
+    let b = w.add_body(0, Vector3::new(0.0, 0.0, r), zero(), UnitQuaternion::identity(), zero()).unwrap();
+    // Settle under vertical gravity first.
+    while w.time() < 0.2 {
+        w.step();
+    }
+    let th = deg.to_radians();
+    w.set_gravity(Vector3::new(9.81 * th.sin(), 0.0, -9.81 * th.cos()));
+    let x0 = w.body(b).pos.x;
+    let t0 = w.time();
+    while w.time() < t0 + 0.3 {
+        w.step();
+    }
+    (w.body(b).pos.x - x0, w.body(b).vel.x)
+}
+
+#[test]
+fn clump_on_incline_sticks_below_friction_angle_and_slides_above() {
+    let mu: f64 = 0.45; // particle-geometry friction of 1311
+    let angle = mu.atan().to_degrees(); // 24.2 deg
+    for deg in [10.0, angle - 3.0] {
+        let (dx, v) = incline(deg);
+        assert!(dx.abs() < 1e-4 && v.abs() < 1e-3, "{deg} deg: crept {dx} m, v {v}");
+    }
+    for deg in [angle + 3.0, 35.0f64] {
+        let (dx, v) = incline(deg);
+        let th = deg.to_radians();
+        let a = 9.81 * (th.sin() - mu * th.cos());
+        let t = 0.3;
+        assert!(dx > 0.25 * a * t * t, "{deg} deg: slid only {dx} m");
+        assert!((v - a * t).abs() < 0.05 * a * t, "{deg} deg: speed {v} vs sliding {}", a * t);
+    }
+}
+
+/// A periodic bed of mixed spheres and clumps, falling on a floor.
+fn mixed_bed(threads_seed: u64, reorder_every: u32) -> World {
+    let mat = Material::resolve("1311").unwrap();
+    let r = 0.005;
+    let templates = vec![ClumpTemplate::sphere(r, mat.density).unwrap(), clump2(r, mat.density)];
+    let mut cfg = WorldConfig::new(mat, templates);
+    let (lx, ly) = (0.16, 0.12);
+    cfg.domain = Domain { lo: Vector3::new(0.0, 0.0, 0.0), hi: Vector3::new(lx, ly, 0.5), periodic: [true, true] };
+    cfg.reorder_every = reorder_every;
+    let mut w = World::new(cfg).unwrap();
+    w.add_geometry(Box::new(PlaneWall::new(zero(), Vector3::z())));
+    let mut seed = 12345u64 ^ threads_seed;
+    let mut rnd = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let h = 2.3 * r;
+    let (nx, ny) = ((lx / h) as usize, (ly / h) as usize);
+    for k in 0..14 {
+        for j in 0..ny {
+            for i in 0..nx {
+                let p = Vector3::new((i as f64 + 0.5) * h, (j as f64 + 0.5) * h, r + k as f64 * h) + Vector3::new(rnd(), rnd(), rnd()) * 0.1 * r;
+                let v = Vector3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 0.2;
+                let tpl = ((i + j + k) % 2) as usize;
+                let q = UnitQuaternion::from_euler_angles(rnd() * 3.0, rnd() * 3.0, rnd() * 3.0);
+                w.add_body(tpl, p, v, q, zero()).unwrap();
+            }
+        }
+    }
+    w
+}
+
+fn fingerprint(w: &World) -> Vec<u64> {
+    let mut v = Vec::new();
+    for tag in 0..w.particles().n_bodies() as u32 {
+        let k = w.body(tag);
+        for x in k.pos.iter().chain(k.vel.iter()).chain(k.angmom.iter()).chain(k.orient.coords.iter()) {
+            v.push(x.to_bits());
+        }
+    }
+    v
+}
+
+#[test]
+fn one_and_two_threads_give_bitwise_identical_results() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut w = mixed_bed(0, 5);
+            assert!(w.particles().n_spheres() > 4 * 512, "big enough to split into chunks");
+            w.step_n(400);
+            assert!(w.neighbor_list().builds > 2 && w.timers().reorders > 0);
+            (fingerprint(&w), w.stability())
+        })
+    };
+    let (a, sa) = run(1);
+    let (b, sb) = run(2);
+    assert!(sa.pair_contacts > 100 && sa.geometry_contacts > 50, "{sa:?}");
+    assert!(!sa.non_finite && sa.max_overlap_ratio < 0.05);
+    assert_eq!(sa, sb);
+    assert!(a == b, "1 and 2 threads differ");
+}
+
+#[test]
+fn save_and_restore_continue_bitwise() {
+    let mut w = mixed_bed(1, 3);
+    w.step_n(150);
+    let saved = w.save_bytes();
+    w.step_n(150);
+    let want = fingerprint(&w);
+    let mut fresh = mixed_bed(99, 3); // different initial state, same geometry
+    fresh.restore_bytes(&saved).unwrap();
+    fresh.step_n(150);
+    assert!(fingerprint(&fresh) == want, "restored world diverged");
+}
+
+/// Sphere B slides tangentially over frozen sphere A, pressed on by gravity.
+/// Returns the tangential force on B per step.
+fn sliding_pair(force_events: bool) -> Vec<Vector3<f64>> {
+    let mut mat = Material::resolve("1311").unwrap();
+    mat.friction_pp = 0.5;
+    let r = 0.0095;
+    let mut cfg = WorldConfig::new(mat, vec![ClumpTemplate::sphere(r, 3300.0).unwrap()]);
+    cfg.gravity = Vector3::new(-9.81, 0.0, 0.0);
+    // Large skin: without forced events the list is never rebuilt.
+    cfg.skin = Some(0.03);
+    cfg.reorder_every = 0;
+    let mut w = World::new(cfg).unwrap();
+    // Extra far-away bodies so a reorder really permutes indices.
+    for k in 0..6 {
+        w.add_body(0, Vector3::new(1.0, 0.1 * k as f64, 0.0), zero(), UnitQuaternion::identity(), zero()).unwrap();
+    }
+    let a = w.add_body(0, zero(), zero(), UnitQuaternion::identity(), zero()).unwrap();
+    let b = w.add_body(0, Vector3::new(2.0 * r - 1e-5, 0.0, 0.0), Vector3::new(0.0, 0.3, 0.0), UnitQuaternion::identity(), zero()).unwrap();
+    for k in 0..6 {
+        w.set_active(k, false);
+    }
+    w.set_active(a, false);
+    let mut out = Vec::new();
+    for step in 0..300 {
+        if force_events && step == 100 {
+            w.request_rebuild();
+        }
+        if force_events && step == 200 {
+            w.request_reorder();
+        }
+        w.step();
+        let c = w.pair_contacts();
+        let (_, tb, f, n) = c.into_iter().find(|c| c.0 == b || c.1 == b).expect("A and B stay in contact");
+        let f_on_b = if tb == b { -f } else { f };
+        out.push(f_on_b - n * n.dot(&f_on_b));
+    }
+    let builds = w.neighbor_list().builds;
+    assert_eq!(builds, if force_events { 3 } else { 1 });
+    out
+}
+
+#[test]
+fn sliding_tangential_force_is_continuous_across_rebuild_and_reorder() {
+    let plain = sliding_pair(false);
+    let events = sliding_pair(true);
+    // Sliding: the tangential force is the Coulomb force, large and smooth.
+    assert!(plain[150].norm() > 1e-3);
+    for k in 0..plain.len() {
+        let d = (plain[k] - events[k]).norm();
+        assert!(d <= 1e-9 * plain[k].norm(), "step {k}: {} vs {}", events[k], plain[k]);
+    }
+    // Step-to-step change stays small right across the events.
+    for k in [100, 101, 200, 201] {
+        let jump = (events[k] - events[k - 1]).norm();
+        assert!(jump < 0.02 * events[k].norm(), "jump {jump} at step {k}");
+    }
+}
+
+#[test]
+fn frozen_particles_are_not_integrated_but_push() {
+    let mat = Material::resolve("1311").unwrap();
+    let r = 0.0095;
+    let mut cfg = WorldConfig::new(mat, vec![ClumpTemplate::sphere(r, 3300.0).unwrap()]);
+    cfg.gravity = Vector3::new(0.0, 0.0, -9.81);
+    let mut w = World::new(cfg).unwrap();
+    let base = w.add_body(0, zero(), zero(), UnitQuaternion::identity(), zero()).unwrap();
+    let top = w.add_body(0, Vector3::new(0.0, 0.0, 2.0 * r + 1e-3), zero(), UnitQuaternion::identity(), zero()).unwrap();
+    w.set_active(base, false);
+    while w.time() < 0.5 {
+        w.step();
+    }
+    assert_eq!(w.body(base).pos, zero());
+    // The top sphere rests on the frozen one instead of falling through.
+    let z = w.body(top).pos.z;
+    assert!(z > 2.0 * r - 1e-3 && z < 2.0 * r, "{z}");
+    // Waking it lets it fall (nothing below).
+    w.set_active(base, true);
+    w.step_n(100);
+    assert!(w.body(base).pos.z < -1e-4);
+}
+
+#[test]
+fn bad_inputs_are_refused_with_field_and_value() {
+    use wheelsoil::materials::MaterialFile;
+    let text = "[bad]\npoisson = 0.25\ndensity = 3300\nshear_modulus = -1e7\nrestitution_pp = 0.5\nfriction_pp = 0.5\n\
+                rolling_friction_pp = 0\nsurface_energy_pp = 0\nrestitution_pg = 0.5\nfriction_pg = 0.5\n\
+                rolling_friction_pg = 0\nsurface_energy_pg = 0\n";
+    let f = MaterialFile::parse(text).unwrap();
+    let e = Material::from_section("bad", &f.sections["bad"]).unwrap_err();
+    assert!(e.contains("shear_modulus = -10000000"), "{e}");
+    for (k, v, want) in [
+        ("poisson", "0.7", "poisson = 0.7"),
+        ("restitution_pg", "0", "restitution_pg = 0"),
+        ("friction_pg", "-0.2", "friction_pg = -0.2"),
+        ("density", "-5", "density = -5"),
+    ] {
+        let t = text.replace("shear_modulus = -1e7", "shear_modulus = 1e7").replace(&format!("{k} = "), &format!("{k} = {v} #"));
+        let f = MaterialFile::parse(&t).unwrap();
+        let e = Material::from_section("bad", &f.sections["bad"]).unwrap_err();
+        assert!(e.contains(want), "{e} should name {want}");
+    }
+    let e = ClumpTemplate::new(&[], 3300.0).unwrap_err();
+    assert!(e.contains("spheres"), "{e}");
+    // A time step above the stable (Rayleigh) bound.
+    let mat = Material::resolve("1311").unwrap();
+    let mut cfg = WorldConfig::new(mat.clone(), vec![ClumpTemplate::sphere(0.0095, 3300.0).unwrap()]);
+    cfg.dt = Some(1e-3);
+    let e = World::new(cfg).err().unwrap();
+    assert!(e.contains("dt = 1e-3") && e.contains("Rayleigh"), "{e}");
+    let cfg = WorldConfig::new(mat, vec![ClumpTemplate::sphere(0.0095, 3300.0).unwrap()]);
+    let w = World::new(cfg).unwrap();
+    assert!((w.dt() - 0.2 * 5.9e-4).abs() < 0.01e-4, "default dt {}", w.dt());
+}

@@ -624,8 +624,41 @@ impl TriMesh {
         }
     }
 
-    fn in_front(&self, diff: &Vector3<f64>, faces: &[u32]) -> bool {
-        faces.iter().any(|&f| diff.dot(&self.normals[f as usize]) >= 0.0)
+    /// Contact with an edge or vertex at `p` used by `faces`. In front of at
+    /// least one face: along `c − p`. Behind all of them (centre past the
+    /// surface, a deep penetration) only where the faces are smooth there
+    /// (normals within the merge angle): along their mean normal with the
+    /// signed depth, which continues the face contacts on either side; behind
+    /// a sharp edge the centre is inside the body and the faces decide.
+    fn feature_contact(
+        &self,
+        p: Vector3<f64>,
+        c: &Vector3<f64>,
+        radius: f64,
+        faces: &[u32],
+        feature: Feature,
+    ) -> Option<SurfaceContact> {
+        let diff = c - p;
+        let dist = diff.norm();
+        if !(dist < radius) {
+            return None;
+        }
+        if faces.iter().any(|&f| diff.dot(&self.normals[f as usize]) >= 0.0) {
+            return Some(SurfaceContact {
+                point: p,
+                normal: self.unit_or_average(diff, dist, radius, faces),
+                overlap: radius - dist,
+                feature: feature.id(),
+            });
+        }
+        let mean: Vector3<f64> = faces.iter().map(|&f| self.normals[f as usize]).sum();
+        let mean = mean.try_normalize(0.0)?;
+        let half_cos = (0.5 * self.merge_angle()).cos();
+        if faces.iter().any(|&f| self.normals[f as usize].dot(&mean) < half_cos) {
+            return None;
+        }
+        let d = diff.dot(&mean);
+        (d > -radius).then(|| SurfaceContact { point: p, normal: mean, overlap: radius - d, feature: feature.id() })
     }
 
     fn edge_contact(&self, e: u32, c: &Vector3<f64>, radius: f64) -> Option<SurfaceContact> {
@@ -638,17 +671,7 @@ impl TriMesh {
             return None;
         }
         let p = self.vertex(self.edges[e as usize][0]) + self.edge_dir[e as usize] * t;
-        let diff = c - p;
-        let dist = diff.norm();
-        if !(dist < radius) || !self.in_front(&diff, faces) {
-            return None;
-        }
-        Some(SurfaceContact {
-            point: p,
-            normal: self.unit_or_average(diff, dist, radius, faces),
-            overlap: radius - dist,
-            feature: Feature::Edge(e).id(),
-        })
+        self.feature_contact(p, c, radius, faces, Feature::Edge(e))
     }
 
     fn vertex_past(&self, v: u32, e: u32, c: &Vector3<f64>) -> bool {
@@ -664,19 +687,7 @@ impl TriMesh {
         if !self.vertex_edges(v as usize).iter().all(|&e| self.vertex_past(v, e, c)) {
             return None;
         }
-        let p = *self.vertex(v);
-        let diff = c - p;
-        let dist = diff.norm();
-        let faces = self.vertex_faces(v as usize);
-        if !(dist < radius) || !self.in_front(&diff, faces) {
-            return None;
-        }
-        Some(SurfaceContact {
-            point: p,
-            normal: self.unit_or_average(diff, dist, radius, faces),
-            overlap: radius - dist,
-            feature: Feature::Vertex(v).id(),
-        })
+        self.feature_contact(*self.vertex(v), c, radius, self.vertex_faces(v as usize), Feature::Vertex(v))
     }
 
     /// Closest point of triangle `f` with the region decided from the shared
@@ -789,40 +800,17 @@ impl TriMesh {
                 best = Some((dist, p, feat));
             }
         }
-        let Some((dist, p, feat)) = best else { return };
-        let diff = c - p;
+        let Some((_, p, feat)) = best else { return };
         let contact = match feat {
             Feature::Face(f) => {
                 let n = self.normals[f as usize];
-                let d = diff.dot(&n);
-                SurfaceContact { point: p, normal: n, overlap: radius - d, feature: feat.id() }
+                let d = (c - p).dot(&n);
+                Some(SurfaceContact { point: p, normal: n, overlap: radius - d, feature: feat.id() })
             }
-            Feature::Edge(e) => {
-                let faces = self.edge_faces(e as usize);
-                if !self.in_front(&diff, faces) {
-                    return;
-                }
-                SurfaceContact {
-                    point: p,
-                    normal: self.unit_or_average(diff, dist, radius, faces),
-                    overlap: radius - dist,
-                    feature: feat.id(),
-                }
-            }
-            Feature::Vertex(v) => {
-                let faces = self.vertex_faces(v as usize);
-                if !self.in_front(&diff, faces) {
-                    return;
-                }
-                SurfaceContact {
-                    point: p,
-                    normal: self.unit_or_average(diff, dist, radius, faces),
-                    overlap: radius - dist,
-                    feature: feat.id(),
-                }
-            }
+            Feature::Edge(e) => self.feature_contact(p, &c, radius, self.edge_faces(e as usize), feat),
+            Feature::Vertex(v) => self.feature_contact(p, &c, radius, self.vertex_faces(v as usize), feat),
         };
-        out.push(contact);
+        out.extend(contact);
     }
 
     fn share_vertex(&self, f: u32, g: u32) -> bool {

@@ -18,5 +18,6 @@ pub mod io;
 pub mod materials;
 pub mod model;
 pub mod model_description;
+pub mod scene;
 pub mod soil;
 pub mod variables;

@@ -1,0 +1,4 @@
+//! Scenes built from the DEM engine and the geometry: the wheel in the soil
+//! bed. Knows nothing of FMI.
+
+pub mod mesh;

@@ -18,7 +18,7 @@
 
 use crate::dem::clump::ClumpTemplate;
 use crate::dem::contact::{interact, ContactData, History};
-use crate::dem::geometry::GeometryBody;
+use crate::dem::geometry::{GeometryBody, PlaneWall};
 use crate::dem::integrate;
 use crate::dem::material::{Material, PairCoeffs};
 use crate::dem::neighbor::{cell_order, Domain, NeighborList, CHUNK};
@@ -496,7 +496,7 @@ impl World {
         let l = &self.st.list;
         let mut v = Vec::new();
         for (q, o) in self.out.iter().enumerate().take(l.pair_i.len()) {
-            if o.f == Vector3::zeros() && !l.hist[q].touching {
+            if !l.hist[q].touching {
                 continue;
             }
             let (i, j) = (l.pair_i[q] as usize, l.pair_j[q] as usize);
@@ -527,7 +527,8 @@ impl World {
         let non_finite = p.body.iter().any(|k| {
             !(k.pos.iter().chain(k.vel.iter()).chain(k.angmom.iter()).all(|v| v.is_finite()))
         });
-        let mut m = self.out.iter().map(|o| o.ovl).fold(0.0, f64::max);
+        let touching = || self.out.iter().zip(&self.st.list.hist).filter(|(_, h)| h.touching).map(|(o, _)| o);
+        let mut m = touching().map(|o| o.ovl).fold(0.0, f64::max);
         for g in &self.st.geo {
             m = m.max(g.overlap / p.s_radius[g.sphere as usize]);
         }
@@ -535,7 +536,7 @@ impl World {
             max_overlap_ratio: m,
             kinetic_energy: self.kinetic_energy(),
             non_finite,
-            pair_contacts: self.out.iter().filter(|o| o.ovl > 0.0 || o.f != Vector3::zeros()).count(),
+            pair_contacts: touching().count(),
             geometry_contacts: self.st.geo.len(),
         }
     }
@@ -582,6 +583,13 @@ impl World {
                     self.step_inner()
                 }
             }),
+            // Run the loop on a worker of the global pool: parallel stages
+            // started from outside a pool pay a cross-thread hand-off each.
+            None if rayon::current_thread_index().is_none() => rayon::scope(|_| {
+                for _ in 0..n {
+                    self.step_inner()
+                }
+            }),
             None => {
                 for _ in 0..n {
                     self.step_inner()
@@ -601,26 +609,24 @@ impl World {
             self.update_spheres();
             self.timers.integrate += t0.elapsed();
             self.neighbors();
-            self.forces();
+            self.forces_and_kick(false);
             self.st.forces_ready = true;
         }
         let t0 = Instant::now();
         self.first_half();
-        self.update_spheres();
         for g in &mut self.geometry {
             g.advance(self.st.dt);
         }
         self.timers.integrate += t0.elapsed();
         self.neighbors();
-        self.forces();
-        let t0 = Instant::now();
-        self.second_half();
-        self.timers.integrate += t0.elapsed();
+        self.forces_and_kick(true);
         self.st.time += self.st.dt;
         self.st.steps += 1;
         self.timers.steps += 1;
     }
 
+    /// Half kick, drift and rotation of each active body, then its spheres'
+    /// positions and velocities (a body's spheres are contiguous, so one pass).
     fn first_half(&mut self) {
         let st = &mut self.st;
         let (dt, g) = (st.dt, st.gravity);
@@ -628,30 +634,35 @@ impl World {
         let templates = &st.templates;
         let dom = st.domain;
         let body = Disjoint::new(&mut p.body);
-        let (tpl, act, f, tq) = (&p.body_template, &p.body_active, &p.body_force, &p.body_torque);
+        let (tpl, act, f, tq, ss) = (&p.body_template, &p.body_active, &p.body_force, &p.body_torque, &p.sphere_start);
+        let (pos, vel, om, arm) =
+            (Disjoint::new(&mut p.s_pos), Disjoint::new(&mut p.s_vel), Disjoint::new(&mut p.s_omega), Disjoint::new(&mut p.s_arm));
+        let loc = &p.s_local;
         for_ranges(p.body.len(), |a, b| {
             for k in a..b {
                 if !act[k] {
                     continue;
                 }
-                let kin = unsafe { body.at(k) };
-                integrate::first_half(kin, &templates[tpl[k] as usize], &f[k], &tq[k], &g, dt);
-                dom.wrap(&mut kin.pos);
-            }
-        });
-    }
-
-    fn second_half(&mut self) {
-        let st = &mut self.st;
-        let (dt, g) = (st.dt, st.gravity);
-        let p = &mut st.particles;
-        let templates = &st.templates;
-        let body = Disjoint::new(&mut p.body);
-        let (tpl, act, f, tq) = (&p.body_template, &p.body_active, &p.body_force, &p.body_torque);
-        for_ranges(p.body.len(), |a, b| {
-            for k in a..b {
-                if act[k] {
-                    integrate::second_half(unsafe { body.at(k) }, &templates[tpl[k] as usize], &f[k], &tq[k], &g, dt);
+                // SAFETY: body k and its spheres are written only by this chunk.
+                unsafe {
+                    let kin = body.at(k);
+                    let t = &templates[tpl[k] as usize];
+                    integrate::first_half(kin, t, &f[k], &tq[k], &g, dt);
+                    dom.wrap(&mut kin.pos);
+                    let s0 = ss[k] as usize;
+                    if t.is_single() {
+                        *pos.at(s0) = kin.pos;
+                        *vel.at(s0) = kin.vel;
+                        *om.at(s0) = kin.omega;
+                    } else {
+                        for s in s0..ss[k + 1] as usize {
+                            let r = kin.orient.transform_vector(&loc[s]);
+                            *pos.at(s) = kin.pos + r;
+                            *vel.at(s) = kin.vel + kin.omega.cross(&r);
+                            *arm.at(s) = r;
+                            *om.at(s) = kin.omega;
+                        }
+                    }
                 }
             }
         });
@@ -722,7 +733,7 @@ impl World {
         self.timers.neighbors += t0.elapsed();
     }
 
-    fn forces(&mut self) {
+    fn forces_and_kick(&mut self, kick: bool) {
         let t0 = Instant::now();
         let pp = self.st.pp;
         dispatch_parts!(pp.parts, pair_stage::<>(&pp, &self.st.particles, &self.st.domain, &mut self.st.list, &mut self.out, self.st.dt));
@@ -732,25 +743,31 @@ impl World {
         let geo = if self.geometry.is_empty() {
             Vec::new()
         } else {
-            dispatch_parts!(pg.parts, geometry_stage::<>(&pg, &self.st.particles, &self.geometry, &self.st.geo, &self.st.geo_start, self.st.dt))
+            let refs: Vec<GeomRef<'_>> = self.geometry.iter().map(|g| GeomRef::of(&**g)).collect();
+            dispatch_parts!(pg.parts, geometry_stage::<>(&pg, &self.st.particles, &refs, &self.st.geo, &self.st.geo_start, self.st.dt))
         };
         self.st.geo = geo;
         rebuild_geo_start(&self.st.geo, &mut self.st.geo_start, self.st.particles.n_spheres());
         let t2 = Instant::now();
         self.timers.geometry += t2 - t1;
-        self.gather();
+        self.gather(kick);
         self.timers.gather += t2.elapsed();
     }
 
-    fn gather(&mut self) {
+    /// Sum each body's contributions in a fixed order, then (if `kick`) apply
+    /// the closing half kick right away, while the body is in cache.
+    fn gather(&mut self, kick: bool) {
         let st = &mut self.st;
+        let (dt, grav) = (st.dt, st.gravity);
+        let templates = &st.templates;
         let p = &mut st.particles;
         let l = &st.list;
         let out = &self.out;
         let geo = &st.geo;
         let gs = &st.geo_start;
         let (bf, bt) = (Disjoint::new(&mut p.body_force), Disjoint::new(&mut p.body_torque));
-        let (act, ss, arm) = (&p.body_active, &p.sphere_start, &p.s_arm);
+        let (act, ss, arm, tpl) = (&p.body_active, &p.sphere_start, &p.s_arm, &p.body_template);
+        let body = Disjoint::new(&mut p.body);
         for_ranges(p.body.len(), |a, b| {
             for k in a..b {
                 if !act[k] {
@@ -761,14 +778,19 @@ impl World {
                 for s in ss[k] as usize..ss[k + 1] as usize {
                     let mut fs = Vector3::zeros();
                     let mut ts = Vector3::zeros();
+                    // Only touching pairs wrote their output slot this step.
                     for q in l.row_start[s] as usize..l.row_start[s + 1] as usize {
-                        fs += out[q].f;
-                        ts += out[q].ti;
+                        if l.hist[q].touching {
+                            fs += out[q].f;
+                            ts += out[q].ti;
+                        }
                     }
                     for r in l.rev_start[s] as usize..l.rev_start[s + 1] as usize {
                         let q = l.rev_pair[r] as usize;
-                        fs -= out[q].f;
-                        ts += out[q].tj;
+                        if l.hist[q].touching {
+                            fs -= out[q].f;
+                            ts += out[q].tj;
+                        }
                     }
                     for c in &geo[gs[s] as usize..gs[s + 1] as usize] {
                         fs += c.f_normal + c.f_tangential;
@@ -780,6 +802,9 @@ impl World {
                 unsafe {
                     *bf.at(k) = f;
                     *bt.at(k) = t;
+                    if kick {
+                        integrate::second_half(body.at(k), &templates[tpl[k] as usize], &f, &t, &grav, dt);
+                    }
                 }
             }
         });
@@ -833,7 +858,6 @@ fn pair_stage<const D: bool, const R: bool, const J: bool>(
                 if h.touching {
                     *h = History::default();
                 }
-                *o = PairOut::default();
                 continue;
             }
             let dist = d2.sqrt();
@@ -858,7 +882,7 @@ fn pair_stage<const D: bool, const R: bool, const J: bool>(
                 roll_response: resp,
             };
             match interact::<D, R, J>(pc, &c, h, dt) {
-                None => *o = PairOut::default(),
+                None => {}
                 Some(cf) => {
                     let f = nrm * cf.f_n + cf.f_t;
                     let nxf = nrm.cross(&cf.f_t);
@@ -874,16 +898,39 @@ fn pair_stage<const D: bool, const R: bool, const J: bool>(
     });
 }
 
+/// A geometry body as the force stage sees it: plane walls are recognised once
+/// per step so their (trivial) query is inlined instead of a virtual call.
+enum GeomRef<'a> {
+    Plane(&'a PlaneWall),
+    Other(&'a dyn GeometryBody),
+}
+
+impl GeomRef<'_> {
+    fn of(g: &dyn GeometryBody) -> GeomRef<'_> {
+        let a: &dyn std::any::Any = g;
+        match a.downcast_ref::<PlaneWall>() {
+            Some(p) => GeomRef::Plane(p),
+            None => GeomRef::Other(g),
+        }
+    }
+    fn body(&self) -> &dyn GeometryBody {
+        match self {
+            GeomRef::Plane(p) => *p,
+            GeomRef::Other(g) => *g,
+        }
+    }
+}
+
 fn geometry_stage<const D: bool, const R: bool, const J: bool>(
     pc: &PairCoeffs,
     p: &Particles,
-    bodies: &[Box<dyn GeometryBody>],
+    bodies: &[GeomRef<'_>],
     old: &[GeoContact],
     old_start: &[u32],
     dt: f64,
 ) -> Vec<GeoContact> {
-    let motions: Vec<_> = bodies.iter().map(|b| b.motion()).collect();
-    let bounds: Vec<_> = bodies.iter().map(|b| b.bounds()).collect();
+    let motions: Vec<_> = bodies.iter().map(|b| b.body().motion()).collect();
+    let bounds: Vec<_> = bodies.iter().map(|b| b.body().bounds()).collect();
     let n = p.n_spheres();
     let parts = map_ranges(n, |a, b| {
         let mut recs = Vec::new();
@@ -903,7 +950,10 @@ fn geometry_stage<const D: bool, const R: bool, const J: bool>(
                     }
                 }
                 buf.clear();
-                body.contacts(&x, r, margin, &mut buf);
+                match body {
+                    GeomRef::Plane(w) => w.contacts(&x, r, margin, &mut buf),
+                    GeomRef::Other(g) => g.contacts(&x, r, margin, &mut buf),
+                }
                 for sc in &buf {
                     let mut h = prev
                         .iter()

@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# Fill-and-settle benchmark: LIGGGHTS 3.8.0 (peer scene) vs our engine, same
+# invocation, 1 and 2 threads/ranks.
+#
+#   benches/liggghts/run.sh [STEPS]          # default 12000 (the peer's settle)
+#   CLUMPS=1 benches/liggghts/run.sh 3000    # also the 2-sphere clump scene
+#   PEER_DIR=path/to/peers/liggghts          # default: ../shared/peers/liggghts
+#
+# Installs liggghts with apt-get when it is missing. Prints a table:
+# ms/step, us per particle(sphere)-step, and the throughput ratio ours/LIGGGHTS.
+set -euo pipefail
+STEPS="${1:-12000}"
+ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
+PEER_DIR="${PEER_DIR:-$ROOT/../shared/peers/liggghts}"
+if ! command -v liggghts >/dev/null 2>&1; then
+  echo "installing liggghts ..." >&2
+  (apt-get install -y liggghts || (apt-get update && apt-get install -y liggghts)) >&2
+fi
+[ -f "$PEER_DIR/in.fill" ] || { echo "peer inputs not found in $PEER_DIR (set PEER_DIR)" >&2; exit 1; }
+WORK="$(mktemp -d)"
+trap 'rm -rf "$WORK"' EXIT
+cp "$PEER_DIR"/in.* "$WORK"/
+
+MPI=""
+if command -v mpirun >/dev/null 2>&1; then
+  MPI="mpirun"
+  MPIFLAGS="-np 2"
+  if [ "$(id -u)" = 0 ]; then MPIFLAGS="--allow-run-as-root --oversubscribe $MPIFLAGS"; fi
+fi
+
+# "Loop time of T on P procs for S steps with A atoms" -> "T A"
+lig() { # input, ranks
+  local input="$1" ranks="$2" log="$WORK/log.$1.$2"
+  if [ "$ranks" = 1 ]; then
+    (cd "$WORK" && liggghts -in "$input" -var fillz 0.34 -var settle "$STEPS" -log none > "$log" 2>&1)
+  else
+    (cd "$WORK" && $MPI $MPIFLAGS liggghts -in "$input" -var fillz 0.34 -var settle "$STEPS" -log none > "$log" 2>&1)
+  fi
+  awk '/^Loop time of/ {print $4, $12}' "$log" | tail -1
+}
+
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$ROOT/target}"
+(cd "$ROOT" && cargo build --release --example dem_bench >&2)
+BENCH="$CARGO_TARGET_DIR/release/examples/dem_bench"
+ours() { # threads, extra args
+  local t="$1"; shift
+  RAYON_NUM_THREADS="$t" "$BENCH" --steps "$STEPS" "$@" | tee -a "$WORK/ours.log" >&2
+  grep '^RESULT' "$WORK/ours.log" | tail -1
+}
+field() { sed -n "s/.*$1=\([^ ]*\).*/\1/p"; }
+
+rows=()
+scenes=("spheres in.fill")
+[ "${CLUMPS:-0}" = 1 ] && scenes+=("clumps in.fill_clump")
+for sc in "${scenes[@]}"; do
+  set -- $sc; kind="$1"; input="$2"
+  extra=(); [ "$kind" = clumps ] && extra=(--clumps)
+  for t in 1 2; do
+    if [ "$t" = 2 ] && [ -z "$MPI" ]; then lig_out=""; else lig_out="$(lig "$input" "$t")"; fi
+    our_out="$(ours "$t" "${extra[@]}")"
+    o_ms="$(echo "$our_out" | field ms_per_step)"; o_us="$(echo "$our_out" | field us_per_particle_step)"
+    o_n="$(echo "$our_out" | field spheres)"
+    if [ -n "$lig_out" ]; then
+      read -r l_t l_n <<<"$lig_out"
+      # LIGGGHTS counts spheres as atoms also for multisphere clumps.
+      l_ms="$(awk -v t="$l_t" -v s="$STEPS" 'BEGIN{printf "%.3f", 1e3*t/s}')"
+      l_us="$(awk -v t="$l_t" -v s="$STEPS" -v n="$l_n" 'BEGIN{printf "%.4f", 1e6*t/(s*n)}')"
+      ratio="$(awk -v a="$l_us" -v b="$o_us" 'BEGIN{printf "%.2f", a/b}')"
+    else l_ms="-"; l_us="-"; l_n="-"; ratio="-"; fi
+    rows+=("$(printf '%-8s %2s | %7s %9.3f %8.4f | %7s %9s %8s | %6s' "$kind" "$t" "$o_n" "$o_ms" "$o_us" "$l_n" "$l_ms" "$l_us" "$ratio")")
+  done
+done
+echo
+echo "fill-and-settle, $STEPS steps, dt 1e-4 s (ratio = LIGGGHTS us per sphere-step / ours)"
+printf '%-8s %2s | %7s %9s %8s | %7s %9s %8s | %6s\n' scene thr "ours N" "ms/step" "us/p-st" "LIG N" "ms/step" "us/p-st" ratio
+for r in "${rows[@]}"; do echo "$r"; done

@@ -1,0 +1,211 @@
+//! Fill-and-settle benchmark: the LIGGGHTS peer scene (`peers/liggghts/in.fill`)
+//! in our engine, plus a scaling sweep.
+//!
+//! Scene: 1.2 × 0.48 m box (x 0…1.2, y −0.24…0.24), five plane walls (no lid),
+//! material 1311 (E = 25 MPa), dt = 1e-4 s, gravity −z, spheres of 9.5 mm
+//! inserted at rest on a jittered lattice filling 0…0.34 m, like LIGGGHTS'
+//! `insert/pack` (17,809 spheres there). `--clumps` uses 2-sphere clumps
+//! (centre distance 0.7 r, 11,387 clumps like `in.fill_clump`).
+//!
+//!     cargo run --release --example dem_bench -- --steps 12000
+//!     cargo run --release --example dem_bench -- --sweep --sweep-steps 100
+//!
+//! Prints `RESULT key=value …` lines for `benches/liggghts/run.sh`.
+
+use clap::Parser;
+use nalgebra::{UnitQuaternion, Vector3};
+use std::time::Instant;
+use wheelsoil::dem::neighbor::Domain;
+use wheelsoil::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig};
+
+#[derive(Parser, Debug)]
+struct Args {
+    /// Steps of the fill-and-settle run (LIGGGHTS' `settle`, 12,000 in the peer).
+    #[arg(long, default_value_t = 12000)]
+    steps: usize,
+    /// Number of bodies (default: 17,809 spheres or 11,387 clumps as LIGGGHTS inserted).
+    #[arg(long)]
+    n: Option<usize>,
+    /// 2-sphere clumps (centre distance 0.7 r) instead of spheres.
+    #[arg(long)]
+    clumps: bool,
+    /// Skip the fill-and-settle run.
+    #[arg(long)]
+    no_fill: bool,
+    /// Run the scaling sweep (5k … 200k spheres, and clumps).
+    #[arg(long)]
+    sweep: bool,
+    /// Timed steps per sweep point (after 100 warm-up steps).
+    #[arg(long, default_value_t = 100)]
+    sweep_steps: usize,
+    /// Rayon threads (default: RAYON_NUM_THREADS or all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+const R: f64 = 0.0095;
+
+fn templates(mat: &Material) -> Vec<ClumpTemplate> {
+    vec![
+        ClumpTemplate::sphere(R, mat.density).unwrap(),
+        ClumpTemplate::new(&[(Vector3::new(-0.35 * R, 0.0, 0.0), R), (Vector3::new(0.35 * R, 0.0, 0.0), R)], mat.density).unwrap(),
+    ]
+}
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// `n` lattice sites in the box with spacing ≥ `min_gap` (the largest spacing
+/// that still gives n sites), jittered by the free space; returns the sites.
+fn lattice(n: usize, lo: Vector3<f64>, hi: Vector3<f64>, body_r: f64, min_gap: f64, rng: &mut Rng) -> Vec<Vector3<f64>> {
+    let ext = hi - lo - Vector3::repeat(2.0 * body_r);
+    let count = |s: f64| {
+        let c = |l: f64| (l / s).floor() as usize + 1;
+        (c(ext.x), c(ext.y), c(ext.z))
+    };
+    let mut s = (ext.x * ext.y * ext.z / n as f64).cbrt() * 1.5;
+    loop {
+        let (a, b, c) = count(s);
+        if a * b * c >= n || s <= min_gap {
+            break;
+        }
+        s *= 0.995;
+    }
+    let s = s.max(min_gap);
+    let (a, b, _) = count(s);
+    let jit = 0.5 * (s - min_gap).max(0.0);
+    (0..n)
+        .map(|k| {
+            let (i, j, l) = (k % a, (k / a) % b, k / (a * b));
+            let p = lo + Vector3::repeat(body_r) + Vector3::new(i as f64, j as f64, l as f64) * s;
+            p + Vector3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * (2.0 * jit)
+        })
+        .collect()
+}
+
+/// The peer box scaled along x by `xscale`, filled with `n` bodies up to `fill_z`.
+fn scene(n: usize, clumps: bool, xscale: f64, fill_z: f64, gap: f64) -> World {
+    let mat = Material::resolve("1311").unwrap();
+    let mut cfg = WorldConfig::new(mat.clone(), templates(&mat));
+    cfg.dt = Some(1e-4);
+    // LIGGGHTS' neighbor skin in the peer input.
+    cfg.skin = Some(0.004);
+    let lx = 1.2 * xscale;
+    cfg.domain = Domain { lo: Vector3::new(0.0, -0.24, 0.0), hi: Vector3::new(lx, 0.24, 0.6), periodic: [false, false] };
+    let mut w = World::new(cfg).unwrap();
+    for (p, nrm) in [
+        (Vector3::new(0.0, 0.0, 0.0), Vector3::x()),
+        (Vector3::new(lx, 0.0, 0.0), -Vector3::x()),
+        (Vector3::new(0.0, -0.24, 0.0), Vector3::y()),
+        (Vector3::new(0.0, 0.24, 0.0), -Vector3::y()),
+        (Vector3::new(0.0, 0.0, 0.0), Vector3::z()),
+    ] {
+        w.add_geometry(Box::new(PlaneWall::new(p, nrm)));
+    }
+    let mut rng = Rng(32452867);
+    let body_r = if clumps { 1.35 * R } else { R };
+    let sites = lattice(n, Vector3::new(0.0, -0.24, 0.0), Vector3::new(lx, 0.24, fill_z), body_r, 2.0 * body_r * gap, &mut rng);
+    for p in sites {
+        let q = if clumps {
+            UnitQuaternion::from_euler_angles(rng.next() * 6.3, rng.next() * 6.3, rng.next() * 6.3)
+        } else {
+            UnitQuaternion::identity()
+        };
+        w.add_body(clumps as usize, p, Vector3::zeros(), q, Vector3::zeros()).unwrap();
+    }
+    w
+}
+
+fn split(w: &World) -> String {
+    let t = w.timers();
+    let tot = t.total().as_secs_f64();
+    let pc = |d: std::time::Duration| 100.0 * d.as_secs_f64() / tot;
+    format!(
+        "neighbors {:.1} % ({} builds, {} reorders), pair forces {:.1} %, geometry {:.1} %, gather {:.1} %, integrate {:.1} %",
+        pc(t.neighbors),
+        t.rebuilds,
+        t.reorders,
+        pc(t.pair_forces),
+        pc(t.geometry),
+        pc(t.gather),
+        pc(t.integrate)
+    )
+}
+
+fn main() {
+    let args = Args::parse();
+    if let Some(t) = args.threads {
+        rayon::ThreadPoolBuilder::new().num_threads(t).build_global().unwrap();
+    }
+    let threads = rayon::current_num_threads();
+    println!("threads: {threads}");
+    if !args.no_fill {
+        let n = args.n.unwrap_or(if args.clumps { 11_387 } else { 17_809 });
+        let mut w = scene(n, args.clumps, 1.0, 0.34, 1.0);
+        let ns = w.particles().n_spheres();
+        let t0 = Instant::now();
+        let mut done = 0;
+        while done < args.steps {
+            let k = (args.steps - done).min(1000);
+            w.step_n(k);
+            done += k;
+            let s = w.stability();
+            println!(
+                "step {done:6}  KE {:.4e} J  pair contacts {:6}  wall contacts {:5}  max overlap/r {:.4}  {:.2} s",
+                s.kinetic_energy,
+                s.pair_contacts,
+                s.geometry_contacts,
+                s.max_overlap_ratio,
+                t0.elapsed().as_secs_f64()
+            );
+        }
+        let wall = t0.elapsed().as_secs_f64();
+        let ms = 1e3 * wall / args.steps as f64;
+        let us = 1e6 * wall / (args.steps as f64 * ns as f64);
+        let zmax = w.particles().s_pos.iter().map(|p| p.z).fold(0.0, f64::max);
+        let zmean = w.particles().s_pos.iter().map(|p| p.z).sum::<f64>() / ns as f64;
+        println!("fill-and-settle: {} bodies, {ns} spheres, {} steps, {wall:.2} s", w.particles().n_bodies(), args.steps);
+        println!("  {ms:.3} ms/step, {us:.4} us per sphere-step; z_max {zmax:.3} m, mean z {zmean:.3} m");
+        println!("  stages: {}", split(&w));
+        println!(
+            "RESULT kind={} threads={threads} spheres={ns} steps={} ms_per_step={ms:.4} us_per_particle_step={us:.5}",
+            if args.clumps { "clumps" } else { "spheres" },
+            args.steps
+        );
+    }
+    if args.sweep {
+        println!("scaling sweep: dense jittered lattice at rest (gap 2 % of 2r) in the peer box scaled along x; 100 warm-up steps, {} timed", args.sweep_steps);
+        println!("{:>8} {:>8} {:>9} {:>12} {:>10}  stages", "kind", "bodies", "spheres", "us/sph-step", "ms/step");
+        for clumps in [false, true] {
+            for n in [5_000usize, 20_000, 50_000, 100_000, 200_000] {
+                let nb = if clumps { n / 2 } else { n };
+                // Depth fixed at 0.2 m (the settled peer bed): the box grows along x.
+                let per_len = if clumps { 8_000.0 } else { 16_500.0 };
+                let xscale = nb as f64 / per_len;
+                let mut w = scene(nb, clumps, xscale, 0.2, 1.02);
+                w.step_n(100);
+                w.reset_timers();
+                let t0 = Instant::now();
+                w.step_n(args.sweep_steps);
+                let wall = t0.elapsed().as_secs_f64();
+                let ns = w.particles().n_spheres();
+                let us = 1e6 * wall / (args.sweep_steps * ns) as f64;
+                println!(
+                    "{:>8} {:>8} {:>9} {:>12.4} {:>10.3}  {}",
+                    if clumps { "clumps" } else { "spheres" },
+                    w.particles().n_bodies(),
+                    ns,
+                    us,
+                    1e3 * wall / args.sweep_steps as f64,
+                    split(&w)
+                );
+                println!("RESULT kind=sweep_{} threads={threads} spheres={ns} us_per_particle_step={us:.5}", if clumps { "clumps" } else { "spheres" });
+            }
+        }
+    }
+}

@@ -68,7 +68,7 @@ pub(crate) fn classify(s: [f64; 3], t: [f64; 3], rev: [bool; 3]) -> Option<TriRe
     }
     let mut best: Option<(u8, f64)> = None;
     for k in 0..3 {
-        if s[k] <= 0.0 && t[k] > 0.0 && t[k] < 1.0 && best.map_or(true, |(_, sb)| s[k] < sb) {
+        if s[k] <= 0.0 && t[k] > 0.0 && t[k] < 1.0 && best.is_none_or(|(_, sb)| s[k] < sb) {
             best = Some((k as u8, s[k]));
         }
     }

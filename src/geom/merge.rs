@@ -35,7 +35,7 @@ pub(crate) fn min_clearing(n: &[Vector3<f64>], delta: &[f64]) -> Option<Clearing
             return;
         }
         let len2 = tau.norm_squared();
-        if best.as_ref().map_or(true, |(b, _)| len2 < *b) {
+        if best.as_ref().is_none_or(|(b, _)| len2 < *b) {
             let mut lambda = [0.0; MAX_MEMBERS];
             for (&i, &l) in idx.iter().zip(lam) {
                 lambda[i] = l.max(0.0);

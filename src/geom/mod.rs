@@ -5,6 +5,9 @@
 //! applies the particle–geometry contact law to each and keys the contact
 //! history by `feature`.
 
+// `!(a < b)` is used on purpose: it is true for NaN, which must reject.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use nalgebra::Vector3;
 
 /// One contact between a sphere and a geometry surface, in world coordinates.

@@ -390,10 +390,10 @@ impl TriMesh {
 
     /// Build from flat arrays: `positions` = x0 y0 z0 x1 …, `indices` = a0 b0 c0 a1 ….
     pub fn from_flat(positions: &[f64], indices: &[u32]) -> Result<TriMesh, MeshError> {
-        if positions.len() % 3 != 0 {
+        if !positions.len().is_multiple_of(3) {
             return Err(MeshError::BadArrayLength { what: "positions", len: positions.len() });
         }
-        if indices.len() % 3 != 0 {
+        if !indices.len().is_multiple_of(3) {
             return Err(MeshError::BadArrayLength { what: "indices", len: indices.len() });
         }
         let v = positions.chunks_exact(3).map(|p| Vector3::new(p[0], p[1], p[2])).collect();
@@ -796,7 +796,7 @@ impl TriMesh {
             }
             let (p, feat) = self.face_closest(f, &c);
             let dist = (c - p).norm();
-            if dist < radius && best.as_ref().map_or(true, |b| dist < b.0) {
+            if dist < radius && best.as_ref().is_none_or(|b| dist < b.0) {
                 best = Some((dist, p, feat));
             }
         }

@@ -334,9 +334,23 @@ fn grid_query_equals_brute_force() {
         }
     }
     assert!(total > 1000, "test should see contacts, saw {total}");
-    // The grid really prunes: a wheel query looks at a few cells only.
+    // The grid really prunes: a particle-sized query near the rim sees a few
+    // of the 288 triangles, not all of them.
     let g = wheel.grid();
-    assert!(g.dims().iter().product::<usize>() > 50, "grid dims {:?}", g.dims());
+    let mut cands = Vec::new();
+    let mut seen = 0;
+    let queries = 10_000;
+    for _ in 0..queries {
+        let a = rng.range(0.0, 2.0 * PI);
+        let rr = 0.26745 + rng.range(-0.02, 0.01);
+        let c = v(rr * a.cos(), rng.range(-0.1, 0.1), rr * a.sin());
+        cands.clear();
+        let h = Vector3::repeat(0.0095);
+        g.query_aabb(&(c - h), &(c + h), &mut cands);
+        seen += cands.len();
+    }
+    let mean = seen as f64 / queries as f64;
+    assert!(mean < 20.0, "mean candidates per query {mean} of {}", wheel.triangles().len());
 }
 
 #[test]

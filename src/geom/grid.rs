@@ -84,10 +84,7 @@ impl TriGrid {
         let ncell = dims[0] * dims[1] * dims[2];
         let mut count = vec![0u32; ncell + 1];
         for t in triangles {
-            let (a, b) = tri_aabb(vertices, t);
-            if let Some((i0, i1)) = grid.cell_range(&a, &b) {
-                grid.for_cells(i0, i1, |c| count[c] += 1);
-            }
+            grid.for_tri_cells(vertices, t, |c| count[c] += 1);
         }
         let mut start = vec![0u32; ncell + 1];
         for c in 0..ncell {
@@ -96,13 +93,10 @@ impl TriGrid {
         let mut fill = start.clone();
         let mut items = vec![0u32; start[ncell] as usize];
         for (ti, t) in triangles.iter().enumerate() {
-            let (a, b) = tri_aabb(vertices, t);
-            if let Some((i0, i1)) = grid.cell_range(&a, &b) {
-                grid.for_cells(i0, i1, |c| {
-                    items[fill[c] as usize] = ti as u32;
-                    fill[c] += 1;
-                });
-            }
+            grid.for_tri_cells(vertices, t, |c| {
+                items[fill[c] as usize] = ti as u32;
+                fill[c] += 1;
+            });
         }
         grid.cell_start = start;
         grid.items = items;
@@ -133,6 +127,36 @@ impl TriGrid {
             i1[d] = (b as usize).min(self.dims[d] - 1);
         }
         Some((i0, i1))
+    }
+
+    /// Does the triangle's plane pass through cell `(x, y, z)`? Large
+    /// triangles (side discs, box walls) have bounding boxes covering many
+    /// cells their plane never reaches; listing them there would make every
+    /// query nearby test them.
+    fn plane_hits_cell(&self, n: &Vector3<f64>, p0: &Vector3<f64>, x: usize, y: usize, z: usize) -> bool {
+        let h = 0.5 * self.cell;
+        let centre = self.origin + Vector3::new(x as f64 + 0.5, y as f64 + 0.5, z as f64 + 0.5) * self.cell;
+        let reach = h * (n.x.abs() + n.y.abs() + n.z.abs());
+        // Slack so rounding never drops a triangle touching the cell's face.
+        (centre - p0).dot(n).abs() <= reach * (1.0 + 1e-9) + 1e-12 * self.cell
+    }
+
+    fn for_tri_cells(&self, v: &[Vector3<f64>], t: &[u32; 3], mut f: impl FnMut(usize)) {
+        let (a, b) = tri_aabb(v, t);
+        let Some((i0, i1)) = self.cell_range(&a, &b) else { return };
+        let p0 = v[t[0] as usize];
+        let n = (v[t[1] as usize] - p0).cross(&(v[t[2] as usize] - p0));
+        let n = n.try_normalize(0.0);
+        for z in i0[2]..=i1[2] {
+            for y in i0[1]..=i1[1] {
+                let row = (z * self.dims[1] + y) * self.dims[0];
+                for x in i0[0]..=i1[0] {
+                    if n.as_ref().is_none_or(|n| self.plane_hits_cell(n, &p0, x, y, z)) {
+                        f(row + x);
+                    }
+                }
+            }
+        }
     }
 
     fn for_cells(&self, i0: [usize; 3], i1: [usize; 3], mut f: impl FnMut(usize)) {

@@ -50,6 +50,12 @@ impl Machine {
         }
         Machine::from_bits(1u32 << i)
     }
+    /// The state a restored FMU state may put an instance in: one of the live
+    /// states an FMU state can be taken in (not StartAndEnd, not StepInProgress,
+    /// which would leave an instance where no call, not even fmi2Reset, is allowed).
+    fn restorable_from_index(i: u8) -> Option<Machine> {
+        Machine::from_index(i).filter(|m| *m as u32 & MASK_FMU_STATE != 0)
+    }
 }
 
 use Machine as S;
@@ -136,7 +142,7 @@ impl Logger {
     /// Log `msg`, if its category is enabled, always through a `"%s"` format so a
     /// `%` in the message is never read as a conversion.
     pub fn log(&self, cat: LogCategory, msg: &str) {
-        if !self.enabled[cat_index(cat)] {
+        if !self.is_enabled(cat) {
             return;
         }
         let Some(cb) = self.callback else { return };
@@ -150,6 +156,14 @@ impl Logger {
         unsafe {
             cb(self.env, self.name.as_ptr(), status, cname.as_ptr(), c"%s".as_ptr(), cmsg.as_ptr());
         }
+    }
+}
+
+impl Logger {
+    /// Whether messages of `cat` reach the master (check before formatting a
+    /// costly message).
+    pub fn is_enabled(&self, cat: LogCategory) -> bool {
+        self.callback.is_some() && self.enabled[cat_index(cat)]
     }
 }
 
@@ -393,7 +407,14 @@ pub unsafe fn instantiate<M: Model>(
                 None
             }
             Some(u) => match super::uri::file_uri_to_path(u) {
-                Ok(p) => Some(p),
+                Ok(p) if p.is_dir() => Some(p),
+                Ok(p) => {
+                    logger.log(LogCategory::Warning, &format!(
+                        "fmi2Instantiate: fmuResourceLocation `{u}` names {}, which is not a folder; using built-in resources",
+                        p.display()
+                    ));
+                    None
+                }
                 Err(e) => {
                     logger.log(LogCategory::Warning, &format!("fmi2Instantiate: {e}; using built-in resources"));
                     None
@@ -727,6 +748,9 @@ pub unsafe fn do_step<M: Model>(c: Fmi2Component, t: f64, h: f64, no_prior: Fmi2
                 if no_prior != 0 {
                     inst.no_restore_before = t;
                 }
+                if inst.logger.is_enabled(LogCategory::Debug) {
+                    inst.log(LogCategory::Debug, &format!("fmi2DoStep: stepped from t = {t} by h = {h}"));
+                }
                 OK
             }
             Err(e) => {
@@ -779,7 +803,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: Fmi2Component, s: *mut c_void) -> Fmi2S
 }
 
 fn apply_snapshot<M: Model>(inst: &mut Instance<M>, snap: Snapshot, fname: &str) -> Fmi2Status {
-    let Some(machine) = Machine::from_index(snap.machine) else {
+    let Some(machine) = Machine::restorable_from_index(snap.machine) else {
         return inst.error(&format!("{fname}: state has an invalid call-sequence state"));
     };
     let mut values = snap.values;
@@ -875,7 +899,7 @@ pub unsafe fn deserialize<M: Model>(c: Fmi2Component, bytes: *const c_char, size
         if let Err(e) = probe.attach(Instance::<M>::table()) {
             return inst.error(&format!("fmi2DeSerializeFMUstate: {e}"));
         }
-        if Machine::from_index(snap.machine).is_none() {
+        if Machine::restorable_from_index(snap.machine).is_none() {
             return inst.error("fmi2DeSerializeFMUstate: state has an invalid call-sequence state");
         }
         if !(*s).is_null() && inst.owns_state(*s) {
@@ -945,4 +969,21 @@ pub unsafe fn get_string_status<M: Model>(c: Fmi2Component, kind: c_int, _v: *mu
     with::<M>(c, "fmi2GetStringStatus", MASK_GET_STATUS, |inst| {
         inst.error(&format!("fmi2GetStringStatus: status kind {kind}: no asynchronous step is pending"))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn restored_state_cannot_be_start_and_end_or_step_in_progress() {
+        assert_eq!(Machine::restorable_from_index(Machine::StartAndEnd.index()), None);
+        assert_eq!(Machine::restorable_from_index(Machine::StepInProgress.index()), None);
+        assert_eq!(Machine::restorable_from_index(11), None);
+        assert_eq!(Machine::restorable_from_index(200), None);
+        for m in [S::Instantiated, S::InitializationMode, S::StepComplete, S::StepFailed,
+                  S::StepCanceled, S::Terminated, S::Error] {
+            assert_eq!(Machine::restorable_from_index(m.index()), Some(m));
+        }
+    }
 }

@@ -425,3 +425,96 @@ fn feature_ids_are_distinct_and_decode() {
     assert!(m.features_adjacent(Feature::Edge(diag), Feature::Vertex(2)));
     assert!(!m.features_adjacent(Feature::Face(0), Feature::Vertex(3)));
 }
+
+#[test]
+fn convex_wheel_gives_exactly_the_true_nearest_contact() {
+    // Outside a convex body the true contact is unique: its overlap is r minus
+    // the distance to the nearest surface point. Random centres everywhere
+    // around the wheel (rim, side discs, rim-side corners) must get exactly
+    // that one contact.
+    use wheelsoil::geom::closest_point_on_triangle;
+    let w = wheel_mesh(0.5349, 0.1699, 24).unwrap();
+    let r = 0.0095;
+    let mut rng = Lcg(2024);
+    let mut checked = 0;
+    for _ in 0..60_000 {
+        let c = v(rng.range(-0.29, 0.29), rng.range(-0.1, 0.1), rng.range(-0.29, 0.29));
+        // Inside test for the convex polyhedron: behind every face plane.
+        let inside = w.triangles().iter().zip(w.face_normals()).all(|(t, n)| (c - w.vertices()[t[0] as usize]).dot(n) < 0.0);
+        if inside {
+            continue;
+        }
+        let (dist, p) = w
+            .triangles()
+            .iter()
+            .map(|t| {
+                let [a, b, cc] = t.map(|i| w.vertices()[i as usize]);
+                let q = closest_point_on_triangle(&c, &a, &b, &cc);
+                (q.distance, q.point)
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .unwrap();
+        let cs = contacts(&w, c, r);
+        if dist >= r {
+            assert!(cs.is_empty(), "at {c:?}: {cs:?}");
+            continue;
+        }
+        assert_eq!(cs.len(), 1, "at {c:?} (dist {dist}): {cs:?}");
+        check_contact(&cs[0], c, r);
+        assert!((cs[0].overlap - (r - dist)).abs() < 1e-12, "at {c:?}");
+        assert!((cs[0].point - p).norm() < 1e-9, "at {c:?}");
+        checked += 1;
+    }
+    assert!(checked > 3000, "{checked}");
+}
+
+#[test]
+fn inside_the_box_each_wall_within_reach_is_one_contact() {
+    // The box interior is convex (an intersection of half-spaces), so a sphere
+    // inside touches each wall plane within reach once, however the walls are
+    // split into triangles.
+    let (l, wd, zf, h) = (1.0, 0.4, -0.5, 0.6);
+    let b = box_mesh(l, wd, zf, h).unwrap();
+    let r = 0.03;
+    let mut rng = Lcg(77);
+    let planes = [
+        (Vector3::z(), zf),          // floor: n·x >= zf
+        (Vector3::x(), 0.0),         // x = 0
+        (-Vector3::x(), -l),         // x = l
+        (Vector3::y(), -wd / 2.0),   // y = -w/2
+        (-Vector3::y(), -wd / 2.0),  // y = +w/2
+    ];
+    let mut multi = 0;
+    for _ in 0..50_000 {
+        // Bias towards walls and corners.
+        let pick = |rng: &mut Lcg, a: f64, b: f64| {
+            if rng.next() < 0.5 {
+                rng.range(a + r * 0.2, a + 1.5 * r)
+            } else if rng.next() < 0.5 {
+                rng.range(b - 1.5 * r, b - r * 0.2)
+            } else {
+                rng.range(a, b)
+            }
+        };
+        let c = v(pick(&mut rng, 0.0, l), pick(&mut rng, -wd / 2.0, wd / 2.0), pick(&mut rng, zf, zf + h - 2.0 * r));
+        let mut expect: Vec<(Vector3<f64>, f64)> = planes
+            .iter()
+            .filter_map(|(n, off)| {
+                let d = n.dot(&c) - off;
+                (d < r).then_some((*n, r - d))
+            })
+            .collect();
+        let mut got: Vec<(Vector3<f64>, f64)> = contacts(&b, c, r).iter().map(|k| (k.normal, k.overlap)).collect();
+        let key = |x: &(Vector3<f64>, f64)| (x.0.x * 4.0 + x.0.y * 2.0 + x.0.z) as i64;
+        expect.sort_by_key(key);
+        got.sort_by_key(key);
+        assert_eq!(got.len(), expect.len(), "at {c:?}: {got:?} vs {expect:?}");
+        for (g, e) in got.iter().zip(&expect) {
+            assert!((g.0 - e.0).norm() < 1e-12 && (g.1 - e.1).abs() < 1e-12, "at {c:?}: {got:?} vs {expect:?}");
+        }
+        if got.len() > 1 {
+            multi += 1;
+        }
+    }
+    assert!(multi > 100, "corners exercised: {multi}");
+}

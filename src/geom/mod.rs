@@ -4,6 +4,13 @@
 //! geometry reports, for one sphere, the surface points it touches; the engine
 //! applies the particle–geometry contact law to each and keys the contact
 //! history by `feature`.
+//!
+//! Meshes ([`TriMesh`]) live in their own body frame; [`MeshBody`] places one
+//! with a [`Pose`] and velocities and sums contact records into a [`Wrench`].
+//! The rule that gives a sphere one contact per touch (shared edges and
+//! vertices, convex edges, smooth and sharp valleys) is documented in
+//! [`trimesh`]. Generators for the paper's wheel and box are in
+//! [`generators`], STL input and output in [`stl`].
 
 // `!(a < b)` is used on purpose: it is true for NaN, which must reject.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

@@ -235,3 +235,17 @@ fn mesh_body_velocity_wrench_and_prescribed_motion() {
     assert!((p.compose(&p.inverse()).transform_point(&x) - x).norm() < 1e-14);
     assert!((Pose::from_isometry(&p.to_isometry()).transform_point(&x) - p.transform_point(&x)).norm() < 1e-15);
 }
+
+#[test]
+fn mesh_body_survives_bincode_round_trip() {
+    // FMU state saving serialises bodies; the copy must answer queries alike.
+    let body = MeshBody::new(wheel_mesh(0.5349, 0.1699, 72).unwrap(), Pose::from_translation(v(0.5, 0.0, 0.3)));
+    let bytes = bincode::serialize(&body).unwrap();
+    let back: MeshBody = bincode::deserialize(&bytes).unwrap();
+    let c = v(0.5, 0.01, 0.3 - 0.26745 - 0.009);
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    body.sphere_contacts(c, 0.0095, &mut a);
+    back.sphere_contacts(c, 0.0095, &mut b);
+    assert_eq!(a.len(), 1);
+    assert_eq!(a, b);
+}

@@ -207,6 +207,9 @@ pub struct NeighborList {
     pub rev_start: Vec<u32>,
     /// See `rev_start`.
     pub rev_pair: Vec<u32>,
+    /// Position of each pair in `rev_pair` (the inverse permutation), so the
+    /// force stage can write the partner's share where the gather reads it in order.
+    pub rev_pos: Vec<u32>,
     /// Sphere positions at the last build.
     pub ref_pos: Vec<Vector3<f64>>,
     /// Histories of touching pairs whose spheres are both frozen (not listed),
@@ -382,8 +385,10 @@ impl NeighborList {
         }
         let mut fill = rev_start.clone();
         let mut rev_pair = vec![0u32; np];
+        let mut rev_pos = vec![0u32; np];
         for (q, &j) in pair_j.iter().enumerate() {
             rev_pair[fill[j as usize] as usize] = q as u32;
+            rev_pos[q] = fill[j as usize];
             fill[j as usize] += 1;
         }
         self.pair_i = pair_i;
@@ -392,6 +397,7 @@ impl NeighborList {
         self.row_start = row_start;
         self.rev_start = rev_start;
         self.rev_pair = rev_pair;
+        self.rev_pos = rev_pos;
         self.ref_pos = p.s_pos.clone();
         self.valid = true;
         self.builds += 1;

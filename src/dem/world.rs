@@ -183,13 +183,20 @@ struct State {
     forces_ready: bool,
 }
 
-/// Per-pair output of the force stage.
+/// Per-pair output of the force stage for the first sphere (pair order).
 #[derive(Debug, Clone, Copy, Default)]
 struct PairOut {
     f: Vector3<f64>,
     ti: Vector3<f64>,
-    tj: Vector3<f64>,
     ovl: f64,
+}
+
+/// The partner's share (force and torque on the second sphere), stored in
+/// reverse-list order so each sphere's gather reads it contiguously.
+#[derive(Debug, Clone, Copy, Default)]
+struct PairOutJ {
+    f: Vector3<f64>,
+    t: Vector3<f64>,
 }
 
 /// Write access to distinct elements of a slice from several workers.
@@ -236,6 +243,7 @@ pub struct World {
     pool: Option<Arc<rayon::ThreadPool>>,
     timers: StageTimers,
     out: Vec<PairOut>,
+    out_j: Vec<PairOutJ>,
 }
 
 impl World {
@@ -305,7 +313,7 @@ impl World {
             steps: 0,
             forces_ready: false,
         };
-        Ok(World { st, geometry: Vec::new(), pool, timers: StageTimers::default(), out: Vec::new() })
+        Ok(World { st, geometry: Vec::new(), pool, timers: StageTimers::default(), out: Vec::new(), out_j: Vec::new() })
     }
 
     /// Add a body of template `template`; returns its stable tag.
@@ -561,6 +569,10 @@ impl World {
         self.st = s.state.clone();
         // Pair outputs are per-step scratch; the body forces they produced are in the state.
         self.out = vec![PairOut::default(); self.st.list.pair_i.len()];
+        self.out_j = vec![PairOutJ::default(); self.st.list.pair_i.len()];
+        // Every touching pair rewrites its slots each step and the others must
+        // be zero, so zeroed scratch continues bitwise; only `pair_contacts` and
+        // `stability` see no pair forces until the next step.
         Ok(())
     }
 
@@ -727,7 +739,12 @@ impl World {
                 st.list.rebuild(&st.particles, &st.domain, None);
                 st.builds_since_reorder += 1;
             }
+            // Slots are rewritten only while a pair touches (or just stopped), so
+            // they start from zero after a build.
+            self.out.clear();
             self.out.resize(st.list.pair_i.len(), PairOut::default());
+            self.out_j.clear();
+            self.out_j.resize(st.list.pair_i.len(), PairOutJ::default());
             self.timers.rebuilds += 1;
         }
         self.timers.neighbors += t0.elapsed();
@@ -736,7 +753,7 @@ impl World {
     fn forces_and_kick(&mut self, kick: bool) {
         let t0 = Instant::now();
         let pp = self.st.pp;
-        dispatch_parts!(pp.parts, pair_stage::<>(&pp, &self.st.particles, &self.st.domain, &mut self.st.list, &mut self.out, self.st.dt));
+        dispatch_parts!(pp.parts, pair_stage::<>(&pp, &self.st.particles, &self.st.domain, &mut self.st.list, &mut self.out, &mut self.out_j, self.st.dt));
         let t1 = Instant::now();
         self.timers.pair_forces += t1 - t0;
         let pg = self.st.pg;
@@ -763,6 +780,7 @@ impl World {
         let p = &mut st.particles;
         let l = &st.list;
         let out = &self.out;
+        let out_j = &self.out_j;
         let geo = &st.geo;
         let gs = &st.geo_start;
         let (bf, bt) = (Disjoint::new(&mut p.body_force), Disjoint::new(&mut p.body_torque));
@@ -778,19 +796,13 @@ impl World {
                 for s in ss[k] as usize..ss[k + 1] as usize {
                     let mut fs = Vector3::zeros();
                     let mut ts = Vector3::zeros();
-                    // Only touching pairs wrote their output slot this step.
-                    for q in l.row_start[s] as usize..l.row_start[s + 1] as usize {
-                        if l.hist[q].touching {
-                            fs += out[q].f;
-                            ts += out[q].ti;
-                        }
+                    for o in &out[l.row_start[s] as usize..l.row_start[s + 1] as usize] {
+                        fs += o.f;
+                        ts += o.ti;
                     }
-                    for r in l.rev_start[s] as usize..l.rev_start[s + 1] as usize {
-                        let q = l.rev_pair[r] as usize;
-                        if l.hist[q].touching {
-                            fs -= out[q].f;
-                            ts += out[q].tj;
-                        }
+                    for o in &out_j[l.rev_start[s] as usize..l.rev_start[s + 1] as usize] {
+                        fs += o.f;
+                        ts += o.t;
                     }
                     for c in &geo[gs[s] as usize..gs[s + 1] as usize] {
                         fs += c.f_normal + c.f_tangential;
@@ -838,16 +850,20 @@ fn pair_stage<const D: bool, const R: bool, const J: bool>(
     dom: &Domain,
     list: &mut NeighborList,
     out: &mut [PairOut],
+    out_j: &mut [PairOutJ],
     dt: f64,
 ) {
     let n = list.pair_i.len();
-    let (pi, pj) = (&list.pair_i, &list.pair_j);
+    let (pi, pj, rp) = (&list.pair_i, &list.pair_j, &list.rev_pos);
     let hist = Disjoint::new(&mut list.hist);
     let outd = Disjoint::new(out);
+    let outj = Disjoint::new(out_j);
     for_ranges(n, |a, b| {
         for q in a..b {
-            // SAFETY: pair q belongs to this chunk only.
-            let (h, o) = unsafe { (hist.at(q), outd.at(q)) };
+            // SAFETY: pair q (and its reverse slot rev_pos[q], a permutation)
+            // belongs to this chunk only.
+            let (h, o, oj) = unsafe { (hist.at(q), outd.at(q), outj.at(rp[q] as usize)) };
+            let was = h.touching;
             let (i, j) = (pi[q] as usize, pj[q] as usize);
             let mut d = p.s_pos[i] - p.s_pos[j];
             dom.min_image(&mut d);
@@ -855,8 +871,10 @@ fn pair_stage<const D: bool, const R: bool, const J: bool>(
             let sum = ri + rj;
             let d2 = d.norm_squared();
             if (!J || !h.touching) && d2 >= sum * sum {
-                if h.touching {
+                if was {
                     *h = History::default();
+                    *o = PairOut::default();
+                    *oj = PairOutJ::default();
                 }
                 continue;
             }
@@ -882,7 +900,12 @@ fn pair_stage<const D: bool, const R: bool, const J: bool>(
                 roll_response: resp,
             };
             match interact::<D, R, J>(pc, &c, h, dt) {
-                None => {}
+                None => {
+                    if was {
+                        *o = PairOut::default();
+                        *oj = PairOutJ::default();
+                    }
+                }
                 Some(cf) => {
                     let f = nrm * cf.f_n + cf.f_t;
                     let nxf = nrm.cross(&cf.f_t);
@@ -891,7 +914,8 @@ fn pair_stage<const D: bool, const R: bool, const J: bool>(
                         ti += cf.roll * di;
                         tj -= cf.roll * dj;
                     }
-                    *o = PairOut { f, ti, tj, ovl: delta / ri.min(rj) };
+                    *o = PairOut { f, ti, ovl: delta / ri.min(rj) };
+                    *oj = PairOutJ { f: -f, t: tj };
                 }
             }
         }

@@ -4,11 +4,14 @@
 //! about the principal axes (Dullweber, Leimkuhler & McLachlan 1997, "NO_SQUISH"
 //! ordering x–y–z–y–x). The splitting conserves angular momentum exactly and
 //! keeps the energy error bounded (second order), using the full principal
-//! inertia of the union, not a scalar.
+//! inertia of the union, not a scalar. Each sub-rotation by φ about a
+//! principal axis uses the Cayley (rational) form, an exact rotation by
+//! 2·atan(φ/2) = φ + O(φ³): no trigonometry, still orthogonal (so angular
+//! momentum stays exact) and still second order.
 
 use crate::dem::clump::ClumpTemplate;
 use crate::dem::particles::BodyKin;
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
 /// Angular velocity (world) from angular momentum (world), orientation and
 /// principal inertia.
@@ -24,9 +27,11 @@ pub fn rotate_free(q: &mut UnitQuaternion<f64>, l: &Vector3<f64>, inertia: &Vect
     let mut pi = q.inverse_transform_vector(l);
     let h = 0.5 * dt;
     for (axis, step) in [(0usize, h), (1, h), (2, dt), (1, h), (0, h)] {
-        let ang = pi[axis] / inertia[axis] * step;
-        let ax = Vector3::ith_axis(axis);
-        let r = UnitQuaternion::from_axis_angle(&ax, ang);
+        let half = 0.5 * pi[axis] / inertia[axis] * step;
+        let c = 1.0 / (1.0 + half * half).sqrt();
+        let mut v = Vector3::zeros();
+        v[axis] = half * c;
+        let r = UnitQuaternion::new_unchecked(Quaternion::from_parts(c, v));
         pi = r.inverse_transform_vector(&pi);
         *q *= r;
     }

@@ -342,7 +342,12 @@ impl World {
         let n = self.st.particles.n_spheres();
         self.st.geo_start.resize(n + 1, *self.st.geo_start.last().unwrap());
         self.st.list.valid = false;
-        self.st.forces_ready = false;
+        // Once running, a new body joins at the next force evaluation (its first
+        // half kick sees no contact force); re-evaluating now would advance
+        // every contact history twice.
+        if self.st.steps == 0 {
+            self.st.forces_ready = false;
+        }
         Ok(tag)
     }
 
@@ -350,7 +355,9 @@ impl World {
     pub fn add_geometry(&mut self, g: Box<dyn GeometryBody>) -> usize {
         self.geometry.push(g);
         self.st.loads.push(GeometryLoad::default());
-        self.st.forces_ready = false;
+        if self.st.steps == 0 {
+            self.st.forces_ready = false;
+        }
         self.geometry.len() - 1
     }
 
@@ -367,7 +374,9 @@ impl World {
 
     /// Freeze (`false`) or wake (`true`) a body by tag. A frozen body is not
     /// integrated and has zero velocity, but other bodies still touch it and
-    /// its contact histories are kept. Freezing discards its velocity.
+    /// its contact histories are kept. Freezing discards its velocity and keeps
+    /// its last contact force, which is what it gets on waking. Cheap to call
+    /// for many bodies between steps: waking only marks the list for one rebuild.
     pub fn set_active(&mut self, tag: u32, active: bool) {
         let p = &mut self.st.particles;
         let b = p.index_of_tag[tag as usize] as usize;
@@ -381,8 +390,6 @@ impl World {
             k.vel = Vector3::zeros();
             k.angmom = Vector3::zeros();
             k.omega = Vector3::zeros();
-            p.body_force[b] = Vector3::zeros();
-            p.body_torque[b] = Vector3::zeros();
         }
         for s in p.sphere_start[b] as usize..p.sphere_start[b + 1] as usize {
             p.s_active[s] = active;
@@ -393,9 +400,10 @@ impl World {
                 p.s_omega[s] = Vector3::zeros();
             }
         }
-        // Frozen–frozen pairs are not listed, so waking needs a new list.
-        self.st.list.valid = false;
-        self.st.forces_ready = false;
+        if active {
+            // Frozen–frozen pairs are not listed: the woken body needs them back.
+            self.st.list.valid = false;
+        }
     }
 
     /// Set a body's velocity and angular velocity (world frame).
@@ -412,7 +420,6 @@ impl World {
             p.s_vel[s] = vel + omega.cross(&p.s_arm[s]);
             p.s_omega[s] = omega;
         }
-        self.st.forces_ready = false;
     }
 
     /// Kinematics of a body by tag.
@@ -878,6 +885,11 @@ fn pair_stage<const D: bool, const R: bool, const J: bool>(
                 }
                 continue;
             }
+            let inv_m = p.s_inv_mass[i] + p.s_inv_mass[j];
+            if inv_m == 0.0 {
+                // Both frozen (until the next build drops the pair): nothing moves.
+                continue;
+            }
             let dist = d2.sqrt();
             let nrm = d / dist;
             let delta = sum - dist;
@@ -894,7 +906,7 @@ fn pair_stage<const D: bool, const R: bool, const J: bool>(
                 n: nrm,
                 delta,
                 r_star: ri * rj / sum,
-                m_star: 1.0 / (p.s_inv_mass[i] + p.s_inv_mass[j]),
+                m_star: 1.0 / inv_m,
                 v_rel: vi - vj,
                 w_rel: p.s_omega[i] - p.s_omega[j],
                 roll_response: resp,

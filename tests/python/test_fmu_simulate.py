@@ -51,9 +51,10 @@ def ramp_signals():
     for s, beta in enumerate(BETAS):
         t0 = s * SEG
         va, vb = v_for_slip(I0, beta), v_for_slip(I1, beta)
-        rows += [(t0, va, OMEGA, beta), (t0 + RAMP, vb, OMEGA, beta), (t0 + SEG, vb, OMEGA, beta)]
+        rows += [(t0, va, OMEGA, beta, 0.25), (t0 + RAMP, vb, OMEGA, beta, 0.25),
+                 (t0 + SEG, vb, OMEGA, beta, 0.25)]
     rows = rows[:-1]  # the last segment ends at the stop time
-    dtype = [("time", float), ("v_travel", float), ("omega", float), ("slip_angle", float)]
+    dtype = [("time", float), ("v_travel", float), ("omega", float), ("slip_angle", float), ("z", float)]
     return np.array(rows, dtype=dtype)
 
 
@@ -225,3 +226,34 @@ def test_output_filter_averages_over_its_window(fmu_path):
     for k in range(6, len(res)):
         m = np.mean(raw["drawbar_pull"][k - 4:k + 1])
         assert res["drawbar_pull"][k] == pytest.approx(m, rel=1e-9), k
+
+
+def test_material_from_a_material_file(fmu_path, unzipdir):
+    """material = path#name reads a material file (here the FMU's own resources file)."""
+    import os
+    spec = os.path.join(unzipdir, "resources", "materials.txt") + "#1111"
+    res = fmpy.simulate_fmu(fmu_path, stop_time=0.02, output_interval=DT,
+                            start_values={"material": spec}, output=OUTPUTS)
+    i = slip_of(0.0976 * (1 - 0.216), OMEGA, 0.0)
+    want = ref.evaluate_load(ref.PRESETS["1111"], R, B, W, i, 0.0)
+    for row in res:
+        check_outputs({n: row[n] for n in OUTPUTS}, want, where=f"t={row['time']}")
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "known issue: the bekker.* start values in modelDescription.xml are 1311's Table 4 preset, "
+    "and a parameter the master sets (even to its start value) overrides the material's preset; "
+    "a master that writes every start value (as many importers do) silently gets 1311's Bekker "
+    "parameters with material = 1111"))
+def test_setting_parameters_to_their_start_values_changes_nothing(unzipdir, md):
+    from conftest import Slave, step_and_check
+    s = Slave(unzipdir, md)
+    starts = {v.name: v.start for v in md.modelVariables
+              if v.causality == "parameter" and v.start is not None}
+    starts["material"] = "1111"
+    s.init(params=starts)
+    try:
+        step_and_check(s, v_for_slip(0.2, 0.0), OMEGA, 0.0, material="1111")
+    finally:
+        s.fmu.terminate()
+        s.free()

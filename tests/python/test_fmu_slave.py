@@ -110,6 +110,8 @@ def test_wrong_type_access_is_refused(slave_factory):
     expect_error(s, s.fmu.getInteger, [s.vr["Fx"]], contains=["fmi2GetInteger", "Fx"])
     expect_error(s, s.fmu.getReal, [s.vr["material"]], contains=["fmi2GetReal", "material"])
     expect_error(s, s.fmu.setString, [s.vr["v_travel"]], ["x"], contains=["fmi2SetString", "v_travel"])
+    expect_error(s, s.fmu.setInteger, [s.vr["v_travel"]], [1], contains=["fmi2SetInteger", "v_travel"])
+    expect_error(s, s.fmu.setReal, [s.vr["drive_mode"]], [1.0], contains=["fmi2SetReal", "drive_mode"])
     step_and_check(s, V, OMEGA, 0.0)
 
 
@@ -135,6 +137,16 @@ def test_setting_an_output_is_refused(slave_factory):
     expect_error(s, s.fmu.setInteger, [s.vr["dem.contacts"]], [3], contains=["dem.contacts", "output"])
     assert s.get("Fx") == fx
     step_and_check(s, V6, OMEGA, 6 * DEG)
+
+
+def test_null_string_is_refused(slave_factory):
+    s = slave_factory()
+    s.fmu.setupExperiment(startTime=0.0)
+    s.fmu.enterInitializationMode()
+    expect_error(s, s.fmu.setString, [s.vr["material"]], [None], contains=["material", "NULL"])
+    assert s.fmu.getString([s.vr["material"]]) == [b"1311"]
+    s.fmu.exitInitializationMode()
+    step_and_check(s, V, OMEGA, 0.0)
 
 
 def test_out_of_range_enumeration_is_refused(slave_factory):

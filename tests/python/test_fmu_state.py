@@ -1,6 +1,7 @@
 """FMU state (get/set, serialize/deserialize), communication steps, several
 instances, reset and the status calls."""
 
+import ctypes
 import math
 import struct
 import threading
@@ -49,7 +50,7 @@ def test_get_set_state_rollback_reproduces_outputs_bitwise(slave_factory):
     s.fmu.setFMUstate(state)
     s.time = t0
     assert run(s, range(10, 20)) == first[:10]
-    s.fmu.fmi2GetFMUstate(s.fmu.component, __import__("ctypes").byref(state))  # update in place
+    s.fmu.fmi2GetFMUstate(s.fmu.component, ctypes.byref(state))  # update in place
     t1 = s.time
     later = run(s, range(20, 30))
     s.fmu.setFMUstate(state)
@@ -74,8 +75,8 @@ def test_rollback_past_a_no_set_prior_promise_is_refused(slave_factory):
     # refused: the instance is unchanged and keeps stepping
     assert s.fmu.getRealStatus(fmi2LastSuccessfulTime) == s.time
     run(s, range(8, 9), no_prior=True)
-    # a state at t_at is not prior to the promise of the step from t_at ... but the
-    # later steps promised t_at + h etc., so it is refused too now
+    # the steps after t_at promised not to go back before their own start, so
+    # the state at t_at is refused now too
     expect_error(s, s.fmu.setFMUstate, at_t, contains=["noSetFMUStatePriorToCurrentPoint"])
     # a fresh state at the current point can be restored after a step that promised it
     here = s.fmu.getFMUstate()

@@ -2,3 +2,4 @@
 //! bed. Knows nothing of FMI.
 
 pub mod mesh;
+pub mod wheel;

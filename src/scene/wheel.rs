@@ -1,0 +1,678 @@
+//! The paper's scene: a faceted rigid wheel driven through a DEM soil bed with
+//! forward and side slip (section 4), every drive mode, start-up without a
+//! shock, six-axis load, sinkage, stress profiles, and an active zone.
+//!
+//! Frames (DESIGN §2): ground x along travel, y left, z up, the undisturbed
+//! surface at z = 0. The wheel heading is yawed by the side-slip angle beta;
+//! the wheel frame has x along the heading, y along the spin axis.
+//!
+//! Choices, and why:
+//! - **The mesh does not spin.** The wheel mesh keeps its orientation (heading
+//!   only) and the spin enters through the surface velocity ω × (p − c) that
+//!   the contact law sees. A cylinder is invariant under rotation about its
+//!   axis, so the soil feels the same surface to within the chord sag
+//!   (0.25 mm for 72 facets on the paper's wheel), without the facet-passing
+//!   vibration of a rotating faceted mesh.
+//! - **Wheel dynamics** per DEM step, symplectic Euler on the free degrees of
+//!   freedom: z under the load (vertical_mode = load; mass = load/g), omega
+//!   (towed; inertia m r²/2, no driving torque), v_travel (self_propelled; no
+//!   drawbar load). The soil load of step k drives the velocity used in step
+//!   k + 1.
+//! - **Start-up** (`settle_time`, `ramp_time`): the wheel starts with its lowest
+//!   point 2 mm above the surface, at rest. During `settle_time` it is lowered
+//!   quasi-statically: its vertical speed is proportional to the imbalance
+//!   between the soil's vertical force and a load that ramps from 0 to
+//!   `wheel.load` over the first half of `settle_time` (0.2 m/s per wheel load
+//!   of imbalance), so it never falls onto the bed. In position mode it moves
+//!   towards the input height at most 0.2 m/s. Then v_travel and omega ramp
+//!   linearly from 0 to their inputs over `ramp_time`; after that the inputs
+//!   apply as given.
+//! - **Communication steps** are covered by whole DEM steps; the part of a
+//!   step that is not a multiple of the DEM step is carried to the next one
+//!   (always less than one DEM step), so the DEM step stays at its stable value.
+//! - **Outputs** are averages over the DEM steps of the communication step.
+
+use crate::dem::{ClumpTemplate, GeometryBody, Material, PlaneWall, World, WorldConfig};
+use crate::dem::geometry::BodyMotion;
+use crate::geom::{wheel_mesh, Pose, SurfaceContact, TriMesh};
+use nalgebra::{UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+const G: f64 = 9.81;
+/// Quasi-static lowering: vertical speed per wheel load of force imbalance.
+const SETTLE_SPEED: f64 = 0.2;
+/// Gap between the wheel's lowest point and the surface at the start.
+const START_GAP: f64 = 0.002;
+
+/// A faceted wheel whose mesh keeps its heading; the spin is in its velocity field.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct WheelBody {
+    /// Mesh in the wheel frame: axis along y, centred at the origin.
+    pub mesh: TriMesh,
+    /// Wheel centre, world frame.
+    pub centre: Vector3<f64>,
+    /// Heading yaw from ground x [rad] (the side-slip angle).
+    pub heading: f64,
+    /// Velocity of the centre.
+    pub velocity: Vector3<f64>,
+    /// Spin rate about the wheel's y axis [rad/s].
+    pub spin: f64,
+    /// Largest distance of a mesh vertex from the centre.
+    pub extent: f64,
+}
+
+impl WheelBody {
+    /// The wheel frame's rotation.
+    pub fn rotation(&self) -> UnitQuaternion<f64> {
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.heading)
+    }
+    /// Placement of the mesh.
+    pub fn pose(&self) -> Pose {
+        Pose::new(self.rotation(), self.centre)
+    }
+    /// Spin axis in the world.
+    pub fn axis(&self) -> Vector3<f64> {
+        self.rotation() * Vector3::y()
+    }
+    /// Heading in the world.
+    pub fn forward(&self) -> Vector3<f64> {
+        self.rotation() * Vector3::x()
+    }
+    /// Height of the mesh's lowest point.
+    pub fn lowest_z(&self) -> f64 {
+        let pose = self.pose();
+        self.mesh.vertices().iter().map(|v| pose.transform_point(v).z).fold(f64::INFINITY, f64::min)
+    }
+}
+
+impl GeometryBody for WheelBody {
+    fn contacts(&self, centre: &Vector3<f64>, radius: f64, margin: f64, out: &mut Vec<SurfaceContact>) {
+        let from = out.len();
+        self.mesh.sphere_contacts_posed(&self.pose(), *centre, radius + margin.max(0.0), out);
+        if margin > 0.0 {
+            for c in &mut out[from..] {
+                c.overlap -= margin;
+            }
+        }
+    }
+    fn motion(&self) -> BodyMotion {
+        BodyMotion { reference: self.centre, velocity: self.velocity, angular_velocity: self.spin * self.axis() }
+    }
+    fn bounds(&self) -> Option<(Vector3<f64>, Vector3<f64>)> {
+        let e = Vector3::repeat(self.extent);
+        Some((self.centre - e, self.centre + e))
+    }
+    fn advance(&mut self, dt: f64) {
+        self.centre += self.velocity * dt;
+    }
+    fn state(&self) -> Vec<f64> {
+        let mut v = Vec::with_capacity(8);
+        v.extend_from_slice(self.centre.as_slice());
+        v.push(self.heading);
+        v.extend_from_slice(self.velocity.as_slice());
+        v.push(self.spin);
+        v
+    }
+    fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
+        if s.len() != 8 {
+            return Err(format!("wheel state has {} numbers, expected 8", s.len()));
+        }
+        self.centre = Vector3::new(s[0], s[1], s[2]);
+        self.heading = s[3];
+        self.velocity = Vector3::new(s[4], s[5], s[6]);
+        self.spin = s[7];
+        Ok(())
+    }
+}
+
+fn wheel_of(world: &World, id: usize) -> &WheelBody {
+    let any: &dyn std::any::Any = world.geometry(id);
+    any.downcast_ref::<WheelBody>().expect("geometry body is the wheel")
+}
+
+/// Which velocities are given.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Drive {
+    /// v_travel and omega given.
+    Prescribed,
+    /// omega free, no driving torque.
+    Towed,
+    /// v_travel free, no drawbar load.
+    SelfPropelled,
+}
+
+/// The soil bin: x in [0, length], y in [−width/2, width/2], floor at −depth.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Bin {
+    /// Length along x.
+    pub length: f64,
+    /// Width along y.
+    pub width: f64,
+    /// Soil depth.
+    pub depth: f64,
+}
+
+/// How to build the scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneConfig {
+    /// Wheel diameter.
+    pub diameter: f64,
+    /// Wheel width.
+    pub width: f64,
+    /// Rim facets.
+    pub facets: usize,
+    /// Vertical load [N]; also sets the wheel mass (load/g).
+    pub load: f64,
+    /// Drive mode.
+    pub drive: Drive,
+    /// `true`: z is an input; `false`: z free under the load.
+    pub position_mode: bool,
+    /// DEM step as a fraction of the Rayleigh step.
+    pub dt_fraction: f64,
+    /// Worker threads (None: all cores).
+    pub threads: Option<usize>,
+    /// Active-zone half-size in wheel radii (infinite: the whole bed is active).
+    pub active_zone: f64,
+    /// Start position of the wheel centre along x.
+    pub x0: f64,
+    /// Settling time before the velocities ramp up.
+    pub settle_time: f64,
+    /// Ramp time of the velocities.
+    pub ramp_time: f64,
+    /// Bins of the stress profile over [−90°, 90°] from the bottom.
+    pub stress_bins: usize,
+    /// Largest overlap over radius before a step counts as unstable.
+    pub max_overlap_ratio: f64,
+}
+
+impl SceneConfig {
+    /// Defaults for the paper's wheel.
+    pub fn paper() -> Self {
+        SceneConfig {
+            diameter: 0.5349,
+            width: 0.1699,
+            facets: 72,
+            load: 980.33,
+            drive: Drive::Prescribed,
+            position_mode: false,
+            dt_fraction: 0.2,
+            threads: None,
+            active_zone: 2.5,
+            x0: 0.5,
+            settle_time: 0.5,
+            ramp_time: 0.5,
+            stress_bins: 36,
+            max_overlap_ratio: 0.3,
+        }
+    }
+}
+
+/// Inputs of one communication step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inputs {
+    /// Travel speed along ground x.
+    pub v_travel: f64,
+    /// Spin rate.
+    pub omega: f64,
+    /// Side-slip angle.
+    pub beta: f64,
+    /// Wheel centre height (position mode).
+    pub z: f64,
+}
+
+/// What the scene reports after a communication step.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Outputs {
+    /// Soil force on the wheel, wheel frame.
+    pub force: [f64; 3],
+    /// Soil moment on the wheel about its centre, wheel frame.
+    pub moment: [f64; 3],
+    /// Soil force along travel.
+    pub drawbar_pull: f64,
+    /// Soil force across travel (left).
+    pub side_force: f64,
+    /// Depth of the lowest point below the undisturbed surface.
+    pub sinkage: f64,
+    /// Slip ratio from the velocities in use.
+    pub slip: f64,
+    /// Spin rate in use.
+    pub omega: f64,
+    /// Travel speed in use.
+    pub v_travel: f64,
+    /// −My/r.
+    pub gross_traction: f64,
+    /// Eq. 16: rim-tangential contact forces times lever arm, over r.
+    pub gross_traction_eq16: f64,
+    /// Entry angle from the bottom, forward.
+    pub entry_angle: f64,
+    /// Exit angle from the bottom, backward.
+    pub exit_angle: f64,
+    /// Wheel contacts (last DEM step).
+    pub contacts: usize,
+    /// Active particles.
+    pub active: usize,
+    /// Kinetic energy of the active soil.
+    pub kinetic_energy: f64,
+    /// Largest overlap over radius.
+    pub max_overlap_ratio: f64,
+    /// Wheel centre height.
+    pub z: f64,
+    /// Wheel centre along x.
+    pub x: f64,
+}
+
+/// Normal and shear stress along the contact patch, accumulated over DEM steps.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct StressProfile {
+    /// Sum of normal force per bin over the accumulated steps.
+    pub normal: Vec<f64>,
+    /// Sum of rim-tangential force per bin (positive where it resists the spin).
+    pub shear: Vec<f64>,
+    /// DEM steps accumulated.
+    pub steps: u64,
+}
+
+impl StressProfile {
+    /// Bin centres [rad] (0 = bottom, positive = forward, the entry side).
+    pub fn angles(&self) -> Vec<f64> {
+        let n = self.normal.len();
+        (0..n).map(|k| -std::f64::consts::FRAC_PI_2 + (k as f64 + 0.5) * std::f64::consts::PI / n as f64).collect()
+    }
+    /// Mean stresses [Pa] per bin: force per step over the bin's rim area r·dθ·b.
+    pub fn stresses(&self, r: f64, b: f64) -> (Vec<f64>, Vec<f64>) {
+        let n = self.normal.len();
+        let area = r * std::f64::consts::PI / n as f64 * b;
+        let k = 1.0 / (area * self.steps.max(1) as f64);
+        (self.normal.iter().map(|x| x * k).collect(), self.shear.iter().map(|x| x * k).collect())
+    }
+}
+
+/// Everything of the scene that is not in the world.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct SceneState {
+    /// Simulated time of the DEM.
+    t: f64,
+    /// Communication time not yet covered by DEM steps.
+    carry: f64,
+    /// Wheel vertical speed (dynamic phase).
+    vz: f64,
+    /// Free spin (towed) or travel speed (self-propelled).
+    free: f64,
+    /// Wheel x at the last active-zone update (NaN: never).
+    zone_x: f64,
+    stress: StressProfile,
+    last: Outputs,
+}
+
+/// Why a step failed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneError {
+    /// What happened and what to do.
+    pub message: String,
+    /// The state is ruined: only a restore or a reset helps.
+    pub fatal: bool,
+}
+
+/// The wheel in the bed.
+pub struct WheelScene {
+    world: World,
+    wheel: usize,
+    cfg: SceneConfig,
+    bin: Bin,
+    tags: Vec<u32>,
+    st: SceneState,
+    mass: f64,
+    inertia: f64,
+    radius: f64,
+}
+
+impl WheelScene {
+    /// Build the scene from a settled bed: `bodies` as (template, centre, orientation).
+    pub fn new(
+        cfg: SceneConfig,
+        material: Material,
+        templates: Vec<ClumpTemplate>,
+        bodies: &[(u32, Vector3<f64>, UnitQuaternion<f64>)],
+        bin: Bin,
+    ) -> Result<WheelScene, String> {
+        let r = cfg.diameter / 2.0;
+        for (name, v) in [("wheel diameter", cfg.diameter), ("wheel width", cfg.width), ("load", cfg.load),
+                          ("settle time", cfg.settle_time + 1.0), ("ramp time", cfg.ramp_time + 1.0), ("active zone", cfg.active_zone)] {
+            if !(v.is_finite() || (name == "active zone" && v == f64::INFINITY)) || v <= 0.0 {
+                return Err(format!("{name} = {v} must be finite and > 0"));
+            }
+        }
+        if cfg.x0 - r < 0.0 || cfg.x0 + r > bin.length {
+            return Err(format!("wheel start x0 = {} m does not fit the {} m bin with radius {r} m", cfg.x0, bin.length));
+        }
+        if cfg.width >= bin.width {
+            return Err(format!("wheel width {} m does not fit the {} m wide bin", cfg.width, bin.width));
+        }
+        let mut wc = WorldConfig::new(material, templates);
+        wc.dt_fraction = cfg.dt_fraction;
+        wc.threads = cfg.threads;
+        let mut world = World::new(wc)?;
+        let mut tags = Vec::with_capacity(bodies.len());
+        for (t, p, q) in bodies {
+            tags.push(world.add_body(*t as usize, *p, Vector3::zeros(), *q, Vector3::zeros())?);
+        }
+        let (l, w, d) = (bin.length, bin.width, bin.depth);
+        world.add_geometry(Box::new(PlaneWall::new(Vector3::new(0.0, 0.0, -d), Vector3::z())));
+        world.add_geometry(Box::new(PlaneWall::new(Vector3::new(0.0, -w / 2.0, 0.0), Vector3::y())));
+        world.add_geometry(Box::new(PlaneWall::new(Vector3::new(0.0, w / 2.0, 0.0), -Vector3::y())));
+        world.add_geometry(Box::new(PlaneWall::new(Vector3::new(0.0, 0.0, 0.0), Vector3::x())));
+        world.add_geometry(Box::new(PlaneWall::new(Vector3::new(l, 0.0, 0.0), -Vector3::x())));
+        let mesh = wheel_mesh(cfg.diameter, cfg.width, cfg.facets).map_err(|e| e.to_string())?;
+        let extent = mesh.vertices().iter().map(|v| v.norm()).fold(0.0, f64::max);
+        let mut body = WheelBody { mesh, centre: Vector3::new(cfg.x0, 0.0, r), heading: 0.0, velocity: Vector3::zeros(), spin: 0.0, extent };
+        let low = body.lowest_z();
+        body.centre.z += START_GAP - low;
+        let wheel = world.add_geometry(Box::new(body));
+        let mass = cfg.load / G;
+        let st = SceneState {
+            t: 0.0,
+            carry: 0.0,
+            vz: 0.0,
+            free: 0.0,
+            zone_x: f64::NAN,
+            stress: StressProfile { normal: vec![0.0; cfg.stress_bins], shear: vec![0.0; cfg.stress_bins], steps: 0 },
+            last: Outputs::default(),
+        };
+        let mut s = WheelScene { world, wheel, bin, tags, st, mass, inertia: 0.5 * mass * r * r, radius: r, cfg };
+        s.update_zone(true);
+        Ok(s)
+    }
+
+    /// The DEM world (for diagnostics and output).
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The wheel body.
+    pub fn wheel(&self) -> &WheelBody {
+        wheel_of(&self.world, self.wheel)
+    }
+
+    fn wheel_mut(&mut self) -> &mut WheelBody {
+        self.world.geometry_as::<WheelBody>(self.wheel).expect("wheel body")
+    }
+
+    /// Simulated time.
+    pub fn time(&self) -> f64 {
+        self.st.t
+    }
+
+    /// The DEM step.
+    pub fn dt(&self) -> f64 {
+        self.world.dt()
+    }
+
+    /// Outputs of the last communication step.
+    pub fn outputs(&self) -> Outputs {
+        self.st.last
+    }
+
+    /// The stress profile accumulated since the last [`WheelScene::take_stress`].
+    pub fn take_stress(&mut self) -> StressProfile {
+        let n = self.cfg.stress_bins;
+        std::mem::replace(&mut self.st.stress, StressProfile { normal: vec![0.0; n], shear: vec![0.0; n], steps: 0 })
+    }
+
+    /// Wheel radius.
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
+    /// Freeze the particles outside the zone around the wheel, wake those inside.
+    /// Done again only after the wheel has moved a tenth of its radius, since
+    /// every change costs a neighbour-list rebuild.
+    fn update_zone(&mut self, force: bool) {
+        if self.cfg.active_zone == f64::INFINITY {
+            return;
+        }
+        let c = self.wheel().centre;
+        if !force && (c.x - self.st.zone_x).abs() < 0.1 * self.radius {
+            return;
+        }
+        self.st.zone_x = c.x;
+        let half = self.cfg.active_zone * self.radius;
+        let mut changes = Vec::new();
+        for &tag in &self.tags {
+            let p = self.world.body(tag).pos;
+            changes.push((tag, (p.x - c.x).abs() <= half && (p.y - c.y).abs() <= half));
+        }
+        for (tag, a) in changes {
+            self.world.set_active(tag, a);
+        }
+    }
+
+    fn ramp(&self) -> f64 {
+        ((self.st.t - self.cfg.settle_time) / self.cfg.ramp_time.max(1e-12)).clamp(0.0, 1.0)
+    }
+
+    /// Set the wheel's velocities for the next DEM step from the inputs, the
+    /// start-up sequence and the load of the last step.
+    fn control(&mut self, inp: &Inputs, force: Vector3<f64>, moment: Vector3<f64>, h_comm: f64) {
+        let dt = self.world.dt();
+        let s = self.ramp();
+        let settling = self.st.t < self.cfg.settle_time;
+        let (m, w) = (self.mass, self.cfg.load);
+        let axis = self.wheel().axis();
+        let z_now = self.wheel().centre.z;
+        // Vertical.
+        let vz = if self.cfg.position_mode {
+            let target = inp.z;
+            let v = (target - z_now) / if settling { dt } else { h_comm.max(dt) };
+            if settling { v.clamp(-SETTLE_SPEED, SETTLE_SPEED) } else { v }
+        } else if settling {
+            let ramp = (self.st.t / (0.5 * self.cfg.settle_time).max(1e-12)).min(1.0);
+            let v = (force.z - ramp * w) / w * SETTLE_SPEED;
+            self.st.vz = v;
+            v
+        } else {
+            self.st.vz += dt * (force.z - w) / m;
+            self.st.vz
+        };
+        // Spin and travel.
+        let (v, omega) = match self.cfg.drive {
+            Drive::Prescribed => (s * inp.v_travel, s * inp.omega),
+            Drive::Towed => {
+                if !settling {
+                    self.st.free += dt * moment.dot(&axis) / self.inertia;
+                }
+                (s * inp.v_travel, self.st.free)
+            }
+            Drive::SelfPropelled => {
+                if !settling {
+                    self.st.free += dt * force.x / m;
+                }
+                (self.st.free, s * inp.omega)
+            }
+        };
+        let wb = self.wheel_mut();
+        wb.heading = inp.beta;
+        wb.velocity = Vector3::new(v, 0.0, vz);
+        wb.spin = omega;
+    }
+
+    /// Advance by the communication step `h` with `inp`.
+    pub fn advance(&mut self, h: f64, inp: &Inputs) -> Result<Outputs, SceneError> {
+        let dt = self.world.dt();
+        let total = h + self.st.carry;
+        let n = (total / dt + 1e-9).floor() as usize;
+        self.st.carry = (total - n as f64 * dt).max(0.0);
+        let r = self.radius;
+        let mut sum_f = Vector3::zeros();
+        let mut sum_m = Vector3::zeros();
+        let mut sum_t16 = 0.0;
+        let mut load = self.world.geometry_load(self.wheel);
+        for _ in 0..n {
+            self.control(inp, load.force, load.moment, h);
+            self.world.step_n(1);
+            self.st.t += dt;
+            load = self.world.geometry_load(self.wheel);
+            sum_f += load.force;
+            sum_m += load.moment;
+            sum_t16 += self.accumulate_contacts();
+            self.update_zone(false);
+        }
+        let wb = self.wheel().clone();
+        let k = 1.0 / n.max(1) as f64;
+        let (f, mo) = if n > 0 { (sum_f * k, sum_m * k) } else { (self.last_world_force(), self.last_world_moment()) };
+        let rot = wb.rotation();
+        let fw = rot.inverse_transform_vector(&f);
+        let mw = rot.inverse_transform_vector(&mo);
+        let stab = self.world.stability();
+        let (entry, exit, contacts) = self.patch_angles();
+        let v = wb.velocity.x;
+        let slip = crate::soil::slip_ratio(v, wb.spin, wb.heading, r).unwrap_or(0.0);
+        let out = Outputs {
+            force: [fw.x, fw.y, fw.z],
+            moment: [mw.x, mw.y, mw.z],
+            drawbar_pull: f.x,
+            side_force: f.y,
+            sinkage: -wb.lowest_z(),
+            slip,
+            omega: wb.spin,
+            v_travel: v,
+            gross_traction: -mw.y / r,
+            gross_traction_eq16: if n > 0 { sum_t16 * k / r } else { self.st.last.gross_traction_eq16 },
+            entry_angle: entry,
+            exit_angle: exit,
+            contacts,
+            active: self.world.particles().body_active.iter().filter(|a| **a).count(),
+            kinetic_energy: stab.kinetic_energy,
+            max_overlap_ratio: stab.max_overlap_ratio,
+            z: wb.centre.z,
+            x: wb.centre.x,
+        };
+        self.check(&out, stab.non_finite)?;
+        self.st.last = out;
+        Ok(out)
+    }
+
+    fn last_world_force(&self) -> Vector3<f64> {
+        let o = &self.st.last;
+        self.wheel().rotation() * Vector3::new(o.force[0], o.force[1], o.force[2])
+    }
+
+    fn last_world_moment(&self) -> Vector3<f64> {
+        let o = &self.st.last;
+        self.wheel().rotation() * Vector3::new(o.moment[0], o.moment[1], o.moment[2])
+    }
+
+    /// Stress bins and eq. 16 from the wheel's contacts of the last DEM step;
+    /// returns the eq. 16 torque (positive where it resists the spin).
+    fn accumulate_contacts(&mut self) -> f64 {
+        let wb = wheel_of(&self.world, self.wheel);
+        let (c, axis, fwd) = (wb.centre, wb.axis(), wb.forward());
+        let spin_sign = if wb.spin < 0.0 { -1.0 } else { 1.0 };
+        let n = self.cfg.stress_bins;
+        let mut t16 = 0.0;
+        let st = &mut self.st.stress;
+        for gc in self.world.geometry_contacts().iter().filter(|g| g.geometry as usize == self.wheel) {
+            // Forces on the wheel are the reaction of those on the sphere.
+            let fn_w = -gc.f_normal;
+            let ft_w = -gc.f_tangential;
+            let d = gc.point - c;
+            let d_plane = d - axis * d.dot(&axis);
+            // Moment of the tangential force about the axis; a force that
+            // resists the spin gives a moment against it.
+            let m_axis = d.cross(&ft_w).dot(&axis);
+            t16 += -spin_sign * m_axis;
+            let theta = fwd.dot(&d_plane).atan2(-d_plane.z);
+            let k = ((theta + std::f64::consts::FRAC_PI_2) / std::f64::consts::PI * n as f64).floor();
+            if k >= 0.0 && (k as usize) < n {
+                let k = k as usize;
+                st.normal[k] += fn_w.norm();
+                let lever = d_plane.norm().max(1e-12);
+                st.shear[k] += -spin_sign * m_axis / lever;
+            }
+        }
+        st.steps += 1;
+        t16
+    }
+
+    /// Entry and exit angles (from the bottom, forward and backward) of the
+    /// wheel's contacts carrying more than 2 % of the largest contact force.
+    fn patch_angles(&self) -> (f64, f64, usize) {
+        let wb = self.wheel();
+        let (c, axis, fwd) = (wb.centre, wb.axis(), wb.forward());
+        let cs: Vec<_> = self.world.geometry_contacts().iter().filter(|g| g.geometry as usize == self.wheel).collect();
+        let fmax = cs.iter().map(|g| g.f_normal.norm()).fold(0.0, f64::max);
+        let (mut entry, mut exit) = (0.0f64, 0.0f64);
+        for g in &cs {
+            if g.f_normal.norm() < 0.02 * fmax {
+                continue;
+            }
+            let d = g.point - c;
+            let d = d - axis * d.dot(&axis);
+            let theta = fwd.dot(&d).atan2(-d.z);
+            entry = entry.max(theta);
+            exit = exit.max(-theta);
+        }
+        (entry, exit, cs.len())
+    }
+
+    fn check(&self, o: &Outputs, non_finite: bool) -> Result<(), SceneError> {
+        let finite = o.force.iter().chain(o.moment.iter()).all(|x| x.is_finite())
+            && [o.sinkage, o.gross_traction, o.gross_traction_eq16, o.kinetic_energy, o.z].iter().all(|x| x.is_finite());
+        if non_finite || !finite {
+            return Err(SceneError {
+                message: "the DEM went unstable: non-finite positions or forces. Remedy: a smaller dem.dt_fraction (e.g. half), then restore an earlier FMU state or reset".into(),
+                fatal: true,
+            });
+        }
+        if o.max_overlap_ratio > self.cfg.max_overlap_ratio {
+            return Err(SceneError {
+                message: format!(
+                    "the DEM went unstable: an overlap of {:.3} of a sphere radius (limit {}). Remedy: a smaller dem.dt_fraction, or lower wheel speeds; then restore an earlier FMU state or reset",
+                    o.max_overlap_ratio, self.cfg.max_overlap_ratio
+                ),
+                fatal: true,
+            });
+        }
+        let m_bed: f64 = self.bed_mass();
+        if o.kinetic_energy > m_bed * G * self.radius * 10.0 {
+            return Err(SceneError {
+                message: format!(
+                    "the DEM went unstable: the soil's kinetic energy {:.3e} J exceeds ten times its weight times the wheel radius. Remedy: a smaller dem.dt_fraction",
+                    o.kinetic_energy
+                ),
+                fatal: true,
+            });
+        }
+        let wb = self.wheel();
+        if wb.centre.x + self.radius > self.bin.length - 0.01 || wb.centre.x - self.radius < 0.01 {
+            return Err(SceneError {
+                message: format!("the wheel reached the end of the {} m bin at x = {:.3} m: use a longer dem.bed_length or a shorter run", self.bin.length, wb.centre.x),
+                fatal: false,
+            });
+        }
+        Ok(())
+    }
+
+    fn bed_mass(&self) -> f64 {
+        self.tags.iter().map(|&t| self.world.body_template(t).mass).sum()
+    }
+
+    /// Bytes of the whole scene state, for bitwise continuation.
+    pub fn save(&self) -> Vec<u8> {
+        bincode::serialize(&(self.world.save_bytes(), &self.st)).expect("scene state serialises")
+    }
+
+    /// Restore [`WheelScene::save`]; on error the scene is unchanged.
+    pub fn restore(&mut self, b: &[u8]) -> Result<(), String> {
+        let (w, st): (Vec<u8>, SceneState) = bincode::deserialize(b).map_err(|e| format!("scene state is corrupt: {e}"))?;
+        if st.stress.normal.len() != self.cfg.stress_bins {
+            return Err("scene state is of another configuration".into());
+        }
+        let backup = self.world.save_bytes();
+        if let Err(e) = self.world.restore_bytes(&w) {
+            self.world.restore_bytes(&backup).expect("own backup restores");
+            return Err(e);
+        }
+        self.st = st;
+        Ok(())
+    }
+}

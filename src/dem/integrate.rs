@@ -22,20 +22,63 @@ pub fn omega_of(q: &UnitQuaternion<f64>, l: &Vector3<f64>, inertia: &Vector3<f64
 }
 
 /// Free rotation over `dt` with the angular momentum held fixed in space.
+///
+/// Each sub-rotation turns the body-frame momentum π by the Cayley rotation of
+/// "angle" φ = π_k/I_k·h (cos = (1−u²)/(1+u²), sin = 2u/(1+u²), u = φ/2: one
+/// division, no trigonometry) and appends the matching unnormalised quaternion
+/// (1, u e_k); the orientation is normalised once at the end. Returns the new
+/// angular velocity in the world frame.
 #[inline]
-pub fn rotate_free(q: &mut UnitQuaternion<f64>, l: &Vector3<f64>, inertia: &Vector3<f64>, dt: f64) {
-    let mut pi = q.inverse_transform_vector(l);
+pub fn rotate_free(q: &mut UnitQuaternion<f64>, l: &Vector3<f64>, inertia: &Vector3<f64>, dt: f64) -> Vector3<f64> {
+    let (ix, iy, iz) = (1.0 / inertia.x, 1.0 / inertia.y, 1.0 / inertia.z);
+    let pi = q.inverse_transform_vector(l);
+    let (mut px, mut py, mut pz) = (pi.x, pi.y, pi.z);
+    let qq = q.quaternion();
+    let (mut w, mut x, mut y, mut z) = (qq.w, qq.i, qq.j, qq.k);
+    // Cayley factors of "angle" 2u: (cos, sin).
+    let cs = |u: f64| {
+        let d = 1.0 / (1.0 + u * u);
+        ((1.0 - u * u) * d, 2.0 * u * d)
+    };
+    // Scalar code with fixed axes: a dynamic axis index would go through
+    // memory and stall store forwarding in this dependent chain.
+    let rx = |h: f64, px: f64, py: &mut f64, pz: &mut f64, q: &mut (f64, f64, f64, f64)| {
+        let u = 0.5 * px * ix * h;
+        let (c, s) = cs(u);
+        let (a, b) = (*py, *pz);
+        *py = c * a + s * b;
+        *pz = -s * a + c * b;
+        let (w, x, y, z) = *q;
+        *q = (w - x * u, x + w * u, y + z * u, z - y * u);
+    };
+    let ry = |h: f64, py: f64, pz: &mut f64, px: &mut f64, q: &mut (f64, f64, f64, f64)| {
+        let u = 0.5 * py * iy * h;
+        let (c, s) = cs(u);
+        let (a, b) = (*pz, *px);
+        *pz = c * a + s * b;
+        *px = -s * a + c * b;
+        let (w, x, y, z) = *q;
+        *q = (w - y * u, x - z * u, y + w * u, z + x * u);
+    };
+    let rz = |h: f64, pz: f64, px: &mut f64, py: &mut f64, q: &mut (f64, f64, f64, f64)| {
+        let u = 0.5 * pz * iz * h;
+        let (c, s) = cs(u);
+        let (a, b) = (*px, *py);
+        *px = c * a + s * b;
+        *py = -s * a + c * b;
+        let (w, x, y, z) = *q;
+        *q = (w - z * u, x + y * u, y - x * u, z + w * u);
+    };
     let h = 0.5 * dt;
-    for (axis, step) in [(0usize, h), (1, h), (2, dt), (1, h), (0, h)] {
-        let half = 0.5 * pi[axis] / inertia[axis] * step;
-        let c = 1.0 / (1.0 + half * half).sqrt();
-        let mut v = Vector3::zeros();
-        v[axis] = half * c;
-        let r = UnitQuaternion::new_unchecked(Quaternion::from_parts(c, v));
-        pi = r.inverse_transform_vector(&pi);
-        *q *= r;
-    }
-    q.renormalize_fast();
+    let mut qt = (w, x, y, z);
+    rx(h, px, &mut py, &mut pz, &mut qt);
+    ry(h, py, &mut pz, &mut px, &mut qt);
+    rz(dt, pz, &mut px, &mut py, &mut qt);
+    ry(h, py, &mut pz, &mut px, &mut qt);
+    rx(h, px, &mut py, &mut pz, &mut qt);
+    (w, x, y, z) = qt;
+    *q = UnitQuaternion::new_normalize(Quaternion::new(w, x, y, z));
+    q.transform_vector(&Vector3::new(px * ix, py * iy, pz * iz))
 }
 
 /// First half of a step for one active body: half kick, drift, free rotation.
@@ -47,8 +90,7 @@ pub fn first_half(k: &mut BodyKin, t: &ClumpTemplate, f: &Vector3<f64>, tau: &Ve
     if t.is_single() {
         k.omega = k.angmom / t.inertia.x;
     } else {
-        rotate_free(&mut k.orient, &k.angmom, &t.inertia, dt);
-        k.omega = omega_of(&k.orient, &k.angmom, &t.inertia);
+        k.omega = rotate_free(&mut k.orient, &k.angmom, &t.inertia, dt);
     }
 }
 

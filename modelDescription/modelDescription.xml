@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{9d2b4c79-f4f1-cef3-34f1-d4af7fb1fd30}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{f5e63c2b-af89-ba64-b895-a809de44beb9}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WheelSoil" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -92,6 +92,12 @@
         <Item name="self_propelled" value="3" description="omega is an input, v_travel is free (no drawbar load)"/>
       </Enumeration>
     </SimpleType>
+    <SimpleType name="BekkerSource">
+      <Enumeration>
+        <Item name="material_preset" value="1" description="Table 4 preset of the chosen material"/>
+        <Item name="parameters" value="2" description="the bekker.* parameter values"/>
+      </Enumeration>
+    </SimpleType>
     <SimpleType name="VerticalMode">
       <Enumeration>
         <Item name="load" value="1" description="the wheel carries wheel.load; its height is free"/>
@@ -131,13 +137,16 @@
     <ScalarVariable name="output.filter_window" valueReference="8" description="Moving-average window for the force and moment outputs; 0 = no filter" causality="parameter" variability="fixed">
       <Real declaredType="Time" min="0.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="bekker.kc" valueReference="20" description="Cohesive modulus kc [N/m^(n+1)]; default: the material&apos;s Table 4 preset" causality="parameter" variability="fixed">
+    <ScalarVariable name="bekker.source" valueReference="19" description="Where the bekker.* parameters come from: 1 material_preset (Table 4 of the chosen material; bekker.* values are ignored), 2 parameters (the bekker.* values as set)" causality="parameter" variability="fixed">
+      <Enumeration declaredType="BekkerSource" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="bekker.kc" valueReference="20" description="Cohesive modulus kc [N/m^(n+1)]" causality="parameter" variability="fixed">
       <Real declaredType="BekkerKc" min="0.0" start="1.4"/>
     </ScalarVariable>
-    <ScalarVariable name="bekker.kphi" valueReference="21" description="Friction modulus kphi [N/m^(n+2)] (Table 4 prints kN); default: preset" causality="parameter" variability="fixed">
+    <ScalarVariable name="bekker.kphi" valueReference="21" description="Friction modulus kphi [N/m^(n+2)] (Table 4 prints kN)" causality="parameter" variability="fixed">
       <Real declaredType="BekkerKphi" min="0.0" start="9920000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="bekker.n" valueReference="22" description="Bekker exponent n; default: preset" causality="parameter" variability="fixed">
+    <ScalarVariable name="bekker.n" valueReference="22" description="Bekker exponent n" causality="parameter" variability="fixed">
       <Real declaredType="Dimensionless" min="0.001" start="1.48"/>
     </ScalarVariable>
     <ScalarVariable name="bekker.c" valueReference="23" description="Soil cohesion c (the paper omits it; default 0 for dry sand)" causality="parameter" variability="fixed">
@@ -146,22 +155,22 @@
     <ScalarVariable name="bekker.phi" valueReference="24" description="Internal friction angle phi (the paper omits it; default 34 deg, GEMM&apos;s angle of repose)" causality="parameter" variability="fixed">
       <Real declaredType="Angle" min="0.0" max="1.5707" start="0.5934119456780721"/>
     </ScalarVariable>
-    <ScalarVariable name="bekker.kx" valueReference="25" description="Longitudinal shear modulus Kx; default: preset" causality="parameter" variability="fixed">
+    <ScalarVariable name="bekker.kx" valueReference="25" description="Longitudinal shear modulus Kx" causality="parameter" variability="fixed">
       <Real declaredType="Length" min="1e-9" start="0.164"/>
     </ScalarVariable>
-    <ScalarVariable name="bekker.ky" valueReference="26" description="Lateral shear modulus Ky; default: preset" causality="parameter" variability="fixed">
+    <ScalarVariable name="bekker.ky" valueReference="26" description="Lateral shear modulus Ky" causality="parameter" variability="fixed">
       <Real declaredType="Length" min="1e-9" start="0.00124"/>
     </ScalarVariable>
-    <ScalarVariable name="bekker.d" valueReference="27" description="Bulldozing load scale D (eq. 22); default: preset" causality="parameter" variability="fixed">
+    <ScalarVariable name="bekker.d" valueReference="27" description="Bulldozing load scale D (eq. 22)" causality="parameter" variability="fixed">
       <Real declaredType="Dimensionless" start="0.703"/>
     </ScalarVariable>
-    <ScalarVariable name="bekker.e" valueReference="28" description="Bulldozing slip scale E (eq. 22); default: preset" causality="parameter" variability="fixed">
+    <ScalarVariable name="bekker.e" valueReference="28" description="Bulldozing slip scale E (eq. 22)" causality="parameter" variability="fixed">
       <Real declaredType="Dimensionless" start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="bekker.mu_rr" valueReference="29" description="Running resistance coefficient mu_rr (eq. 26); default: preset" causality="parameter" variability="fixed">
+    <ScalarVariable name="bekker.mu_rr" valueReference="29" description="Running resistance coefficient mu_rr (eq. 26)" causality="parameter" variability="fixed">
       <Real declaredType="Dimensionless" min="0.0" start="0.207"/>
     </ScalarVariable>
-    <ScalarVariable name="bekker.alpha" valueReference="30" description="Slip exponent alpha of the contact area (eq. 21); default: preset" causality="parameter" variability="fixed">
+    <ScalarVariable name="bekker.alpha" valueReference="30" description="Slip exponent alpha of the contact area (eq. 21)" causality="parameter" variability="fixed">
       <Real declaredType="Dimensionless" min="0.0" start="0.684"/>
     </ScalarVariable>
     <ScalarVariable name="dem.dt_fraction" valueReference="40" description="DEM time step as a fraction of the Rayleigh time step" causality="parameter" variability="fixed">
@@ -173,8 +182,8 @@
     <ScalarVariable name="dem.seed" valueReference="42" description="Seed of the particle factory" causality="parameter" variability="fixed">
       <Integer min="0" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="dem.particle_radius" valueReference="43" description="Radius of the spheres of a particle (paper: 9.5 mm)" causality="parameter" variability="fixed">
-      <Real declaredType="Length" min="0.0001" start="0.0095"/>
+    <ScalarVariable name="dem.particle_radius" valueReference="43" description="Radius of the spheres of a particle (paper: 9.5 mm; default 15 mm: the small default scene)" causality="parameter" variability="fixed">
+      <Real declaredType="Length" min="0.0001" start="0.015"/>
     </ScalarVariable>
     <ScalarVariable name="dem.clump_spheres" valueReference="44" description="Spheres per multi-sphere particle (1-4)" causality="parameter" variability="fixed">
       <Integer min="1" max="4" start="2"/>
@@ -186,13 +195,13 @@
       <Real declaredType="Length" min="0.01" start="1.2"/>
     </ScalarVariable>
     <ScalarVariable name="dem.bed_width" valueReference="47" description="Soil bin width along y (paper: 0.48 m)" causality="parameter" variability="fixed">
-      <Real declaredType="Length" min="0.01" start="0.48"/>
+      <Real declaredType="Length" min="0.01" start="0.3"/>
     </ScalarVariable>
     <ScalarVariable name="dem.bed_depth" valueReference="48" description="Soil depth (paper: 0.60 m)" causality="parameter" variability="fixed">
-      <Real declaredType="Length" min="0.01" start="0.2"/>
+      <Real declaredType="Length" min="0.01" start="0.12"/>
     </ScalarVariable>
-    <ScalarVariable name="dem.active_zone" valueReference="49" description="Half-size of the active soil zone around the wheel, in wheel radii" causality="parameter" variability="fixed">
-      <Real declaredType="Dimensionless" min="0.5" start="2.5"/>
+    <ScalarVariable name="dem.active_zone" valueReference="49" description="Half-size (along x and y) of the active soil zone around the wheel, in wheel radii; 0 = the whole bed is active" causality="parameter" variability="fixed">
+      <Real declaredType="Dimensionless" min="0.0" start="2.5"/>
     </ScalarVariable>
     <ScalarVariable name="dem.bed_cache" valueReference="50" description="Folder of the bed cache; empty = the FMU&apos;s resources or the system cache folder" causality="parameter" variability="fixed">
       <String start=""/>
@@ -208,6 +217,15 @@
     </ScalarVariable>
     <ScalarVariable name="dem.ramp_time" valueReference="54" description="Time over which v_travel and omega ramp from 0 to their inputs" causality="parameter" variability="fixed">
       <Real declaredType="Time" min="0.0" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.bed_blocks" valueReference="55" description="Blocks the bed is made of (one settled under periodic boundaries, replicated along x; paper: 5)" causality="parameter" variability="fixed">
+      <Integer min="1" max="1000" start="4"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.wheel_x0" valueReference="56" description="Start position of the wheel centre along the bin; 0 = auto: min(0.5 m, bed length / 3), at least r + 5 cm" causality="parameter" variability="fixed">
+      <Real declaredType="Length" min="0.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.wheel_facets" valueReference="57" description="Rim facets of the wheel mesh (72: chord sag 0.25 mm on the paper&apos;s wheel)" causality="parameter" variability="fixed">
+      <Integer min="8" max="100000" start="72"/>
     </ScalarVariable>
     <ScalarVariable name="v_travel" valueReference="100" description="Travel speed of the carriage along ground x (input except in self_propelled)" causality="input" variability="continuous">
       <Real declaredType="Velocity" start="0.07651840000000001"/>
@@ -287,10 +305,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
       <Unknown index="43"/>
       <Unknown index="44"/>
       <Unknown index="45"/>
@@ -308,12 +322,12 @@
       <Unknown index="57"/>
       <Unknown index="58"/>
       <Unknown index="59"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
+      <Unknown index="63"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
       <Unknown index="43"/>
       <Unknown index="44"/>
       <Unknown index="45"/>
@@ -331,6 +345,10 @@
       <Unknown index="57"/>
       <Unknown index="58"/>
       <Unknown index="59"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
+      <Unknown index="63"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

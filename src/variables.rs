@@ -49,6 +49,11 @@ pub const SOIL_MODELS: &[(&str, i32, &str)] = &[
     ("bekker_janosi", 1, "Analytical Bekker/Janosi model with side slip (paper eqs. 19-27)"),
     ("dem", 2, "Discrete element soil bed with a faceted rigid wheel"),
 ];
+/// Enumeration `BekkerSource`.
+pub const BEKKER_SOURCES: &[(&str, i32, &str)] = &[
+    ("material_preset", 1, "Table 4 preset of the chosen material"),
+    ("parameters", 2, "the bekker.* parameter values"),
+];
 /// Enumeration `DriveMode`.
 pub const DRIVE_MODES: &[(&str, i32, &str)] = &[
     ("prescribed", 1, "v_travel and omega are inputs (prescribed slip)"),
@@ -77,29 +82,31 @@ pub static VARIABLES: &[Variable] = &[
       "Vertical mode: 1 load (z free under wheel.load), 2 position (z is an input)"),
     par("output.filter_window", 8, 0.0, "Time", POS, None,
       "Moving-average window for the force and moment outputs; 0 = no filter"),
-    // --- Bekker/Janosi (start values: Table 4 for 1311; unset ones follow the material's preset) ---
-    par("bekker.kc", 20, 1.40, "BekkerKc", POS, None, "Cohesive modulus kc [N/m^(n+1)]; default: the material's Table 4 preset"),
-    par("bekker.kphi", 21, 9.92e6, "BekkerKphi", POS, None, "Friction modulus kphi [N/m^(n+2)] (Table 4 prints kN); default: preset"),
-    par("bekker.n", 22, 1.48, "Dimensionless", Some(1e-3), None, "Bekker exponent n; default: preset"),
+    // --- Bekker/Janosi (start values: Table 4 for 1311) ---
+    v("bekker.source", 19, VarType::Enumeration("BekkerSource"), Causality::Parameter, Start::Integer(1), None, None, None,
+      "Where the bekker.* parameters come from: 1 material_preset (Table 4 of the chosen material; bekker.* values are ignored), 2 parameters (the bekker.* values as set)"),
+    par("bekker.kc", 20, 1.40, "BekkerKc", POS, None, "Cohesive modulus kc [N/m^(n+1)]"),
+    par("bekker.kphi", 21, 9.92e6, "BekkerKphi", POS, None, "Friction modulus kphi [N/m^(n+2)] (Table 4 prints kN)"),
+    par("bekker.n", 22, 1.48, "Dimensionless", Some(1e-3), None, "Bekker exponent n"),
     par("bekker.c", 23, 0.0, "Pressure", POS, None, "Soil cohesion c (the paper omits it; default 0 for dry sand)"),
     par("bekker.phi", 24, 0.5934119456780721, "Angle", POS, Some(1.5707), "Internal friction angle phi (the paper omits it; default 34 deg, GEMM's angle of repose)"),
-    par("bekker.kx", 25, 0.164, "Length", Some(1e-9), None, "Longitudinal shear modulus Kx; default: preset"),
-    par("bekker.ky", 26, 0.00124, "Length", Some(1e-9), None, "Lateral shear modulus Ky; default: preset"),
-    par("bekker.d", 27, 0.703, "Dimensionless", None, None, "Bulldozing load scale D (eq. 22); default: preset"),
-    par("bekker.e", 28, 1.00, "Dimensionless", None, None, "Bulldozing slip scale E (eq. 22); default: preset"),
-    par("bekker.mu_rr", 29, 0.207, "Dimensionless", POS, None, "Running resistance coefficient mu_rr (eq. 26); default: preset"),
-    par("bekker.alpha", 30, 0.684, "Dimensionless", POS, None, "Slip exponent alpha of the contact area (eq. 21); default: preset"),
+    par("bekker.kx", 25, 0.164, "Length", Some(1e-9), None, "Longitudinal shear modulus Kx"),
+    par("bekker.ky", 26, 0.00124, "Length", Some(1e-9), None, "Lateral shear modulus Ky"),
+    par("bekker.d", 27, 0.703, "Dimensionless", None, None, "Bulldozing load scale D (eq. 22)"),
+    par("bekker.e", 28, 1.00, "Dimensionless", None, None, "Bulldozing slip scale E (eq. 22)"),
+    par("bekker.mu_rr", 29, 0.207, "Dimensionless", POS, None, "Running resistance coefficient mu_rr (eq. 26)"),
+    par("bekker.alpha", 30, 0.684, "Dimensionless", POS, None, "Slip exponent alpha of the contact area (eq. 21)"),
     // --- DEM numerics and scene ---
     par("dem.dt_fraction", 40, 0.2, "Dimensionless", Some(1e-4), Some(1.0), "DEM time step as a fraction of the Rayleigh time step"),
     ipar("dem.threads", 41, 0, POS, Some(1024.0), "Worker threads for the DEM (0 = all cores); results do not depend on it"),
     ipar("dem.seed", 42, 1, POS, None, "Seed of the particle factory"),
-    par("dem.particle_radius", 43, 0.0095, "Length", Some(1e-4), None, "Radius of the spheres of a particle (paper: 9.5 mm)"),
+    par("dem.particle_radius", 43, 0.015, "Length", Some(1e-4), None, "Radius of the spheres of a particle (paper: 9.5 mm; default 15 mm: the small default scene)"),
     ipar("dem.clump_spheres", 44, 2, Some(1.0), Some(4.0), "Spheres per multi-sphere particle (1-4)"),
     par("dem.clump_distance", 45, 0.7, "Dimensionless", POS, Some(2.0), "Centre distance of neighbouring spheres in a particle, in sphere radii"),
     par("dem.bed_length", 46, 1.2, "Length", Some(0.01), None, "Soil bin length along x (paper: 3.015 m)"),
-    par("dem.bed_width", 47, 0.48, "Length", Some(0.01), None, "Soil bin width along y (paper: 0.48 m)"),
-    par("dem.bed_depth", 48, 0.2, "Length", Some(0.01), None, "Soil depth (paper: 0.60 m)"),
-    par("dem.active_zone", 49, 2.5, "Dimensionless", Some(0.5), None, "Half-size of the active soil zone around the wheel, in wheel radii"),
+    par("dem.bed_width", 47, 0.3, "Length", Some(0.01), None, "Soil bin width along y (paper: 0.48 m)"),
+    par("dem.bed_depth", 48, 0.12, "Length", Some(0.01), None, "Soil depth (paper: 0.60 m)"),
+    par("dem.active_zone", 49, 2.5, "Dimensionless", POS, None, "Half-size (along x and y) of the active soil zone around the wheel, in wheel radii; 0 = the whole bed is active"),
     v("dem.bed_cache", 50, VarType::String, Causality::Parameter, Start::String(""), None, None, None,
       "Folder of the bed cache; empty = the FMU's resources or the system cache folder"),
     v("dem.stress_csv", 51, VarType::String, Causality::Parameter, Start::String(""), None, None, None,
@@ -107,6 +114,9 @@ pub static VARIABLES: &[Variable] = &[
     par("dem.stress_interval", 52, 0.5, "Time", Some(1e-6), None, "Interval of stress-profile output"),
     par("dem.settle_time", 53, 0.5, "Time", POS, None, "Time the wheel settles under its load before the velocities ramp up"),
     par("dem.ramp_time", 54, 0.5, "Time", POS, None, "Time over which v_travel and omega ramp from 0 to their inputs"),
+    ipar("dem.bed_blocks", 55, 4, Some(1.0), Some(1000.0), "Blocks the bed is made of (one settled under periodic boundaries, replicated along x; paper: 5)"),
+    par("dem.wheel_x0", 56, 0.0, "Length", POS, None, "Start position of the wheel centre along the bin; 0 = auto: min(0.5 m, bed length / 3), at least r + 5 cm"),
+    ipar("dem.wheel_facets", 57, 72, Some(8.0), Some(100000.0), "Rim facets of the wheel mesh (72: chord sag 0.25 mm on the paper's wheel)"),
     // --- inputs ---
     v("v_travel", 100, VarType::Real, Causality::Input, Start::Real(V0), Some("Velocity"), None, None,
       "Travel speed of the carriage along ground x (input except in self_propelled)"),
@@ -177,6 +187,7 @@ pub static TYPES: &[RealType] = &[
 pub static ENUMS: &[EnumType] = &[
     EnumType { name: "SoilModel", items: SOIL_MODELS },
     EnumType { name: "DriveMode", items: DRIVE_MODES },
+    EnumType { name: "BekkerSource", items: BEKKER_SOURCES },
     EnumType { name: "VerticalMode", items: VERTICAL_MODES },
 ];
 

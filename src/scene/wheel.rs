@@ -186,6 +186,31 @@ pub struct SceneConfig {
 }
 
 impl SceneConfig {
+    /// Check the configuration against the bin before anything is built.
+    pub fn validate(&self, bin: &Bin) -> Result<(), String> {
+        let cfg = self;
+        let r = cfg.diameter / 2.0;
+        for (name, v) in [("wheel diameter", cfg.diameter), ("wheel width", cfg.width), ("load", cfg.load),
+                          ("settle time", cfg.settle_time + 1.0), ("ramp time", cfg.ramp_time + 1.0), ("active zone", cfg.active_zone)] {
+            if !(v.is_finite() || (name == "active zone" && v == f64::INFINITY)) || v <= 0.0 {
+                return Err(format!("{name} = {v} must be finite and > 0"));
+            }
+        }
+        if cfg.x0 - r < 0.0 || cfg.x0 + r > bin.length {
+            return Err(format!("wheel start x0 = {} m does not fit the {} m bin with radius {r} m", cfg.x0, bin.length));
+        }
+        if cfg.width >= bin.width {
+            return Err(format!("wheel width {} m does not fit the {} m wide bin", cfg.width, bin.width));
+        }
+        if !(cfg.dt_fraction > 0.0 && cfg.dt_fraction <= 1.0) {
+            return Err(format!("dem.dt_fraction = {} must lie in (0, 1]", cfg.dt_fraction));
+        }
+        if cfg.facets < 8 {
+            return Err(format!("wheel facets = {} must be at least 8", cfg.facets));
+        }
+        Ok(())
+    }
+
     /// Defaults for the paper's wheel.
     pub fn paper() -> Self {
         SceneConfig {
@@ -316,6 +341,8 @@ pub struct SceneError {
 /// The wheel in the bed.
 pub struct WheelScene {
     world: World,
+    material: Material,
+    templates: Vec<ClumpTemplate>,
     wheel: usize,
     cfg: SceneConfig,
     bin: Bin,
@@ -335,20 +362,9 @@ impl WheelScene {
         bodies: &[(u32, Vector3<f64>, UnitQuaternion<f64>)],
         bin: Bin,
     ) -> Result<WheelScene, String> {
+        cfg.validate(&bin)?;
         let r = cfg.diameter / 2.0;
-        for (name, v) in [("wheel diameter", cfg.diameter), ("wheel width", cfg.width), ("load", cfg.load),
-                          ("settle time", cfg.settle_time + 1.0), ("ramp time", cfg.ramp_time + 1.0), ("active zone", cfg.active_zone)] {
-            if !(v.is_finite() || (name == "active zone" && v == f64::INFINITY)) || v <= 0.0 {
-                return Err(format!("{name} = {v} must be finite and > 0"));
-            }
-        }
-        if cfg.x0 - r < 0.0 || cfg.x0 + r > bin.length {
-            return Err(format!("wheel start x0 = {} m does not fit the {} m bin with radius {r} m", cfg.x0, bin.length));
-        }
-        if cfg.width >= bin.width {
-            return Err(format!("wheel width {} m does not fit the {} m wide bin", cfg.width, bin.width));
-        }
-        let mut wc = WorldConfig::new(material, templates);
+        let mut wc = WorldConfig::new(material.clone(), templates.clone());
         wc.dt_fraction = cfg.dt_fraction;
         wc.threads = cfg.threads;
         let mut world = World::new(wc)?;
@@ -378,7 +394,7 @@ impl WheelScene {
             stress: StressProfile { normal: vec![0.0; cfg.stress_bins], shear: vec![0.0; cfg.stress_bins], steps: 0 },
             last: Outputs::default(),
         };
-        let mut s = WheelScene { world, wheel, bin, tags, st, mass, inertia: 0.5 * mass * r * r, radius: r, cfg };
+        let mut s = WheelScene { world, material, templates, wheel, bin, tags, st, mass, inertia: 0.5 * mass * r * r, radius: r, cfg };
         s.update_zone(true);
         Ok(s)
     }
@@ -632,7 +648,7 @@ impl WheelScene {
                 fatal: true,
             });
         }
-        let m_bed: f64 = self.bed_mass();
+        let m_bed: f64 = self.tags.iter().map(|&t| self.world.body_template(t).mass).sum();
         if o.kinetic_energy > m_bed * G * self.radius * 10.0 {
             return Err(SceneError {
                 message: format!(
@@ -652,27 +668,48 @@ impl WheelScene {
         Ok(())
     }
 
-    fn bed_mass(&self) -> f64 {
-        self.tags.iter().map(|&t| self.world.body_template(t).mass).sum()
-    }
-
-    /// Bytes of the whole scene state, for bitwise continuation.
+    /// Bytes of the whole scene (configuration, material, templates and
+    /// state), so [`WheelScene::from_bytes`] continues it bitwise anywhere.
     pub fn save(&self) -> Vec<u8> {
-        bincode::serialize(&(self.world.save_bytes(), &self.st)).expect("scene state serialises")
+        let full = Full {
+            cfg: self.cfg.clone(),
+            material: self.material.clone(),
+            templates: self.templates.clone(),
+            bin: self.bin,
+            tags: self.tags.clone(),
+            world: self.world.save_bytes(),
+            st: self.st.clone(),
+        };
+        bincode::serialize(&full).expect("scene state serialises")
     }
 
-    /// Restore [`WheelScene::save`]; on error the scene is unchanged.
-    pub fn restore(&mut self, b: &[u8]) -> Result<(), String> {
-        let (w, st): (Vec<u8>, SceneState) = bincode::deserialize(b).map_err(|e| format!("scene state is corrupt: {e}"))?;
-        if st.stress.normal.len() != self.cfg.stress_bins {
-            return Err("scene state is of another configuration".into());
+    /// A scene from [`WheelScene::save`].
+    pub fn from_bytes(b: &[u8]) -> Result<WheelScene, String> {
+        let full: Full = bincode::deserialize(b).map_err(|e| format!("scene state is corrupt: {e}"))?;
+        if full.st.stress.normal.len() != full.cfg.stress_bins {
+            return Err("scene state is corrupt: stress bins do not match its configuration".into());
         }
-        let backup = self.world.save_bytes();
-        if let Err(e) = self.world.restore_bytes(&w) {
-            self.world.restore_bytes(&backup).expect("own backup restores");
-            return Err(e);
-        }
-        self.st = st;
-        Ok(())
+        // An empty bed with the same geometry, then the world's state over it.
+        let mut cfg = full.cfg.clone();
+        let zone = cfg.active_zone;
+        cfg.active_zone = f64::INFINITY;
+        let mut s = WheelScene::new(cfg, full.material, full.templates, &[], full.bin)?;
+        s.cfg.active_zone = zone;
+        s.world.restore_bytes(&full.world)?;
+        s.tags = full.tags;
+        s.st = full.st;
+        Ok(s)
     }
+}
+
+/// Serialised form of a scene.
+#[derive(Serialize, Deserialize)]
+struct Full {
+    cfg: SceneConfig,
+    material: Material,
+    templates: Vec<ClumpTemplate>,
+    bin: Bin,
+    tags: Vec<u32>,
+    world: Vec<u8>,
+    st: SceneState,
 }

@@ -9,6 +9,7 @@
 //! heading has i = 0 whatever the side slip.
 
 pub mod bekker;
+pub mod dem;
 
 use crate::materials::MaterialFile;
 use crate::model::{Log, LogCategory, Model, ModelInfo, StepError, Values};
@@ -82,7 +83,7 @@ impl From<BekkerRecord> for BekkerParams {
     }
 }
 
-/// The scene after initialization.
+/// The Bekker/Janosi scene after initialization.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct Scene {
     drive: DriveMode,
@@ -91,15 +92,31 @@ struct Scene {
     width: f64,
     load: f64,
     bekker: BekkerRecord,
+}
+
+/// The soil model in use.
+enum Soil {
+    Bekker(Scene),
+    Dem(Box<dem::DemSoil>),
+}
+
+/// The initialized model: its soil and the output filter.
+struct Active {
+    soil: Soil,
     filter: Filter,
 }
 
+/// Serialised form of [`Active`].
+#[derive(Serialize, Deserialize)]
+enum Saved {
+    Bekker(Scene, Filter),
+    Dem(Vec<u8>, Filter),
+}
+
 /// The wheel–soil FMU model.
-#[derive(Debug, Clone)]
 pub struct WheelSoil {
-    #[allow(dead_code)]
     resources: Option<PathBuf>,
-    scene: Option<Scene>,
+    active: Option<Active>,
 }
 
 /// Bekker parameter names in the table, in [`BekkerRecord`] order, with their
@@ -138,8 +155,8 @@ fn resolve_bekker(values: &Values) -> Result<BekkerParams, String> {
     let (name, section) = MaterialFile::resolve(material)?;
     let preset = BekkerParams::from_section(&name, &section)?;
     let mut rec = BekkerRecord::from(&preset);
-    for (k, (var, _)) in BEKKER_VARS.iter().enumerate() {
-        if values.was_set(var) {
+    if values.int("bekker.source") == 2 {
+        for (k, (var, _)) in BEKKER_VARS.iter().enumerate() {
             rec.0[k] = values.real(var);
         }
     }
@@ -202,66 +219,88 @@ impl Model for WheelSoil {
     }
 
     fn new(resources: Option<PathBuf>) -> Self {
-        WheelSoil { resources, scene: None }
+        WheelSoil { resources, active: None }
     }
 
     fn initialize(&mut self, values: &mut Values, _start_time: f64, log: Log) -> Result<(), String> {
-        if values.int("soil_model") == 2 {
-            return Err("soil_model = dem: the DEM soil is not available in this build yet; use soil_model = bekker_janosi (1)".into());
-        }
         let drive = match values.int("drive_mode") {
             1 => DriveMode::Prescribed,
             2 => DriveMode::Towed,
             _ => DriveMode::SelfPropelled,
         };
         let position_mode = values.int("vertical_mode") == 2;
+        let filter = Filter { window: values.real("output.filter_window"), history: VecDeque::new() };
+        if values.int("soil_model") == 2 {
+            let soil = dem::DemSoil::new(values, self.resources.as_deref(), log)?;
+            let f = soil.initial_outputs(values);
+            write_forces(values, &f);
+            values.set_real("dem.wall_per_sim", 0.0);
+            self.active = Some(Active { soil: Soil::Dem(Box::new(soil)), filter });
+            return Ok(());
+        }
         if position_mode && drive != DriveMode::Prescribed {
             return Err(format!(
                 "drive_mode = {drive:?} needs vertical_mode = load in bekker_janosi: the towed and self-propelled equilibria are solved under wheel.load"
             ));
         }
         let bekker = resolve_bekker(values)?;
+        if values.int("bekker.source") == 1 {
+            let set: Vec<&str> = BEKKER_VARS.iter().map(|(v, _)| *v).filter(|v| values.was_set(v)).collect();
+            if !set.is_empty() {
+                log(LogCategory::Warning, &format!(
+                    "{} set but bekker.source = material_preset: the Table 4 preset of the material is used; set bekker.source = parameters (2) to use them",
+                    set.join(", ")
+                ));
+            }
+        }
         log(LogCategory::Event, &format!("bekker_janosi with {bekker:?}"));
-        let mut scene = Scene {
+        let scene = Scene {
             drive,
             position_mode,
             radius: values.real("wheel.diameter") / 2.0,
             width: values.real("wheel.width"),
             load: values.real("wheel.load"),
             bekker: BekkerRecord::from(&bekker),
-            filter: Filter { window: values.real("output.filter_window"), history: VecDeque::new() },
         };
         let f = scene.evaluate(values).map_err(|e| format!("at the start inputs: {e}"))?;
         write_forces(values, &f);
         values.set_real("dem.wall_per_sim", 0.0);
-        scene.filter.history.clear();
-        self.scene = Some(scene);
+        self.active = Some(Active { soil: Soil::Bekker(scene), filter });
         Ok(())
     }
 
     fn do_step(&mut self, values: &mut Values, t: f64, h: f64, _log: Log) -> Result<(), StepError> {
         let wall = std::time::Instant::now();
-        let scene = self.scene.as_mut().ok_or_else(|| StepError {
+        let active = self.active.as_mut().ok_or_else(|| StepError {
             message: "model is not initialized".into(),
             fatal: true,
         })?;
-        let f = scene
-            .evaluate(values)
-            .map_err(|e| StepError { message: e, fatal: false })?;
-        let f = scene.filter.push(t + h, h, f);
+        let f = match &mut active.soil {
+            Soil::Bekker(scene) => scene.evaluate(values).map_err(|e| StepError { message: e, fatal: false })?,
+            Soil::Dem(d) => d.step(values, t, h)?,
+        };
+        let f = active.filter.push(t + h, h, f);
         write_forces(values, &f);
         values.set_real("dem.wall_per_sim", wall.elapsed().as_secs_f64() / h);
         Ok(())
     }
 
     fn save_state(&self) -> Result<Vec<u8>, String> {
-        bincode::serialize(&self.scene).map_err(|e| e.to_string())
+        let saved = self.active.as_ref().map(|a| match &a.soil {
+            Soil::Bekker(s) => Saved::Bekker(s.clone(), a.filter.clone()),
+            Soil::Dem(d) => Saved::Dem(d.save(), a.filter.clone()),
+        });
+        bincode::serialize(&saved).map_err(|e| e.to_string())
     }
 
     fn restore_state(&mut self, bytes: &[u8]) -> Result<(), String> {
-        let scene: Option<Scene> =
+        let saved: Option<Saved> =
             bincode::deserialize(bytes).map_err(|e| format!("model state is corrupt: {e}"))?;
-        self.scene = scene;
+        self.active = match saved {
+            None => None,
+            Some(Saved::Bekker(s, filter)) => Some(Active { soil: Soil::Bekker(s), filter }),
+            Some(Saved::Dem(b, filter)) => Some(Active { soil: Soil::Dem(Box::new(dem::DemSoil::from_bytes(&b)?)), filter }),
+        };
         Ok(())
     }
 }

@@ -117,9 +117,15 @@ def test_materials_differ(fmu_path):
 
 
 def test_overridden_bekker_parameter_is_used(fmu_path):
-    """A Bekker parameter set by the master overrides the material's preset."""
+    """With bekker.source = parameters, the bekker.* values are used as set."""
+    starts = {v.name: float(v.start) for v in fmpy.read_model_description(fmu_path).modelVariables
+              if v.name.startswith("bekker.") and v.name != "bekker.source"}
+    # Start from the 1111 preset, then change n.
+    for k, val in ref.PRESETS["1111"].items():
+        starts["bekker." + k] = val
+    starts.update({"bekker.source": 2, "material": "1111", "bekker.n": 1.7, "wheel.load": 500.0})
     res = fmpy.simulate_fmu(fmu_path, stop_time=0.02, output_interval=DT,
-                            start_values={"material": "1111", "bekker.n": 1.7, "wheel.load": 500.0},
+                            start_values=starts,
                             output=OUTPUTS)
     p = dict(ref.PRESETS["1111"], n=1.7)
     i = slip_of(0.0976 * (1 - 0.216), OMEGA, 0.0)
@@ -240,12 +246,10 @@ def test_material_from_a_material_file(fmu_path, unzipdir):
         check_outputs({n: row[n] for n in OUTPUTS}, want, where=f"t={row['time']}")
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "known issue: the bekker.* start values in modelDescription.xml are 1311's Table 4 preset, "
-    "and a parameter the master sets (even to its start value) overrides the material's preset; "
-    "a master that writes every start value (as many importers do) silently gets 1311's Bekker "
-    "parameters with material = 1111"))
 def test_setting_parameters_to_their_start_values_changes_nothing(unzipdir, md):
+    """Regression: a master that writes every start value (as many importers do) used to get
+    1311's Bekker parameters with material = 1111, because any bekker.* set overrode the preset.
+    Now bekker.source (default material_preset) decides."""
     from conftest import Slave, step_and_check
     s = Slave(unzipdir, md)
     starts = {v.name: v.start for v in md.modelVariables

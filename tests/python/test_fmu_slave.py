@@ -197,13 +197,13 @@ def test_position_mode_with_towed_drive_is_refused_at_initialization(slave_facto
     step_and_check(s, V, OMEGA, 0.0)
 
 
-def test_dem_soil_fails_at_exit_initialization_with_a_clear_message(slave_factory):
+def test_dem_soil_with_a_bin_narrower_than_the_wheel_fails_at_exit_initialization(slave_factory):
     s = slave_factory()
     s.fmu.setupExperiment(startTime=0.0)
     s.fmu.enterInitializationMode()
-    s.set(soil_model=2)
+    s.set(soil_model=2, dem__bed_width=0.1)
     expect_error(s, s.fmu.exitInitializationMode,
-                 contains=["fmi2ExitInitializationMode", "soil_model = dem", "not available"])
+                 contains=["fmi2ExitInitializationMode", "width"])
     s.set(soil_model=1)
     s.fmu.exitInitializationMode()
     step_and_check(s, V, OMEGA, 0.0)

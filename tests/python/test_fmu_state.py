@@ -247,7 +247,7 @@ def test_two_instances_with_different_parameters_stepped_alternately(slave_facto
 def test_reset_returns_to_start_values_and_initializes_again(slave_factory, md):
     s = slave_factory()
     start = {v.name: v.start for v in md.modelVariables if v.start is not None}
-    s.init(params={"material": "1311", "bekker.n": 1.3, "wheel.load": 300.0, "output.filter_window": 0.1})
+    s.init(params={"material": "1311", "bekker.source": 2, "bekker.n": 1.3, "wheel.load": 300.0, "output.filter_window": 0.1})
     for k in range(5):
         s.set(v_travel=inputs(k)[0], omega=OMEGA, slip_angle=inputs(k)[2])
         s.step(1e-3)

@@ -11,6 +11,7 @@
 //! - [`dem`] and [`geom`]: the discrete element engine and its geometry, plain
 //!   library modules that know nothing of FMI.
 
+pub mod bed;
 pub mod dem;
 pub mod fmi2;
 pub mod geom;

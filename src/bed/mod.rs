@@ -1,0 +1,161 @@
+//! Soil beds: the paper's particle factory (section 2: one block settled under
+//! periodic boundaries and repeated along the bin), bed files and a cache,
+//! measurements (bulk density, solid fraction, surface, angle of repose) and
+//! VTK output.
+//!
+//! # Frame
+//! DESIGN §2: x ∈ [0, length] along the bin, y ∈ [−width/2, width/2], floor at
+//! z = −depth, the level surface at z = 0.
+//!
+//! # The factory ([`make_bed`])
+//! 1. **Insertion.** One block (length/blocks along x, the bin's width and
+//!    floor) is filled on a simple-cubic lattice of the particles' bounding
+//!    spheres with a gap of [`factory::LATTICE_GAP`] radii between neighbours;
+//!    each centre is jittered by up to 0.45 of the gap per axis and each
+//!    particle gets a uniformly random orientation, all from a SplitMix64
+//!    stream of the spec's `seed` (no two particles start in contact, and the
+//!    lattice spacing divides the block length, so it is periodic-consistent).
+//!    Enough layers are inserted to fill the depth plus
+//!    [`factory::EXTRA_LENGTHS`] particle lengths at solid fraction
+//!    [`factory::INSERT_SOLID_FRACTION`] (0.64, above what poured frictional
+//!    clumps reach), so the settled block is always deeper than asked; the
+//!    factory checks that the settled block's lowest surface column is above
+//!    z = 0 and refuses otherwise. Particles start at rest.
+//! 2. **Block settle.** Periodic along x (and y when `side_walls` is false),
+//!    plane walls at y = ±width/2 and the floor at z = −depth. Settled when the
+//!    mean kinetic energy per particle is below that of a particle moving at
+//!    [`factory::SETTLE_SPEED`] (5 mm/s) at two checks
+//!    [`factory::CHECK_INTERVAL`] (5 ms) apart, not before the free-fall time
+//!    of the top layer, capped at [`factory::BLOCK_TIME_CAP`] (4 s simulated).
+//! 3. **Replication.** The block's bodies (positions wrapped into the block)
+//!    are copied `blocks` times at x offsets of k·block length, so the seams
+//!    meet exactly as the periodic images did and add no overlap beyond the
+//!    block's own largest. The bodies that would cut the end walls at x = 0 and
+//!    x = length deeper than that overlap (those straddling the periodic
+//!    boundary at the bin's two ends) are removed.
+//! 4. **Relaxation in the bin**: end walls, not periodic, same criterion,
+//!    between [`factory::RELAX_TIME_MIN`] (0.05 s) and
+//!    [`factory::RELAX_TIME_CAP`] (1 s).
+//! 5. **Trim**: every body with any part above z = 0 (the top of its highest
+//!    sphere) is removed, so no particle sticks out of the surface and the
+//!    column tops lie within a particle size below z = 0; then a second
+//!    relaxation. Removing bodies needs a new world (the engine has no body
+//!    removal), so tangential contact history restarts at each stage; the
+//!    relaxations absorb that. A final trim removes any body that rose above
+//!    z = 0 while relaxing (elastic rebound of the unloaded top; usually none).
+//!
+//! The factory is deterministic: the same spec gives the same bed bitwise, for
+//! any thread count (the engine's stages are partitioned in fixed chunks and
+//! bodies are read back in insertion order).
+//!
+//! # Measurements
+//! - **Bulk density and solid fraction** ([`measure::solid_fraction`]): in the
+//!   central box one particle length in from the walls and the floor and one
+//!   particle length below the mean surface, by centre counting: the
+//!   union volume of each body's template (the clump's spheres with their
+//!   overlap counted once) for every body whose centre of mass lies in the
+//!   box, over the box volume. Bulk density = solid fraction × solid density.
+//! - **Surface** ([`measure::surface`]): the highest sphere top in each column
+//!   of a grid of one particle length (so a column holds about one surface
+//!   particle); mean and standard deviation over the columns.
+//! - **Largest overlap** ([`measure::max_overlap`]): over sphere pairs of
+//!   different bodies and sphere–wall pairs, divided by the smaller radius.
+//! - **Angle of repose** ([`repose`]): the lifted-cylinder test.
+
+pub mod factory;
+pub mod file;
+pub mod measure;
+pub mod repose;
+pub mod spec;
+pub mod vtk;
+
+pub use factory::{make_bed, make_bed_with, replicate, settle_block, BlockReport, FactoryLog, MakeOptions, StageReport};
+pub use file::{default_cache_dir, load, load_or_make, save, BED_FORMAT_VERSION, BED_KIND};
+pub use spec::{BedSpec, TemplateSpec, FACTORY_VERSION};
+
+use crate::dem::{ClumpTemplate, World};
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// A made bed: the spec it came from, its templates, bodies at rest and figures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Bed {
+    /// The spec the bed was made from.
+    pub spec: BedSpec,
+    /// Particle templates (principal frame), as [`World`] takes them.
+    pub templates: Vec<ClumpTemplate>,
+    /// The bodies, at rest.
+    pub bodies: Vec<BedBody>,
+    /// Measured figures.
+    pub stats: BedStats,
+}
+
+/// One body of a bed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BedBody {
+    /// Template index into [`Bed::templates`].
+    pub template: u32,
+    /// Centre of mass [m].
+    pub pos: [f64; 3],
+    /// Orientation, principal body frame to world, as a unit quaternion (w, i, j, k).
+    pub orient: [f64; 4],
+}
+
+impl BedBody {
+    /// Centre of mass as a vector.
+    pub fn position(&self) -> Vector3<f64> {
+        Vector3::new(self.pos[0], self.pos[1], self.pos[2])
+    }
+
+    /// Orientation; the stored quaternion is taken as is (no renormalisation),
+    /// so a bed loaded into a world is bitwise the bed that was saved.
+    pub fn rotation(&self) -> UnitQuaternion<f64> {
+        let [w, i, j, k] = self.orient;
+        UnitQuaternion::new_unchecked(Quaternion::new(w, i, j, k))
+    }
+
+    /// Sphere centres and radii in the world frame.
+    pub fn spheres(&self, templates: &[ClumpTemplate]) -> Vec<(Vector3<f64>, f64)> {
+        let t = &templates[self.template as usize];
+        let (p, q) = (self.position(), self.rotation());
+        t.offsets.iter().zip(&t.radii).map(|(o, r)| (p + q * o, *r)).collect()
+    }
+
+    /// Height of the body's highest point [m].
+    pub fn top(&self, templates: &[ClumpTemplate]) -> f64 {
+        self.spheres(templates).iter().map(|(c, r)| c.z + r).fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
+/// Figures of a bed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BedStats {
+    /// Bodies (clumps).
+    pub particles: usize,
+    /// Spheres.
+    pub spheres: usize,
+    /// Bulk density in the central box [kg/m³].
+    pub bulk_density: f64,
+    /// Solid fraction in the central box.
+    pub solid_fraction: f64,
+    /// Mean of the column tops [m] (just below 0 for a trimmed bed).
+    pub surface_mean: f64,
+    /// Standard deviation of the column tops [m].
+    pub surface_std: f64,
+    /// Largest overlap over the smaller radius (pairs and walls).
+    pub max_overlap_ratio: f64,
+    /// Wall-clock seconds to make the bed.
+    pub make_seconds: f64,
+}
+
+impl Bed {
+    /// A world holding the bed at rest, with plane walls: the floor (geometry
+    /// 0), the side walls (1, 2; absent when the bed is periodic in y) and the
+    /// end walls at x = 0 and x = length (next two). `threads`: the world's
+    /// own pool (None: the caller's).
+    pub fn build_world(&self, threads: Option<usize>) -> Result<World, String> {
+        let mut w = factory::world_for_threads(&self.spec, &self.templates, &self.bodies, None, threads)?;
+        w.request_rebuild();
+        Ok(w)
+    }
+}

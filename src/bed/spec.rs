@@ -1,0 +1,219 @@
+//! What a bed is made from: the bin, the particle template, the material and
+//! the numerics, validated, and the canonical key the cache is indexed by.
+
+use crate::dem::{ClumpTemplate, Material};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// Version of the factory's method. Part of every bed key: bump it whenever a
+/// change to the factory (insertion, settle criteria, trimming) would make a
+/// different bed from the same spec, so that cached beds are remade.
+pub const FACTORY_VERSION: u32 = 1;
+
+/// A multi-sphere particle: `spheres` equal spheres of `radius` with centres
+/// on a straight line, neighbouring centres `distance` radii apart.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TemplateSpec {
+    /// Number of spheres, 1 to 4, in a line.
+    pub spheres: usize,
+    /// Sphere radius [m].
+    pub radius: f64,
+    /// Centre distance of neighbouring spheres, in sphere radii (0 < d < 2:
+    /// the spheres overlap, as the paper's "fixed overlap"); ignored for one sphere.
+    pub distance: f64,
+}
+
+impl Default for TemplateSpec {
+    /// The template chosen for the paper's bed (see the module docs of
+    /// [`crate::bed`] for the measurement behind it): two 9.5 mm spheres at a
+    /// centre distance of 0.7 r.
+    fn default() -> Self {
+        TemplateSpec { spheres: 2, radius: 0.0095, distance: 0.7 }
+    }
+}
+
+impl TemplateSpec {
+    /// Check the fields; the error names the field and value.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(1..=4).contains(&self.spheres) {
+            return Err(format!("template.spheres = {} must be 1 to 4", self.spheres));
+        }
+        if !(self.radius > 0.0 && self.radius.is_finite()) {
+            return Err(format!("template.radius = {} must be positive and finite", self.radius));
+        }
+        if self.spheres > 1 && !(self.distance > 0.0 && self.distance < 2.0) {
+            return Err(format!(
+                "template.distance = {} must lie in (0, 2) sphere radii (overlapping spheres)",
+                self.distance
+            ));
+        }
+        Ok(())
+    }
+
+    /// Sphere centres along x, centred on the origin.
+    pub fn sphere_centres(&self) -> Vec<Vector3<f64>> {
+        let n = self.spheres;
+        let step = self.distance * self.radius;
+        (0..n).map(|k| Vector3::new((k as f64 - 0.5 * (n as f64 - 1.0)) * step, 0.0, 0.0)).collect()
+    }
+
+    /// The clump template (mass properties of the union) at solid `density`.
+    pub fn template(&self, density: f64) -> Result<ClumpTemplate, String> {
+        self.validate()?;
+        let s: Vec<_> = self.sphere_centres().into_iter().map(|c| (c, self.radius)).collect();
+        ClumpTemplate::new(&s, density)
+    }
+}
+
+/// Everything that shapes a bed.
+///
+/// Frame (DESIGN §2): x ∈ [0, `length`] along the bin, y ∈ [−`width`/2,
+/// `width`/2], floor at z = −`depth`, level surface at z = 0.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BedSpec {
+    /// Bin length along x [m].
+    pub length: f64,
+    /// Bin width along y [m].
+    pub width: f64,
+    /// Soil depth [m]: the floor is at z = −depth.
+    pub depth: f64,
+    /// Identical blocks along x; one block (length/blocks long) is settled
+    /// under periodic boundaries and replicated.
+    pub blocks: usize,
+    /// Particle template.
+    pub template: TemplateSpec,
+    /// Material, as `MaterialFile::resolve` takes it ("1311", "1111", a path).
+    pub material: String,
+    /// Seed of the insertion lattice's jitter and orientations.
+    pub seed: u64,
+    /// Time step as a fraction of the Rayleigh step, in (0, 1].
+    pub dt_fraction: f64,
+    /// Side walls at y = ±width/2 (the paper's bin). `false`: the bed is
+    /// periodic along y instead (a strip of an infinitely wide bed).
+    pub side_walls: bool,
+}
+
+impl BedSpec {
+    /// The paper's bed (Table 1): 3.015 × 0.48 m, 0.60 m of soil, five blocks
+    /// of 0.603 m, material 1311, the default template.
+    pub fn paper() -> Self {
+        BedSpec {
+            length: 3.015,
+            width: 0.48,
+            depth: 0.60,
+            blocks: 5,
+            template: TemplateSpec::default(),
+            material: "1311".into(),
+            seed: 1,
+            dt_fraction: 0.2,
+            side_walls: true,
+        }
+    }
+
+    /// A CI-sized scene: 0.9 × 0.3 m, 0.12 m deep, three blocks, 15 mm
+    /// spheres in the default clump shape (about 670 clumps, 1,340 spheres),
+    /// made in seconds.
+    pub fn small() -> Self {
+        BedSpec {
+            length: 0.9,
+            width: 0.3,
+            depth: 0.12,
+            blocks: 3,
+            template: TemplateSpec { radius: 0.015, ..TemplateSpec::default() },
+            ..BedSpec::paper()
+        }
+    }
+
+    /// Length of one block [m].
+    pub fn block_length(&self) -> f64 {
+        self.length / self.blocks as f64
+    }
+
+    /// The resolved material.
+    pub fn material(&self) -> Result<Material, String> {
+        Material::resolve(&self.material).map_err(|e| format!("bed: material = {:?}: {e}", self.material))
+    }
+
+    /// Check every field; the error names the field and value.
+    pub fn validate(&self) -> Result<(), String> {
+        for (f, v) in [("length", self.length), ("width", self.width), ("depth", self.depth)] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(format!("bed: {f} = {v} must be positive and finite"));
+            }
+        }
+        if self.blocks == 0 {
+            return Err("bed: blocks = 0 must be at least 1".into());
+        }
+        self.template.validate().map_err(|e| format!("bed: {e}"))?;
+        if !(self.dt_fraction > 0.0 && self.dt_fraction <= 1.0) {
+            return Err(format!("bed: dt_fraction = {} must lie in (0, 1]", self.dt_fraction));
+        }
+        // A particle's extent: the bin must hold several across every side,
+        // and a periodic block must exceed the engine's three cut-off lengths.
+        let r = self.template.radius;
+        let extent = 2.0 * r + (self.template.spheres as f64 - 1.0) * self.template.distance * r;
+        let min_block = (3.0 * 2.4 * r).max(3.0 * extent);
+        if self.block_length() < min_block {
+            return Err(format!(
+                "bed: blocks = {} makes blocks of {:.4} m (length = {} m), shorter than {:.4} m (3 particle lengths); \
+                 use fewer blocks or a longer bed",
+                self.blocks,
+                self.block_length(),
+                self.length,
+                min_block
+            ));
+        }
+        if self.width < 3.0 * extent {
+            return Err(format!("bed: width = {} m must be at least 3 particle lengths ({:.4} m)", self.width, 3.0 * extent));
+        }
+        if self.depth < 2.0 * extent {
+            return Err(format!("bed: depth = {} m must be at least 2 particle lengths ({:.4} m)", self.depth, 2.0 * extent));
+        }
+        self.material()?;
+        Ok(())
+    }
+
+    /// Canonical text of every input that shapes the bed: the spec's fields
+    /// (floats in shortest round-trip form, so any change shows), the resolved
+    /// material's coefficients (so an edited material file invalidates the
+    /// cache) and the factory version.
+    pub fn key(&self) -> String {
+        let t = &self.template;
+        let mat = match self.material() {
+            Ok(m) => format!(
+                "poisson={:?},density={:?},shear_modulus={:?},restitution_pp={:?},friction_pp={:?},\
+                 rolling_friction_pp={:?},surface_energy_pp={:?},restitution_pg={:?},friction_pg={:?},\
+                 rolling_friction_pg={:?},surface_energy_pg={:?},wall_shear_modulus={:?},wall_poisson={:?}",
+                m.poisson,
+                m.density,
+                m.shear_modulus,
+                m.restitution_pp,
+                m.friction_pp,
+                m.rolling_friction_pp,
+                m.surface_energy_pp,
+                m.restitution_pg,
+                m.friction_pg,
+                m.rolling_friction_pg,
+                m.surface_energy_pg,
+                m.wall_shear_modulus,
+                m.wall_poisson
+            ),
+            Err(e) => format!("unresolved({e})"),
+        };
+        format!(
+            "wheelsoil-bed factory={FACTORY_VERSION}; length={:?}; width={:?}; depth={:?}; blocks={}; \
+             template=spheres={},radius={:?},distance={:?}; material={:?}{{{mat}}}; seed={}; dt_fraction={:?}; side_walls={}",
+            self.length,
+            self.width,
+            self.depth,
+            self.blocks,
+            t.spheres,
+            t.radius,
+            t.distance,
+            self.material,
+            self.seed,
+            self.dt_fraction,
+            self.side_walls
+        )
+    }
+}

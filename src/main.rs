@@ -1,0 +1,424 @@
+//! `wheelsoil`: command-line tools around the wheel–soil crate.
+//!
+//! - `wheelsoil bed`: make (or load through the cache) a soil bed, print its
+//!   figures, optionally write it and VTK files.
+//! - `wheelsoil repose`: the lifted-cylinder angle-of-repose test.
+//!
+//! Examples:
+//!
+//!     wheelsoil bed --preset small
+//!     wheelsoil bed --preset paper --vtk out/bed
+//!     wheelsoil bed --preset paper --length 0.603 --blocks 1      # one paper block
+//!     wheelsoil repose --material 1111
+
+use clap::{Parser, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Instant;
+use wheelsoil::bed::{self, BedSpec, MakeOptions, TemplateSpec};
+use wheelsoil::io::container::{Cache, CacheOutcome};
+
+#[derive(Parser)]
+#[command(name = "wheelsoil", version, about = "Wheel–soil DEM tools: soil beds and material tests")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Preset {
+    /// The paper's bed: 3.015 × 0.48 × 0.60 m, five blocks.
+    Paper,
+    /// A CI-sized bed: 0.9 × 0.3 × 0.12 m, 15 mm spheres.
+    Small,
+}
+
+#[derive(clap::Args)]
+struct TemplateArgs {
+    /// Spheres per particle (1–4, in a line).
+    #[arg(long)]
+    spheres: Option<usize>,
+    /// Sphere radius [m].
+    #[arg(long)]
+    radius: Option<f64>,
+    /// Centre distance of neighbouring spheres [sphere radii].
+    #[arg(long)]
+    distance: Option<f64>,
+}
+
+impl TemplateArgs {
+    fn apply(&self, t: &mut TemplateSpec) {
+        if let Some(v) = self.spheres {
+            t.spheres = v;
+        }
+        if let Some(v) = self.radius {
+            t.radius = v;
+        }
+        if let Some(v) = self.distance {
+            t.distance = v;
+        }
+    }
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Make or load a soil bed and print its figures.
+    Bed {
+        /// Starting point; the options below override its fields.
+        #[arg(long, value_enum, default_value = "paper")]
+        preset: Preset,
+        /// Bin length [m].
+        #[arg(long)]
+        length: Option<f64>,
+        /// Bin width [m].
+        #[arg(long)]
+        width: Option<f64>,
+        /// Soil depth [m].
+        #[arg(long)]
+        depth: Option<f64>,
+        /// Blocks along x.
+        #[arg(long)]
+        blocks: Option<usize>,
+        #[command(flatten)]
+        template: TemplateArgs,
+        /// Material ("1311", "1111" or a material file).
+        #[arg(long)]
+        material: Option<String>,
+        /// Seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Time step as a fraction of the Rayleigh step.
+        #[arg(long)]
+        dt_fraction: Option<f64>,
+        /// Periodic along y instead of side walls.
+        #[arg(long)]
+        periodic_y: bool,
+        /// Cache folder (default: $WHEELSOIL_CACHE, $XDG_CACHE_HOME/wheelsoil or ~/.cache/wheelsoil).
+        #[arg(long)]
+        cache_dir: Option<PathBuf>,
+        /// Make the bed even when the cache holds it (the cache is still updated).
+        #[arg(long)]
+        remake: bool,
+        /// Load this bed file instead of making one (refused unless made from the same spec).
+        #[arg(long)]
+        load: Option<PathBuf>,
+        /// Also write the bed to this file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Write bed.vtk and box.vtk (and settling frames with --every) into this folder.
+        #[arg(long)]
+        vtk: Option<PathBuf>,
+        /// With --vtk: a frame every N steps while settling (makes the bed).
+        #[arg(long, default_value_t = 0)]
+        every: usize,
+        /// Rayon threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress output.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Angle of repose by the lifted-cylinder test.
+    Repose {
+        /// Material(s) ("1311", "1111" or a material file); repeat for several.
+        #[arg(long, default_values_t = vec!["1311".to_string(), "1111".to_string()])]
+        material: Vec<String>,
+        #[command(flatten)]
+        template: TemplateArgs,
+        /// Cylinder inner diameter [m].
+        #[arg(long)]
+        diameter: Option<f64>,
+        /// Settled fill height [m].
+        #[arg(long)]
+        fill_height: Option<f64>,
+        /// Lift speed [m/s].
+        #[arg(long)]
+        lift_speed: Option<f64>,
+        /// Seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Write the final heap as VTK into this folder.
+        #[arg(long)]
+        vtk: Option<PathBuf>,
+        /// Print the heap profile.
+        #[arg(long)]
+        profile: bool,
+        /// Rayon threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress output.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+}
+
+/// Peak resident memory of this process [MiB] (Linux: VmHWM).
+fn peak_memory_mib() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+/// Progress: a bar on a terminal, stage lines otherwise, nothing when quiet.
+struct Progress {
+    bar: Option<ProgressBar>,
+    quiet: bool,
+    stage: String,
+}
+
+impl Progress {
+    fn new(quiet: bool) -> Self {
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+            let b = ProgressBar::new(1000);
+            b.set_style(ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {percent:>3}% {msg}").unwrap().progress_chars("=> "));
+            b
+        });
+        Progress { bar, quiet, stage: String::new() }
+    }
+    fn update(&mut self, msg: &str, f: f64) {
+        if let Some(b) = &self.bar {
+            b.set_position((f.clamp(0.0, 1.0) * 1000.0) as u64);
+            b.set_message(msg.to_string());
+        } else if !self.quiet {
+            let stage = msg.split(':').next().unwrap_or("").to_string();
+            if stage != self.stage {
+                eprintln!("{msg}");
+                self.stage = stage;
+            }
+        }
+    }
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+fn main() {
+    let cli = Cli::parse();
+    if let Err(e) = run(cli) {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    match cli.cmd {
+        Cmd::Bed {
+            preset,
+            length,
+            width,
+            depth,
+            blocks,
+            template,
+            material,
+            seed,
+            dt_fraction,
+            periodic_y,
+            cache_dir,
+            remake,
+            load,
+            out,
+            vtk,
+            every,
+            threads,
+            quiet,
+        } => {
+            let mut spec = match preset {
+                Preset::Paper => BedSpec::paper(),
+                Preset::Small => BedSpec::small(),
+            };
+            if let Some(v) = length {
+                spec.length = v;
+            }
+            if let Some(v) = width {
+                spec.width = v;
+            }
+            if let Some(v) = depth {
+                spec.depth = v;
+            }
+            if let Some(v) = blocks {
+                spec.blocks = v;
+            }
+            template.apply(&mut spec.template);
+            if let Some(v) = material {
+                spec.material = v;
+            }
+            if let Some(v) = seed {
+                spec.seed = v;
+            }
+            if let Some(v) = dt_fraction {
+                spec.dt_fraction = v;
+            }
+            if periodic_y {
+                spec.side_walls = false;
+            }
+            spec.validate()?;
+            with_threads(threads, || bed_cmd(spec, cache_dir, remake, load, out, vtk, every, quiet))
+        }
+        Cmd::Repose { material, template, diameter, fill_height, lift_speed, seed, vtk, profile, threads, quiet } => {
+            with_threads(threads, || {
+                for m in &material {
+                    let mut spec = bed::repose::ReposeSpec::standard(m);
+                    template.apply(&mut spec.template);
+                    if let Some(v) = diameter {
+                        spec.diameter = v;
+                    }
+                    if let Some(v) = fill_height {
+                        spec.fill_height = v;
+                    }
+                    if let Some(v) = lift_speed {
+                        spec.lift_speed = v;
+                    }
+                    if let Some(v) = seed {
+                        spec.seed = v;
+                    }
+                    let mut p = Progress::new(quiet);
+                    let r = bed::repose::run(&spec, &mut |m, f| p.update(m, f))?;
+                    p.finish();
+                    println!("repose material = {m}");
+                    println!("  test             = lifted cylinder, D = {} m, fill {} m, lift {} m/s", spec.diameter, spec.fill_height, spec.lift_speed);
+                    println!(
+                        "  template         = {} spheres, r = {} m, distance {} r",
+                        spec.template.spheres, spec.template.radius, spec.template.distance
+                    );
+                    println!("  particles        = {}", r.particles);
+                    println!("  angle of repose  = {:.1} deg ({} rings fitted)", r.angle_deg, r.fit_rings);
+                    println!("  heap             = {:.3} m high, {:.3} m radius", r.heap_height, r.heap_radius);
+                    println!("  simulated        = {:.2} s in {:.1} s wall", r.simulated, r.seconds);
+                    if profile {
+                        for (x, z) in &r.profile {
+                            println!("  profile {x:.4} {z:.4}");
+                        }
+                    }
+                    if let Some(d) = &vtk {
+                        let b = bed::Bed {
+                            spec: BedSpec::small(),
+                            templates: r.templates.clone(),
+                            bodies: r.bodies.clone(),
+                            stats: bed::BedStats {
+                                particles: r.particles,
+                                spheres: 0,
+                                bulk_density: f64::NAN,
+                                solid_fraction: f64::NAN,
+                                surface_mean: f64::NAN,
+                                surface_std: f64::NAN,
+                                max_overlap_ratio: f64::NAN,
+                                make_seconds: r.seconds,
+                            },
+                        };
+                        let path = d.join(format!("repose-{}.vtk", m.replace(['/', '#'], "_")));
+                        wheelsoil::io::vtk::write(&path, &bed::vtk::bed_points(&b, "repose heap")?)?;
+                        println!("  vtk              = {}", path.display());
+                    }
+                }
+                Ok(())
+            })
+        }
+    }
+}
+
+fn with_threads(threads: Option<usize>, f: impl FnOnce() -> Result<(), String> + Send) -> Result<(), String> {
+    match threads {
+        Some(n) => rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(|e| format!("threads = {n}: {e}"))?.install(f),
+        None => f(),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn bed_cmd(
+    spec: BedSpec,
+    cache_dir: Option<PathBuf>,
+    remake: bool,
+    load: Option<PathBuf>,
+    out: Option<PathBuf>,
+    vtk: Option<PathBuf>,
+    every: usize,
+    quiet: bool,
+) -> Result<(), String> {
+    let t0 = Instant::now();
+    let mut p = Progress::new(quiet);
+    let cache = Cache { dir: cache_dir.unwrap_or_else(bed::default_cache_dir) };
+    let (bed, how) = if let Some(path) = &load {
+        (bed::load(path, Some(&spec))?, format!("loaded {}", path.display()))
+    } else if remake || (every > 0 && vtk.is_some()) {
+        let mut frame = 0usize;
+        let dir = vtk.clone();
+        let mut opts = MakeOptions {
+            frame_every: if dir.is_some() { every } else { 0 },
+            on_frame: dir.map(|d| {
+                Box::new(move |stage: &str, w: &wheelsoil::dem::World| {
+                    let path = d.join(format!("frame-{frame:05}.vtk"));
+                    frame += 1;
+                    let title = format!("{stage} t = {:.4} s", w.time());
+                    if let Err(e) = bed::vtk::world_points(w, &title).and_then(|b| wheelsoil::io::vtk::write(&path, &b)) {
+                        eprintln!("warning: {e}");
+                    }
+                }) as Box<dyn FnMut(&str, &wheelsoil::dem::World)>
+            }),
+        };
+        let (bed, log) = bed::make_bed_with(&spec, &mut opts, &mut |m, f| p.update(m, f))?;
+        let path = cache.path_for("bed", &spec.key());
+        bed::save(&bed, &path)?;
+        print_log(&log);
+        (bed, format!("made and cached in {}", path.display()))
+    } else {
+        let (bed, outcome) = bed::load_or_make(&spec, &cache.dir, &mut |m, f| p.update(m, f))?;
+        let how = match outcome {
+            CacheOutcome::Loaded(path) => format!("loaded from cache {}", path.display()),
+            CacheOutcome::Made(path, None) => format!("made and cached in {}", path.display()),
+            CacheOutcome::Made(path, Some(why)) => format!("made and cached in {} (cached file refused: {why})", path.display()),
+        };
+        (bed, how)
+    };
+    p.finish();
+    let seconds = t0.elapsed().as_secs_f64();
+    let s = &bed.stats;
+    let t = &bed.spec.template;
+    println!("bed {how}");
+    println!("  box              = {} x {} m, soil depth {} m, {} blocks, side walls {}", spec.length, spec.width, spec.depth, spec.blocks, spec.side_walls);
+    println!("  template         = {} spheres, r = {} m, distance {} r, volume {:.4e} m3", t.spheres, t.radius, t.distance, bed.templates[0].volume);
+    println!("  material         = {}, seed {}, dt_fraction {}", spec.material, spec.seed, spec.dt_fraction);
+    println!("  particles        = {}", s.particles);
+    println!("  spheres          = {}", s.spheres);
+    println!("  bulk density     = {:.1} kg/m3", s.bulk_density);
+    println!("  solid fraction   = {:.4}", s.solid_fraction);
+    println!("  surface          = mean {:.5} m, std {:.5} m", s.surface_mean, s.surface_std);
+    println!("  largest overlap  = {:.4} r", s.max_overlap_ratio);
+    println!("  make time        = {:.1} s (when made)", s.make_seconds);
+    println!("  this run         = {seconds:.3} s");
+    if let Some(m) = peak_memory_mib() {
+        println!("  peak memory      = {m:.1} MiB (VmHWM)");
+    }
+    if let Some(path) = &out {
+        bed::save(&bed, path)?;
+        println!("  written          = {}", path.display());
+    }
+    if let Some(d) = &vtk {
+        bed::vtk::write_bed(&bed, d)?;
+        println!("  vtk              = {}", d.display());
+    }
+    Ok(())
+}
+
+fn print_log(log: &bed::FactoryLog) {
+    println!("factory: inserted {} in the block", log.inserted);
+    for (name, r) in [("block settle", &log.block), ("relax bin", &log.relax_bin), ("relax trimmed", &log.relax_trimmed)] {
+        if let Some(r) = r {
+            println!(
+                "  {name:<14}: {:.3} s simulated, {} steps, KE/particle {:.2e} J, {}, {:.1} s wall",
+                r.time,
+                r.steps,
+                r.ke_per_particle,
+                if r.settled { "settled" } else { "time cap" },
+                r.seconds
+            );
+        }
+    }
+    println!(
+        "  block overlap {:.4} r; removed: {} at the end walls, {} by the trim, {} by the final trim",
+        log.block_max_overlap, log.removed_at_ends, log.trimmed, log.final_trimmed
+    );
+}

@@ -227,7 +227,7 @@ impl SceneConfig {
             settle_time: 0.5,
             ramp_time: 0.5,
             stress_bins: 36,
-            max_overlap_ratio: 0.3,
+            max_overlap_ratio: 0.6,
         }
     }
 }

@@ -127,7 +127,7 @@ impl DemSoil {
             settle_time: values.real("dem.settle_time"),
             ramp_time: values.real("dem.ramp_time"),
             stress_bins: 36,
-            max_overlap_ratio: 0.3,
+            max_overlap_ratio: 0.6,
         };
         let bin = Bin { length: spec.length, width: spec.width, depth: spec.depth };
         cfg.validate(&bin)?;

@@ -1,9 +1,13 @@
 """The main job: drive the default scene through the FMU with fmpy.
 
-Material 1311, Bekker/Janosi soil (the DEM soil plugs in behind the same
-interface), slip -5.9 ... 54.8 % at side slip 0, 3, 6 and 12 degrees, the
-paper's circumferential speed v_c = 0.0976 m/s. Prints a table and writes a
-PNG of drawbar pull, gross traction and sinkage against slip.
+1. Bekker/Janosi soil, material 1311, slip -5.9 ... 54.8 % at side slip 0, 3,
+   6 and 12 degrees, the paper's circumferential speed v_c = 0.0976 m/s.
+2. DEM soil, the default (small) scene: slip 0, 21.6 and 54.8 % at side slip
+   0 and 12 degrees, rim speed 0.3 m/s (so that 1.5 s of simulated time reach a
+   steady state), outputs averaged over the last 0.8 s.
+
+Prints both tables and writes a PNG of drawbar pull, gross traction and
+sinkage against slip (lines: Bekker/Janosi, markers: DEM).
 """
 
 import argparse
@@ -24,6 +28,7 @@ def main():
     ap.add_argument("--fmu", required=True)
     ap.add_argument("--out", default="out/main_job.png")
     ap.add_argument("--material", default="1311")
+    ap.add_argument("--no-dem", action="store_true", help="skip the DEM runs")
     args = ap.parse_args()
 
     md = read_model_description(args.fmu)
@@ -59,6 +64,33 @@ def main():
     for b, s, dbp, gte, z, fs, fz in rows:
         print(f"{b:9.1f} {s:8.1f} {dbp:9.2f} {gte:9.2f} {z:9.2f} {fs:9.2f} {fz:8.2f}")
 
+    dem_rows = []
+    if not args.no_dem:
+        vc, t_end, window, h = 0.3, 1.5, 0.8, 0.02
+        names = ["drawbar_pull", "gross_traction", "sinkage", "side_force", "Fz", "slip_ratio",
+                 "Mx", "Mz", "dem.wall_per_sim"]
+        print()
+        print("DEM soil, default scene (bed 1.2 x 0.3 x 0.12 m, 15 mm two-sphere clumps), "
+              f"rim speed {vc} m/s, mean over the last {window} s of {t_end} s")
+        print(f"{'beta[deg]':>9} {'slip[%]':>8} {'DBP[N]':>9} {'GTE[N]':>9} {'sink[mm]':>9} "
+              f"{'Fside[N]':>9} {'Fz[N]':>8} {'Mx[Nm]':>8} {'Mz[Nm]':>8} {'wall/sim':>9}")
+        for beta_deg in [0.0, 12.0]:
+            beta = math.radians(beta_deg)
+            for i in [0.0, 0.216, 0.548]:
+                res = simulate_fmu(
+                    unzipdir, model_description=md,
+                    start_values={"soil_model": 2, "material": args.material,
+                                  "slip_angle": beta, "v_travel": vc * (1 - i) / math.cos(beta),
+                                  "omega": vc / r, "dem.settle_time": 0.3, "dem.ramp_time": 0.2},
+                    stop_time=t_end, step_size=h, output_interval=h, output=names)
+                w = res[res["time"] > t_end - window + 1e-9]
+                m = {n: float(np.mean(w[n])) for n in names}
+                dem_rows.append((beta_deg, 100 * m["slip_ratio"], m["drawbar_pull"],
+                                 m["gross_traction"], 1000 * m["sinkage"], m["side_force"], m["Fz"]))
+                print(f"{beta_deg:9.1f} {100 * m['slip_ratio']:8.1f} {m['drawbar_pull']:9.2f} "
+                      f"{m['gross_traction']:9.2f} {1000 * m['sinkage']:9.2f} {m['side_force']:9.2f} "
+                      f"{m['Fz']:8.2f} {m['Mx']:8.2f} {m['Mz']:8.2f} {m['dem.wall_per_sim']:9.2f}")
+
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -70,12 +102,19 @@ def main():
         ax[0].plot(d[:, 1], d[:, 2], "o-", label=f"beta = {b:g} deg")
         ax[1].plot(d[:, 1], d[:, 3], "o-", label=f"beta = {b:g} deg")
         ax[2].plot(d[:, 1], d[:, 4], "o-", label=f"beta = {b:g} deg")
+    if dem_rows:
+        dd = np.array(dem_rows)
+        for b, c in [(0.0, "C0"), (12.0, "C3")]:
+            d = dd[dd[:, 0] == b]
+            for k, col in enumerate([2, 3, 4]):
+                ax[k].plot(d[:, 1], d[:, col], "s", color=c, markersize=8, markerfacecolor="none",
+                           label=f"DEM, beta = {b:g} deg")
     for a, t in zip(ax, ["Drawbar pull [N]", "Gross traction -My/r [N]", "Sinkage [mm]"]):
         a.set_xlabel("Slip [%]")
         a.set_ylabel(t)
         a.grid(True, alpha=0.3)
         a.legend(fontsize=8)
-    fig.suptitle(f"WheelSoil FMU via fmpy: material {args.material}, Bekker/Janosi, "
+    fig.suptitle(f"WheelSoil FMU via fmpy: material {args.material}, Bekker/Janosi (lines), DEM default scene (squares), "
                  f"W = {float(start['wheel.load']):.0f} N")
     fig.tight_layout()
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)

@@ -1,0 +1,95 @@
+//! Steady-state runs of the wheel scene: drive a wheel at fixed inputs, average
+//! the outputs over a window at the end, and time it. Used by the examples
+//! that measure what each speed knob costs in accuracy.
+
+use super::wheel::{Bin, Inputs, Outputs, SceneConfig, WheelScene};
+use crate::bed::Bed;
+use crate::dem::Material;
+use std::time::Instant;
+
+/// Means (and the spread of the drawbar pull) over the averaging window.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SteadyResult {
+    /// Mean outputs over the window (counts as means too).
+    pub mean: Outputs,
+    /// Standard deviation of the drawbar pull over the window's samples.
+    pub dbp_std: f64,
+    /// Standard error of the mean drawbar pull, with the samples' lag-1
+    /// autocorrelation taken into account.
+    pub dbp_sem: f64,
+    /// Samples in the window.
+    pub samples: usize,
+    /// Wall-clock seconds of the whole run (bed loading not included).
+    pub wall: f64,
+    /// Simulated seconds.
+    pub sim: f64,
+    /// Particles in the bed.
+    pub particles: usize,
+    /// Mean number of active particles over the run.
+    pub active_mean: f64,
+    /// DEM step.
+    pub dt: f64,
+}
+
+/// Run `bed` with `cfg` at `inp` for `t_end` simulated seconds in communication
+/// steps of `h`, averaging over the last `window` seconds.
+pub fn steady_run(bed: &Bed, cfg: SceneConfig, inp: Inputs, t_end: f64, window: f64, h: f64) -> Result<SteadyResult, String> {
+    let material = Material::resolve(&bed.spec.material)?;
+    let bodies: Vec<_> = bed.bodies.iter().map(|b| (b.template, b.position(), b.rotation())).collect();
+    let bin = Bin { length: bed.spec.length, width: bed.spec.width, depth: bed.spec.depth };
+    let mut scene = WheelScene::new(cfg, material, bed.templates.clone(), &bodies, bin)?;
+    let t0 = Instant::now();
+    let n = (t_end / h).round() as usize;
+    let mut win: Vec<Outputs> = Vec::new();
+    let mut active = 0.0;
+    for k in 0..n {
+        let o = scene.advance(h, &inp).map_err(|e| e.message)?;
+        active += o.active as f64;
+        if (k + 1) as f64 * h > t_end - window + 1e-9 {
+            win.push(o);
+        }
+    }
+    let m = win.len().max(1) as f64;
+    let mut mean = Outputs::default();
+    for o in &win {
+        for k in 0..3 {
+            mean.force[k] += o.force[k] / m;
+            mean.moment[k] += o.moment[k] / m;
+        }
+        mean.drawbar_pull += o.drawbar_pull / m;
+        mean.side_force += o.side_force / m;
+        mean.sinkage += o.sinkage / m;
+        mean.slip += o.slip / m;
+        mean.omega += o.omega / m;
+        mean.v_travel += o.v_travel / m;
+        mean.gross_traction += o.gross_traction / m;
+        mean.gross_traction_eq16 += o.gross_traction_eq16 / m;
+        mean.entry_angle += o.entry_angle / m;
+        mean.exit_angle += o.exit_angle / m;
+        mean.kinetic_energy += o.kinetic_energy / m;
+        mean.max_overlap_ratio = mean.max_overlap_ratio.max(o.max_overlap_ratio);
+        mean.z += o.z / m;
+        mean.x += o.x / m;
+    }
+    mean.contacts = (win.iter().map(|o| o.contacts).sum::<usize>() as f64 / m).round() as usize;
+    mean.active = (win.iter().map(|o| o.active).sum::<usize>() as f64 / m).round() as usize;
+    let d: Vec<f64> = win.iter().map(|o| o.drawbar_pull - mean.drawbar_pull).collect();
+    let var = d.iter().map(|x| x * x).sum::<f64>() / m;
+    let rho = if d.len() > 2 && var > 0.0 {
+        (d.windows(2).map(|w| w[0] * w[1]).sum::<f64>() / (m - 1.0) / var).clamp(0.0, 0.99)
+    } else {
+        0.0
+    };
+    let n_eff = m * (1.0 - rho) / (1.0 + rho);
+    Ok(SteadyResult {
+        mean,
+        dbp_std: var.sqrt(),
+        dbp_sem: (var / n_eff.max(1.0)).sqrt(),
+        samples: win.len(),
+        wall: t0.elapsed().as_secs_f64(),
+        sim: n as f64 * h,
+        particles: bodies.len(),
+        active_mean: active / n.max(1) as f64,
+        dt: scene.dt(),
+    })
+}

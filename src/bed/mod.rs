@@ -60,7 +60,26 @@
 //!   particle); mean and standard deviation over the columns.
 //! - **Largest overlap** ([`measure::max_overlap`]): over sphere pairs of
 //!   different bodies and sphere–wall pairs, divided by the smaller radius.
-//! - **Angle of repose** ([`repose`]): the lifted-cylinder test.
+//! - **Angle of repose** ([`repose`]): the lifted-cylinder test on a rough
+//!   base of frozen particles.
+//!
+//! # The default template ([`TemplateSpec::default`])
+//! Two 9.5 mm spheres at a centre distance of 0.7 r (DESIGN §5's estimate),
+//! kept after measuring it (material 1311, seed 1, dt = 0.2 dt_R):
+//! - one settled paper block (0.603 × 0.48 m, 0.60 m deep, `wheelsoil bed
+//!   --length 0.603 --blocks 1`): solid fraction 0.601 in the central box,
+//!   bulk density 1,983 kg/m³ (inside GEMM's 1,500–2,000), 18,181 particles,
+//!   largest overlap 0.09 r; the bulk figure gives 0.601 × 0.8683 m³ /
+//!   5.400e-6 m³ = 96,600 particles for the paper's bed (97,152), the wall
+//!   layers and the trimmed surface taking a few per cent off the made bed.
+//! - angle of repose (lifted cylinder, 0.3 m, 2,403 particles): 23° for
+//!   1311 and 25° for 1111, the difference being within one seed's scatter;
+//!   short of GEMM's 34° because both materials have no particle–particle
+//!   rolling friction, and no line template can close that gap here: the
+//!   particle count fixes the clump volume (≈ 6.3 r³ with 9.5 mm spheres),
+//!   and at that volume every 1–4-sphere line has the same aspect ratio
+//!   ≈ 1.35. A rounder clump (smaller distance) to add particles would push
+//!   the bulk density above 2,000 kg/m³.
 
 pub mod factory;
 pub mod file;

@@ -1,28 +1,33 @@
 //! Angle of repose by the lifted-cylinder test.
 //!
-//! An open vertical cylinder standing on a plane floor is filled with
+//! An open vertical cylinder standing on a rough floor is filled with
 //! particles (jittered lattice, random orientations, as the bed factory), the
 //! fill settles, and the cylinder is lifted at a constant speed until its rim
-//! clears the heap; the heap then settles. Both the floor and the cylinder
-//! use the material's particle–geometry coefficients.
+//! clears the heap; the heap then settles. The floor is a plane covered by one
+//! layer of frozen particles of the same template lying flat in random
+//! directions (a heap on the material itself, as a rough base plate glued with
+//! the material makes it in the laboratory): on the bare plane the heap's toe
+//! slides out and the angle measures the wall friction instead. The cylinder
+//! uses the material's particle–geometry coefficients.
 //!
 //! The angle is read off the heap's profile: column tops (the highest sphere
 //! top) in rings of one sphere diameter around the cylinder axis, the median
 //! over eight sectors per ring (robust against a single particle perched on
 //! the flank), and a least-squares line through the rings whose height lies
-//! between 20 % and 80 % of the heap's height (leaving out the rounded top and
-//! the toe). The angle of repose is atan of minus its slope.
+//! between 20 % and 80 % of the heap's height above the base layer (leaving
+//! out the rounded top and the toe). The angle of repose is atan of minus its
+//! slope.
 //!
-//! Defaults ([`ReposeSpec::standard`]): cylinder 0.24 m across (about 12
-//! sphere diameters of the default template), filled to about 0.24 m,
-//! lifted at 0.1 m/s.
+//! Defaults ([`ReposeSpec::standard`]): cylinder 0.3 m across (about 16
+//! sphere diameters of the default template), filled to about 0.3 m,
+//! lifted at 0.1 m/s, base layer out to three cylinder radii.
 
 use super::factory::{bed_body, Rng, SETTLE_SPEED};
 use super::spec::TemplateSpec;
 use super::BedBody;
 use crate::dem::{BodyMotion, ClumpTemplate, GeometryBody, Material, PlaneWall, World, WorldConfig};
 use crate::geom::SurfaceContact;
-use nalgebra::Vector3;
+use nalgebra::{UnitQuaternion, Vector3};
 use std::time::Instant;
 
 /// The inner face of an open vertical cylinder about the z axis, from
@@ -107,8 +112,8 @@ impl ReposeSpec {
         ReposeSpec {
             material: material.into(),
             template: TemplateSpec::default(),
-            diameter: 0.24,
-            fill_height: 0.24,
+            diameter: 0.3,
+            fill_height: 0.3,
             lift_speed: 0.1,
             seed: 1,
             dt_fraction: 0.2,
@@ -138,28 +143,28 @@ impl ReposeSpec {
 pub struct ReposeResult {
     /// Angle of repose [degrees].
     pub angle_deg: f64,
-    /// Particles in the test.
+    /// Particles in the heap (the frozen base not counted).
     pub particles: usize,
-    /// Height of the heap (highest ring) [m].
+    /// Height of the heap above the base layer (highest ring) [m].
     pub heap_height: f64,
     /// Radius of the outermost ring with particles [m].
     pub heap_radius: f64,
     /// Rings used by the fit.
     pub fit_rings: usize,
-    /// Heap profile: (ring centre radius, median column top) [m].
+    /// Heap profile: (ring centre radius, median column top above the base layer) [m].
     pub profile: Vec<(f64, f64)>,
     /// Simulated time [s].
     pub simulated: f64,
     /// Wall-clock seconds.
     pub seconds: f64,
-    /// Final bodies (for VTK output).
+    /// Final bodies of the heap, base left out (for VTK output).
     pub bodies: Vec<BedBody>,
     /// The template.
     pub templates: Vec<ClumpTemplate>,
 }
 
 fn settle(w: &mut World, t_min: f64, t_cap: f64, stage: &str, progress: &mut dyn FnMut(&str, f64)) {
-    let n = w.particles().n_bodies().max(1);
+    let n = w.particles().body_active.iter().filter(|a| **a).count().max(1);
     let mass = w.body_template(0).mass;
     let threshold = 0.5 * mass * SETTLE_SPEED * SETTLE_SPEED;
     let chunk = ((0.005 / w.dt()).ceil() as usize).max(1);
@@ -205,11 +210,30 @@ pub fn run(spec: &ReposeSpec, progress: &mut dyn FnMut(&str, f64)) -> Result<Rep
         return Err("repose: the cylinder holds no particle".into());
     }
     let mut rng = Rng::new(spec.seed);
+    // Base: one layer of particles lying flat (axis horizontal, random
+    // direction) on a square grid out to three cylinder radii, frozen.
+    let axis = if tpl.offsets.len() > 1 { (tpl.offsets[1] - tpl.offsets[0]).normalize() } else { Vector3::x() };
+    let r_base = 3.0 * rc;
+    let nb = (r_base / h).ceil() as i64;
     let mut bodies = Vec::new();
+    for j in -nb..=nb {
+        for i in -nb..=nb {
+            let (x, y) = (i as f64 * h, j as f64 * h);
+            if (x * x + y * y).sqrt() > r_base {
+                continue;
+            }
+            let psi = std::f64::consts::TAU * rng.uniform();
+            let dir = Vector3::new(psi.cos(), psi.sin(), 0.0);
+            let q = UnitQuaternion::rotation_between(&axis, &dir).unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI));
+            bodies.push(bed_body(0, Vector3::new(x, y, r), &q));
+        }
+    }
+    let n_base = bodies.len();
+    let z0 = 2.0 * r + 0.5 * gap;
     let mut k = 0;
-    while bodies.len() < want {
+    while bodies.len() - n_base < want {
         for &(x, y) in &sites {
-            let mut p = Vector3::new(x, y, 0.5 * h + k as f64 * h);
+            let mut p = Vector3::new(x, y, z0 + 0.5 * h + k as f64 * h);
             for a in 0..3 {
                 p[a] += 0.45 * gap * (2.0 * rng.uniform() - 1.0);
             }
@@ -223,10 +247,13 @@ pub fn run(spec: &ReposeSpec, progress: &mut dyn FnMut(&str, f64)) -> Result<Rep
     let mut w = World::new(cfg)?;
     w.add_geometry(Box::new(PlaneWall::new(Vector3::zeros(), Vector3::z())));
     let cyl = w.add_geometry(Box::new(LiftedCylinder { radius: rc, bottom: 0.0, height: top + h, speed: 0.0 }));
-    for b in &bodies {
-        w.add_body(0, b.position(), Vector3::zeros(), b.rotation(), Vector3::zeros())?;
+    for (k, b) in bodies.iter().enumerate() {
+        let tag = w.add_body(0, b.position(), Vector3::zeros(), b.rotation(), Vector3::zeros())?;
+        if k < n_base {
+            w.set_active(tag, false);
+        }
     }
-    progress(&format!("fill: {} particles", bodies.len()), 0.0);
+    progress(&format!("fill: {} particles on a base of {n_base}", bodies.len() - n_base), 0.0);
     settle(&mut w, (2.0 * top / 9.81).sqrt(), 3.0, "fill", progress);
     // Lift until the rim clears the heap.
     let heap_top = (0..w.particles().n_spheres()).map(|s| w.particles().s_pos[s].z + r).fold(0.0, f64::max);
@@ -244,9 +271,9 @@ pub fn run(spec: &ReposeSpec, progress: &mut dyn FnMut(&str, f64)) -> Result<Rep
         return Err("repose: the simulation diverged; lower dt_fraction".into());
     }
     let simulated = w.time();
-    let bodies = super::factory::bodies_of(&w);
+    let bodies = super::factory::bodies_of(&w).split_off(n_base);
     let templates = vec![tpl];
-    let (angle, profile, fit_rings, heap_height, heap_radius) = heap_angle(&bodies, &templates, 2.0 * r);
+    let (angle, profile, fit_rings, heap_height, heap_radius) = heap_angle(&bodies, &templates, 2.0 * r, 2.0 * r);
     Ok(ReposeResult {
         angle_deg: angle,
         particles: bodies.len(),
@@ -261,9 +288,9 @@ pub fn run(spec: &ReposeSpec, progress: &mut dyn FnMut(&str, f64)) -> Result<Rep
     })
 }
 
-/// Angle [deg], profile, rings fitted, heap height and radius of a heap about
-/// the z axis, from rings of width `ring`.
-pub fn heap_angle(bodies: &[BedBody], templates: &[ClumpTemplate], ring: f64) -> (f64, Vec<(f64, f64)>, usize, f64, f64) {
+/// Angle [deg], profile, rings fitted, heap height (above `base`) and radius
+/// of a heap about the z axis on a base at height `base`, from rings of width `ring`.
+pub fn heap_angle(bodies: &[BedBody], templates: &[ClumpTemplate], ring: f64, base: f64) -> (f64, Vec<(f64, f64)>, usize, f64, f64) {
     const SECTORS: usize = 8;
     let mut tops: Vec<[f64; SECTORS]> = Vec::new();
     for b in bodies {
@@ -275,7 +302,7 @@ pub fn heap_angle(bodies: &[BedBody], templates: &[ClumpTemplate], ring: f64) ->
             if tops.len() <= i {
                 tops.resize(i + 1, [0.0; SECTORS]);
             }
-            tops[i][s] = tops[i][s].max(c.z + r);
+            tops[i][s] = tops[i][s].max(c.z + r - base);
         }
     }
     let profile: Vec<(f64, f64)> = tops

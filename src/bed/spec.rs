@@ -24,9 +24,10 @@ pub struct TemplateSpec {
 }
 
 impl Default for TemplateSpec {
-    /// The template chosen for the paper's bed (see the module docs of
-    /// [`crate::bed`] for the measurement behind it): two 9.5 mm spheres at a
-    /// centre distance of 0.7 r.
+    /// The template chosen for the paper's bed: two 9.5 mm spheres at a
+    /// centre distance of 0.7 r (solid fraction 0.60, bulk density
+    /// 1,980 kg/m³ with material 1311; the measurement is in the module docs
+    /// of [`crate::bed`]).
     fn default() -> Self {
         TemplateSpec { spheres: 2, radius: 0.0095, distance: 0.7 }
     }

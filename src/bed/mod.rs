@@ -72,6 +72,11 @@
 //!   largest overlap 0.09 r; the bulk figure gives 0.601 × 0.8683 m³ /
 //!   5.400e-6 m³ = 96,600 particles for the paper's bed (97,152), the wall
 //!   layers and the trimmed surface taking a few per cent off the made bed.
+//! - the paper's bed itself (`wheelsoil bed --preset paper --threads 1`):
+//!   92,106 particles (5 % under the paper's 97,152), solid fraction 0.600,
+//!   bulk density 1,980 kg/m³, surface −8.3 ± 5.5 mm, largest overlap
+//!   0.077 r; 536 s wall (292 s CPU on one shared core), peak memory
+//!   471 MiB; loading it from the cache: 0.05 s, 14 MiB.
 //! - angle of repose (lifted cylinder, 0.3 m, 2,403 particles): 23° for
 //!   1311 and 25° for 1111, the difference being within one seed's scatter;
 //!   short of GEMM's 34° because both materials have no particle–particle

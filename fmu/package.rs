@@ -74,6 +74,14 @@ fn run(args: Args) -> Result<(), String> {
     add("modelDescription.xml", xml.as_bytes())?;
     add(&format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), &lib)?;
     add_dir(&mut add, &root.join("resources"), "resources")?;
+    // The default scene's bed, prebuilt, so a default DEM instance needs no factory run.
+    let values = wheelsoil::model::Values::from_table(wheelsoil::variables::VARIABLES);
+    let spec = wheelsoil::soil::dem::bed_spec(&values);
+    let cache = wheelsoil::bed::default_cache_dir();
+    let (bed, _) = wheelsoil::bed::load_or_make(&spec, &cache, &mut |_, _| {})?;
+    let name = wheelsoil::soil::dem::prebuilt_bed_name(&spec);
+    let bytes = wheelsoil::io::container::encode(wheelsoil::bed::BED_KIND, wheelsoil::bed::BED_FORMAT_VERSION, &spec.key(), &bed)?;
+    add(&format!("resources/beds/{}", name.display()), &bytes)?;
     let readme = std::fs::read_to_string(root.join("README.md")).unwrap_or_default();
     let html = format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{MODEL_IDENTIFIER}</title></head><body><pre>\n{}\n</pre></body></html>\n",

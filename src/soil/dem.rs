@@ -54,12 +54,14 @@ pub fn bed_spec(values: &Values) -> BedSpec {
 /// Find the bed: a prebuilt one in the FMU's resources (`resources/beds/`, read
 /// only), else the cache folder (`dem.bed_cache`, or the default cache), made
 /// there when missing or unusable.
+/// File name of a prebuilt bed under the FMU's `resources/beds/` (the cache's name for it).
+pub fn prebuilt_bed_name(spec: &BedSpec) -> PathBuf {
+    crate::io::container::Cache { dir: PathBuf::new() }.path_for("bed", &spec.key())
+}
+
 fn find_bed(spec: &BedSpec, values: &Values, resources: Option<&Path>, log: &mut dyn FnMut(LogCategory, &str)) -> Result<bed::Bed, String> {
-    let cache = crate::io::container::Cache { dir: PathBuf::new() };
-    let key = spec.key();
     if let Some(res) = resources {
-        let name = cache.path_for("bed", &key);
-        let p = res.join("beds").join(name.file_name().expect("file name"));
+        let p = res.join("beds").join(prebuilt_bed_name(spec));
         if p.exists() {
             match bed::load(&p, Some(spec)) {
                 Ok(b) => {

@@ -225,3 +225,13 @@ def test_unstable_step_is_an_error_with_the_remedy_and_outputs_stay_finite(unzip
     run.s.step(H)
     assert run.s.get("Fz")[0] == pytest.approx(W)
     run.free()
+
+
+def test_default_scene_bed_comes_prebuilt_in_the_fmu_resources(unzipdir, md, tmp_path):
+    """The packager ships the default scene's bed: a default DEM instance must find it in
+    resources/beds/ and leave the (empty) cache folder untouched."""
+    s = Slave(unzipdir, md, name="res", logging_on=True)
+    s.init(params={"soil_model": 2, "dem.bed_cache": str(tmp_path)})
+    assert "bed loaded from the FMU's resources" in s.log.text(), s.log.text()
+    assert list(tmp_path.iterdir()) == []
+    s.free()

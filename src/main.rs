@@ -16,7 +16,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
-use wheelsoil::bed::{self, BedSpec, MakeOptions, TemplateSpec};
+use wheelsoil::bed::{self, BedSpec, MakeOptions, Shape, TemplateSpec};
 use wheelsoil::io::container::{Cache, CacheOutcome};
 
 #[derive(Parser)]
@@ -36,28 +36,45 @@ enum Preset {
 
 #[derive(clap::Args)]
 struct TemplateArgs {
-    /// Spheres per particle (1–4, in a line).
+    /// Spheres per particle (1–4 in a line; a triangle has 3, a tetrahedron 4).
     #[arg(long)]
     spheres: Option<usize>,
     /// Sphere radius [m].
     #[arg(long)]
     radius: Option<f64>,
-    /// Centre distance of neighbouring spheres [sphere radii].
+    /// Centre distance of neighbouring spheres [sphere radii]; with a
+    /// non-line --shape and no --distance: the distance whose union volume
+    /// equals the default template's at this radius (keeps the particle count).
     #[arg(long)]
     distance: Option<f64>,
+    /// Arrangement of the spheres: line (default), triangle (3 spheres,
+    /// equilateral, edge = distance) or tetrahedron (4 spheres, regular,
+    /// edge = distance).
+    #[arg(long, value_parser = Shape::parse)]
+    shape: Option<Shape>,
 }
 
 impl TemplateArgs {
-    fn apply(&self, t: &mut TemplateSpec) {
-        if let Some(v) = self.spheres {
-            t.spheres = v;
-        }
+    /// Apply the flags to `t`; returns the shape.
+    fn apply(&self, t: &mut TemplateSpec) -> Result<Shape, String> {
+        let shape = self.shape.unwrap_or_default();
         if let Some(v) = self.radius {
             t.radius = v;
         }
+        if let Some(v) = self.spheres {
+            t.spheres = v;
+        } else if let Some(n) = shape.spheres() {
+            t.spheres = n;
+        }
         if let Some(v) = self.distance {
             t.distance = v;
+        } else if shape != Shape::Line {
+            let line = TemplateSpec { radius: t.radius, ..TemplateSpec::default() };
+            let v = line.template(1.0)?.volume;
+            t.distance = t.with_volume(shape, v)?.distance;
         }
+        t.validate_shaped(shape)?;
+        Ok(shape)
     }
 }
 
@@ -242,7 +259,7 @@ fn run(cli: Cli) -> Result<(), String> {
             if let Some(v) = blocks {
                 spec.blocks = v;
             }
-            template.apply(&mut spec.template);
+            let shape = template.apply(&mut spec.template)?;
             if let Some(v) = material {
                 spec.material = v;
             }
@@ -256,13 +273,13 @@ fn run(cli: Cli) -> Result<(), String> {
                 spec.side_walls = false;
             }
             spec.validate()?;
-            with_threads(threads, || bed_cmd(spec, cache_dir, remake, load, out, vtk, every, quiet))
+            with_threads(threads, || bed_cmd(spec, shape, cache_dir, remake, load, out, vtk, every, quiet))
         }
         Cmd::Repose { material, template, diameter, fill_height, lift_speed, seed, vtk, profile, threads, quiet } => {
             with_threads(threads, || {
                 for m in &material {
                     let mut spec = bed::repose::ReposeSpec::standard(m);
-                    template.apply(&mut spec.template);
+                    spec.shape = template.apply(&mut spec.template)?;
                     if let Some(v) = diameter {
                         spec.diameter = v;
                     }
@@ -281,8 +298,12 @@ fn run(cli: Cli) -> Result<(), String> {
                     println!("repose material = {m}");
                     println!("  test             = lifted cylinder, D = {} m, fill {} m, lift {} m/s", spec.diameter, spec.fill_height, spec.lift_speed);
                     println!(
-                        "  template         = {} spheres, r = {} m, distance {} r",
-                        spec.template.spheres, spec.template.radius, spec.template.distance
+                        "  template         = {} {} spheres, r = {} m, distance {} r, volume {:.4e} m3",
+                        spec.shape.name(),
+                        spec.template.spheres,
+                        spec.template.radius,
+                        spec.template.distance,
+                        r.templates[0].volume
                     );
                     println!("  particles        = {}", r.particles);
                     println!("  angle of repose  = {:.1} deg ({} rings fitted)", r.angle_deg, r.fit_rings);
@@ -330,6 +351,7 @@ fn with_threads(threads: Option<usize>, f: impl FnOnce() -> Result<(), String> +
 #[allow(clippy::too_many_arguments)]
 fn bed_cmd(
     spec: BedSpec,
+    shape: Shape,
     cache_dir: Option<PathBuf>,
     remake: bool,
     load: Option<PathBuf>,
@@ -341,9 +363,17 @@ fn bed_cmd(
     let t0 = Instant::now();
     let mut p = Progress::new(quiet);
     let cache = Cache { dir: cache_dir.unwrap_or_else(bed::default_cache_dir) };
+    let line = shape == Shape::Line;
+    if !line && (load.is_some() || out.is_some()) {
+        return Err(format!(
+            "--shape {}: the shape is not part of the bed key, so such a bed is neither cached, loaded nor saved \
+             (--load/--out); it is made, measured and optionally written as VTK",
+            shape.name()
+        ));
+    }
     let (bed, how) = if let Some(path) = &load {
         (bed::load(path, Some(&spec))?, format!("loaded {}", path.display()))
-    } else if remake || (every > 0 && vtk.is_some()) {
+    } else if !line || remake || (every > 0 && vtk.is_some()) {
         let mut frame = 0usize;
         let dir = vtk.clone();
         let mut opts = MakeOptions {
@@ -359,11 +389,15 @@ fn bed_cmd(
                 }) as Box<dyn FnMut(&str, &wheelsoil::dem::World)>
             }),
         };
-        let (bed, log) = bed::make_bed_with(&spec, &mut opts, &mut |m, f| p.update(m, f))?;
-        let path = cache.path_for("bed", &spec.key());
-        bed::save(&bed, &path)?;
+        let (bed, log) = bed::make_bed_shaped(&spec, shape, &mut opts, &mut |m, f| p.update(m, f))?;
         print_log(&log);
-        (bed, format!("made and cached in {}", path.display()))
+        if line {
+            let path = cache.path_for("bed", &spec.key());
+            bed::save(&bed, &path)?;
+            (bed, format!("made and cached in {}", path.display()))
+        } else {
+            (bed, "made (not cached: non-line shape)".to_string())
+        }
     } else {
         let (bed, outcome) = bed::load_or_make(&spec, &cache.dir, &mut |m, f| p.update(m, f))?;
         let how = match outcome {
@@ -379,7 +413,14 @@ fn bed_cmd(
     let t = &bed.spec.template;
     println!("bed {how}");
     println!("  box              = {} x {} m, soil depth {} m, {} blocks, side walls {}", spec.length, spec.width, spec.depth, spec.blocks, spec.side_walls);
-    println!("  template         = {} spheres, r = {} m, distance {} r, volume {:.4e} m3", t.spheres, t.radius, t.distance, bed.templates[0].volume);
+    println!(
+        "  template         = {} {} spheres, r = {} m, distance {} r, volume {:.4e} m3",
+        shape.name(),
+        t.spheres,
+        t.radius,
+        t.distance,
+        bed.templates[0].volume
+    );
     println!("  material         = {}, seed {}, dt_fraction {}", spec.material, spec.seed, spec.dt_fraction);
     println!("  particles        = {}", s.particles);
     println!("  spheres          = {}", s.spheres);

@@ -3,7 +3,7 @@
 //! choices are documented in [`crate::bed`].
 
 use super::measure::{self, Walls};
-use super::{Bed, BedBody, BedSpec};
+use super::{Bed, BedBody, BedSpec, Shape};
 use crate::dem::neighbor::Domain;
 use crate::dem::{ClumpTemplate, PlaneWall, World, WorldConfig};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
@@ -331,10 +331,25 @@ pub fn make_bed_with(
     opts: &mut MakeOptions,
     progress: &mut dyn FnMut(&str, f64),
 ) -> Result<(Bed, FactoryLog), String> {
+    make_bed_shaped(spec, Shape::Line, opts, progress)
+}
+
+/// [`make_bed_with`] with the spec's template arranged in `shape`.
+///
+/// The shape is not a field of [`BedSpec`], so it is not part of
+/// [`BedSpec::key`]: a bed of another shape than [`Shape::Line`] must not be
+/// cached or saved under its spec's key (its bodies would be loaded with the
+/// line template). The CLI only prints and writes VTK for such beds.
+pub fn make_bed_shaped(
+    spec: &BedSpec,
+    shape: Shape,
+    opts: &mut MakeOptions,
+    progress: &mut dyn FnMut(&str, f64),
+) -> Result<(Bed, FactoryLog), String> {
     let t_start = Instant::now();
     spec.validate()?;
     let mat = spec.material()?;
-    let tpl = spec.template.template(mat.density).map_err(|e| format!("bed: {e}"))?;
+    let tpl = spec.template.template_shaped(shape, mat.density).map_err(|e| format!("bed: {e}"))?;
     let templates = vec![tpl.clone()];
     let r = spec.template.radius;
     let mut log = FactoryLog::default();

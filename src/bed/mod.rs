@@ -93,9 +93,9 @@ pub mod repose;
 pub mod spec;
 pub mod vtk;
 
-pub use factory::{make_bed, make_bed_with, replicate, settle_block, BlockReport, FactoryLog, MakeOptions, StageReport};
+pub use factory::{make_bed, make_bed_shaped, make_bed_with, replicate, settle_block, BlockReport, FactoryLog, MakeOptions, StageReport};
 pub use file::{default_cache_dir, load, load_or_make, save, BED_FORMAT_VERSION, BED_KIND};
-pub use spec::{BedSpec, TemplateSpec, FACTORY_VERSION};
+pub use spec::{BedSpec, Shape, TemplateSpec, FACTORY_VERSION};
 
 use crate::dem::{ClumpTemplate, World};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};

@@ -23,7 +23,7 @@
 //! lifted at 0.1 m/s, base layer out to three cylinder radii.
 
 use super::factory::{bed_body, Rng, SETTLE_SPEED};
-use super::spec::TemplateSpec;
+use super::spec::{Shape, TemplateSpec};
 use super::BedBody;
 use crate::dem::{BodyMotion, ClumpTemplate, GeometryBody, Material, PlaneWall, World, WorldConfig};
 use crate::geom::SurfaceContact;
@@ -94,6 +94,8 @@ pub struct ReposeSpec {
     pub material: String,
     /// Particle template.
     pub template: TemplateSpec,
+    /// Arrangement of the template's spheres.
+    pub shape: Shape,
     /// Inner diameter of the cylinder [m].
     pub diameter: f64,
     /// Height of the settled fill [m] (sizes the number of particles).
@@ -112,6 +114,7 @@ impl ReposeSpec {
         ReposeSpec {
             material: material.into(),
             template: TemplateSpec::default(),
+            shape: Shape::Line,
             diameter: 0.3,
             fill_height: 0.3,
             lift_speed: 0.1,
@@ -122,7 +125,7 @@ impl ReposeSpec {
 
     /// Check the fields; the error names the field.
     pub fn validate(&self) -> Result<(), String> {
-        self.template.validate().map_err(|e| format!("repose: {e}"))?;
+        self.template.validate_shaped(self.shape).map_err(|e| format!("repose: {e}"))?;
         for (f, v) in [("diameter", self.diameter), ("fill_height", self.fill_height), ("lift_speed", self.lift_speed)] {
             if !(v > 0.0 && v.is_finite()) {
                 return Err(format!("repose: {f} = {v} must be positive and finite"));
@@ -187,7 +190,7 @@ pub fn run(spec: &ReposeSpec, progress: &mut dyn FnMut(&str, f64)) -> Result<Rep
     let t_wall = Instant::now();
     spec.validate()?;
     let mat = Material::resolve(&spec.material).map_err(|e| format!("repose: material = {:?}: {e}", spec.material))?;
-    let tpl = spec.template.template(mat.density)?;
+    let tpl = spec.template.template_shaped(spec.shape, mat.density)?;
     let r = spec.template.radius;
     let rc = 0.5 * spec.diameter;
     let rb = tpl.bounding_radius;

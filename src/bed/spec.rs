@@ -60,9 +60,143 @@ impl TemplateSpec {
 
     /// The clump template (mass properties of the union) at solid `density`.
     pub fn template(&self, density: f64) -> Result<ClumpTemplate, String> {
+        self.template_shaped(Shape::Line, density)
+    }
+
+    /// Check the fields for `shape`: [`TemplateSpec::validate`], and the
+    /// sphere count the shape needs (3 for a triangle, 4 for a tetrahedron).
+    pub fn validate_shaped(&self, shape: Shape) -> Result<(), String> {
         self.validate()?;
-        let s: Vec<_> = self.sphere_centres().into_iter().map(|c| (c, self.radius)).collect();
+        match shape.spheres() {
+            Some(n) if n != self.spheres => {
+                Err(format!("template.spheres = {} does not fit shape {} ({n} spheres)", self.spheres, shape.name()))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// Sphere centres of the template in `shape`, centred on the origin:
+    /// [`Shape::Line`] along x as [`TemplateSpec::sphere_centres`];
+    /// [`Shape::Triangle`] an equilateral triangle in the xy plane and
+    /// [`Shape::Tetrahedron`] a regular tetrahedron, each with edge
+    /// `distance` × `radius`.
+    pub fn centres_shaped(&self, shape: Shape) -> Vec<Vector3<f64>> {
+        let a = self.distance * self.radius;
+        match shape {
+            Shape::Line => self.sphere_centres(),
+            Shape::Triangle => {
+                let rc = a / 3f64.sqrt();
+                (0..3)
+                    .map(|k| {
+                        let phi = std::f64::consts::FRAC_PI_2 + k as f64 * 2.0 * std::f64::consts::PI / 3.0;
+                        Vector3::new(rc * phi.cos(), rc * phi.sin(), 0.0)
+                    })
+                    .collect()
+            }
+            Shape::Tetrahedron => {
+                // Alternate corners of a cube of side a/√2: edge a.
+                let h = a / (2.0 * 2f64.sqrt());
+                [[1.0, 1.0, 1.0], [1.0, -1.0, -1.0], [-1.0, 1.0, -1.0], [-1.0, -1.0, 1.0]]
+                    .iter()
+                    .map(|s| Vector3::new(s[0] * h, s[1] * h, s[2] * h))
+                    .collect()
+            }
+        }
+    }
+
+    /// Largest extent of a particle in `shape`: the largest centre distance
+    /// plus a sphere diameter [m].
+    pub fn extent_shaped(&self, shape: Shape) -> f64 {
+        let c = self.centres_shaped(shape);
+        let mut d: f64 = 0.0;
+        for i in 0..c.len() {
+            for j in i + 1..c.len() {
+                d = d.max((c[i] - c[j]).norm());
+            }
+        }
+        2.0 * self.radius + d
+    }
+
+    /// The clump template of `shape` (mass properties of the union) at solid `density`.
+    pub fn template_shaped(&self, shape: Shape, density: f64) -> Result<ClumpTemplate, String> {
+        self.validate_shaped(shape)?;
+        let s: Vec<_> = self.centres_shaped(shape).into_iter().map(|c| (c, self.radius)).collect();
         ClumpTemplate::new(&s, density)
+    }
+
+    /// The template of `shape` (its sphere count, this radius) whose union
+    /// volume equals `volume` [m³], found by bisection of the centre distance
+    /// in (0, 2) radii (the union volume grows with it). The error says when
+    /// `volume` lies outside the range the shape reaches.
+    pub fn with_volume(&self, shape: Shape, volume: f64) -> Result<TemplateSpec, String> {
+        let spheres = shape.spheres().unwrap_or(self.spheres);
+        let vol = |d: f64| -> Result<f64, String> {
+            Ok(TemplateSpec { spheres, radius: self.radius, distance: d }.template_shaped(shape, 1.0)?.volume)
+        };
+        let (mut lo, mut hi) = (1e-3, 1.999);
+        let (vlo, vhi) = (vol(lo)?, vol(hi)?);
+        if !(volume > vlo && volume < vhi) {
+            return Err(format!(
+                "template: union volume {volume:.4e} m3 is out of reach of shape {} with {spheres} spheres                  of radius {} m ({vlo:.4e} to {vhi:.4e} m3)",
+                shape.name(),
+                self.radius
+            ));
+        }
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if vol(mid)? < volume {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Ok(TemplateSpec { spheres, radius: self.radius, distance: 0.5 * (lo + hi) })
+    }
+}
+
+/// How a template's sphere centres are arranged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Shape {
+    /// 1 to 4 spheres on a straight line, neighbouring centres `distance`
+    /// radii apart (the default template).
+    #[default]
+    Line,
+    /// 3 spheres on the corners of an equilateral triangle of edge
+    /// `distance` radii.
+    Triangle,
+    /// 4 spheres on the corners of a regular tetrahedron of edge `distance`
+    /// radii.
+    Tetrahedron,
+}
+
+impl Shape {
+    /// Every shape, in declaration order.
+    pub const ALL: [Shape; 3] = [Shape::Line, Shape::Triangle, Shape::Tetrahedron];
+
+    /// The sphere count the shape fixes (None: a line takes 1 to 4).
+    pub fn spheres(self) -> Option<usize> {
+        match self {
+            Shape::Line => None,
+            Shape::Triangle => Some(3),
+            Shape::Tetrahedron => Some(4),
+        }
+    }
+
+    /// Lower-case name, as the CLI takes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Shape::Line => "line",
+            Shape::Triangle => "triangle",
+            Shape::Tetrahedron => "tetrahedron",
+        }
+    }
+
+    /// Parse a [`Shape::name`].
+    pub fn parse(s: &str) -> Result<Shape, String> {
+        Shape::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| format!("shape = {s:?} must be one of line, triangle, tetrahedron"))
     }
 }
 

@@ -70,7 +70,7 @@ def main():
         names = ["drawbar_pull", "gross_traction", "sinkage", "side_force", "Fz", "slip_ratio",
                  "Mx", "Mz", "dem.wall_per_sim"]
         print()
-        print("DEM soil, default scene (bed 1.2 x 0.3 x 0.12 m, 15 mm two-sphere clumps), "
+        print("DEM soil, default scene (bed 1.2 x 0.48 x 0.12 m, 15 mm two-sphere clumps), "
               f"rim speed {vc} m/s, mean over the last {window} s of {t_end} s")
         print(f"{'beta[deg]':>9} {'slip[%]':>8} {'DBP[N]':>9} {'GTE[N]':>9} {'sink[mm]':>9} "
               f"{'Fside[N]':>9} {'Fz[N]':>8} {'Mx[Nm]':>8} {'Mz[Nm]':>8} {'wall/sim':>9}")

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{f5e63c2b-af89-ba64-b895-a809de44beb9}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{d9b98d17-9afd-15bf-a778-a9686f1ecd24}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WheelSoil" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -195,7 +195,7 @@
       <Real declaredType="Length" min="0.01" start="1.2"/>
     </ScalarVariable>
     <ScalarVariable name="dem.bed_width" valueReference="47" description="Soil bin width along y (paper: 0.48 m)" causality="parameter" variability="fixed">
-      <Real declaredType="Length" min="0.01" start="0.3"/>
+      <Real declaredType="Length" min="0.01" start="0.48"/>
     </ScalarVariable>
     <ScalarVariable name="dem.bed_depth" valueReference="48" description="Soil depth (paper: 0.60 m)" causality="parameter" variability="fixed">
       <Real declaredType="Length" min="0.01" start="0.12"/>

@@ -104,7 +104,7 @@ pub static VARIABLES: &[Variable] = &[
     ipar("dem.clump_spheres", 44, 2, Some(1.0), Some(4.0), "Spheres per multi-sphere particle (1-4)"),
     par("dem.clump_distance", 45, 0.7, "Dimensionless", POS, Some(2.0), "Centre distance of neighbouring spheres in a particle, in sphere radii"),
     par("dem.bed_length", 46, 1.2, "Length", Some(0.01), None, "Soil bin length along x (paper: 3.015 m)"),
-    par("dem.bed_width", 47, 0.3, "Length", Some(0.01), None, "Soil bin width along y (paper: 0.48 m)"),
+    par("dem.bed_width", 47, 0.48, "Length", Some(0.01), None, "Soil bin width along y (paper: 0.48 m)"),
     par("dem.bed_depth", 48, 0.12, "Length", Some(0.01), None, "Soil depth (paper: 0.60 m)"),
     par("dem.active_zone", 49, 2.5, "Dimensionless", POS, None, "Half-size (along x and y) of the active soil zone around the wheel, in wheel radii; 0 = the whole bed is active"),
     v("dem.bed_cache", 50, VarType::String, Causality::Parameter, Start::String(""), None, None, None,

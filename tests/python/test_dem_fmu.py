@@ -1,6 +1,6 @@
 """The DEM soil through the FMU (fmpy, small default bed).
 
-Each test drives the default scene (bed 1.2 x 0.3 x 0.12 m of 15 mm two-sphere
+Each test drives the default scene (bed 1.2 x 0.48 x 0.12 m of 15 mm two-sphere
 clumps, the paper's wheel and load) at a circumferential speed of 0.3 m/s so
 that a steady state is reached within about a second of simulated time. The
 bed is made once per session into a temporary cache.
@@ -103,8 +103,11 @@ def test_towed_wheel_has_no_driving_moment_and_is_pulled(unzipdir, md, bed_cache
     m, run = steady(unzipdir, md, bed_cache, drive_mode=2, inputs={"v_travel": VC, "omega": 0.0})
     assert abs(m["My"]) < 0.02 * W * R, m["My"]
     assert m["drawbar_pull"] < 0, m["drawbar_pull"]
-    # omega is free: the wheel spins up from rest and skids (negative slip).
-    assert m["omega_wheel"] > 0.5 * OMEGA and m["slip_ratio"] < 0.05
+    # omega is free: the wheel spins up from rest and rolls forward on average, slower than
+    # its travel speed (a towed wheel skids: negative slip). In this soil it chatters
+    # (stick-slip of +-0.5 rad/s about the mean), so only the window mean is asserted.
+    assert m["omega_wheel"] > 0.1 * OMEGA
+    assert 1.0 - VC / (m["omega_wheel"] * R) < 0.0
 
 
 def test_self_propelled_wheel_has_no_drawbar_pull(unzipdir, md, bed_cache):

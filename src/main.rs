@@ -10,6 +10,7 @@
 //!     wheelsoil bed --preset paper --vtk out/bed
 //!     wheelsoil bed --preset paper --length 0.603 --blocks 1      # one paper block
 //!     wheelsoil repose --material 1111
+//!     wheelsoil repose --material 1311 --shape tetrahedron   # equal-volume tetrahedron
 
 use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};

@@ -85,6 +85,33 @@
 //!   and at that volume every 1–4-sphere line has the same aspect ratio
 //!   ≈ 1.35. A rounder clump (smaller distance) to add particles would push
 //!   the bulk density above 2,000 kg/m³.
+//!
+//! # Other shapes ([`Shape`], [`TemplateSpec::template_shaped`])
+//! A triangle (3 spheres, equilateral) and a tetrahedron (4 spheres,
+//! regular), edge `distance` radii, at the default's union volume
+//! (5.400e-6 m³ = 1.504 sphere volumes, [`TemplateSpec::with_volume`]) so the
+//! paper's particle count is kept: triangle d = 0.4216 r, tetrahedron
+//! d = 0.3365 r (extent 2.42 r and 2.34 r against the line's 2.70 r; the
+//! volume fixes them rounder than the line). Measured (material 1311, dt =
+//! 0.2 dt_R; `wheelsoil repose --shape S --seed N --threads 1`, and
+//! `cargo run --release --example bed_shapes -- --block 0.2 S` for one
+//! settled periodic block 0.2 × 0.48 m, 0.60 m deep, before the trim):
+//!
+//! | shape | repose 1311, seeds 1–5 [°] | 1111, seed 1 | block solid fraction | bulk density |
+//! |---|---|---|---|---|
+//! | line, d = 0.7 | 23.2, 26.3, 16.3, 25.3, 25.2 | 25.3 (earlier figure) | 0.603 | 1,991 kg/m³ |
+//! | triangle, d = 0.4216 | 23.4, 25.1, 23.9, 24.0, 23.4 | 23.3 | 0.591 | 1,951 kg/m³ |
+//! | tetrahedron, d = 0.3365 | 24.7, 23.8, 23.7, 24.0, 23.9 | 24.2 | 0.586 | 1,935 kg/m³ |
+//!
+//! All three meet GEMM's bulk density and none its 34°: the shapes differ by
+//! less than the seed scatter (the triangle and tetrahedron scatter less than
+//! the line). Giving up the particle count (larger distance, larger volume,
+//! seed 1): line d = 1.4 r 28.2°, d = 1.9 r 29.8°; triangle d = 1.0 r 27.2°,
+//! d = 1.6 r 31.2° (1.89 sphere volumes: about 77,000 particles for the
+//! paper's bed); tetrahedron d = 1.0 r 27.2°, d = 1.6 r 27.7°. Shape alone
+//! with 9.5 mm spheres and the paper's particle count stays near 24°; the
+//! gap to 34° needs particle–particle rolling friction (or another material
+//! figure), not a clump shape.
 
 pub mod factory;
 pub mod file;

@@ -12,6 +12,12 @@ pub const FACTORY_VERSION: u32 = 1;
 
 /// A multi-sphere particle: `spheres` equal spheres of `radius` with centres
 /// on a straight line, neighbouring centres `distance` radii apart.
+///
+/// The same fields describe the other [`Shape`]s (triangle, tetrahedron: edge
+/// `distance` radii) through [`TemplateSpec::template_shaped`]. The shape is
+/// not a field (yet): [`BedSpec`] and its [`BedSpec::key`] describe line
+/// templates only, and a bed of another shape is made with
+/// [`crate::bed::make_bed_shaped`] and not cached.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TemplateSpec {
     /// Number of spheres, 1 to 4, in a line.

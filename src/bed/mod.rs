@@ -103,6 +103,10 @@
 //! | triangle, d = 0.4216 | 23.4, 25.1, 23.9, 24.0, 23.4 | 23.3 | 0.591 | 1,951 kg/m³ |
 //! | tetrahedron, d = 0.3365 | 24.7, 23.8, 23.7, 24.0, 23.9 | 24.2 | 0.586 | 1,935 kg/m³ |
 //!
+//! One full paper block (0.603 m, `--block 0.603 S`): triangle 0.590
+//! (1,948 kg/m³, 21,432 particles), tetrahedron 0.585 (1,929 kg/m³); at
+//! these fractions the paper's bed holds about 94,900 and 94,000 particles.
+//!
 //! All three meet GEMM's bulk density and none its 34°: the shapes differ by
 //! less than the seed scatter (the triangle and tetrahedron scatter less than
 //! the line). Giving up the particle count (larger distance, larger volume,

@@ -110,9 +110,10 @@
 //! All three meet GEMM's bulk density and none its 34°: the shapes differ by
 //! less than the seed scatter (the triangle and tetrahedron scatter less than
 //! the line). Giving up the particle count (larger distance, larger volume,
-//! seed 1): line d = 1.4 r 28.2°, d = 1.9 r 29.8°; triangle d = 1.0 r 27.2°,
-//! d = 1.6 r 31.2° (1.89 sphere volumes: about 77,000 particles for the
-//! paper's bed); tetrahedron d = 1.0 r 27.2°, d = 1.6 r 27.7°. Shape alone
+//! seed 1; union volume in sphere volumes): line d = 1.4 r 28.2° (1.88),
+//! d = 1.9 r 29.8° (2.00); triangle d = 1.0 r 27.2° (2.22), d = 1.6 r 31.2°
+//! (2.83: about 51,500 particles for the paper's bed); tetrahedron
+//! d = 1.0 r 27.2° (2.67), d = 1.6 r 27.7° (3.68). Shape alone
 //! with 9.5 mm spheres and the paper's particle count stays near 24°; the
 //! gap to 34° needs particle–particle rolling friction (or another material
 //! figure), not a clump shape.

@@ -13,7 +13,7 @@ mod state;
 pub mod uri;
 
 pub use instance::*;
-pub use state::{Snapshot, FORMAT_VERSION, MAGIC};
+pub use state::{Snapshot, FORMAT_VERSION, KIND};
 
 /// Hash of the variable table: the GUID changes whenever the interface does.
 pub fn guid_of(info: &crate::model::ModelInfo) -> String {

@@ -83,7 +83,7 @@ pub fn decode<T: DeserializeOwned>(
             .get(at..at + n)
             .ok_or_else(|| ContainerError::Corrupt(format!("truncated at {} bytes", bytes.len())))
     };
-    if take(0, 8).map_err(|_| ContainerError::NotContainer("too short".into()))? != MAGIC {
+    if take(0, 8)? != MAGIC {
         return Err(ContainerError::NotContainer("bad magic".into()));
     }
     if take(8, 8)? != kind {

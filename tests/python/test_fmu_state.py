@@ -128,9 +128,14 @@ def reseal(blob):
     return body + struct.pack("<Q", fnv1a(body))
 
 
+# Layout (src/io/container.rs): magic 8, kind 8, version u32 at 16, GUID length u32 at 20,
+# GUID at 24, payload length u64, payload, checksum u64.
+VERSION_AT = 16
+
+
 def payload_offset(blob):
-    glen = struct.unpack_from("<I", blob, 12)[0]
-    return 16 + glen + 8
+    glen = struct.unpack_from("<I", blob, 20)[0]
+    return 24 + glen + 8
 
 
 @pytest.mark.parametrize("damage, message", [
@@ -156,11 +161,11 @@ def test_damaged_blob_is_refused_and_the_instance_keeps_working(slave_factory, d
     elif damage == "truncate_header":
         blob = blob[:10]
     elif damage == "version":
-        blob[8] = 2
+        blob[VERSION_AT] = 2
     elif damage == "magic":
         blob[0] ^= 0xFF
     elif damage == "guid":
-        blob[17] = ord("0") if blob[17] != ord("0") else ord("1")
+        blob[25] = ord("0") if blob[25] != ord("0") else ord("1")
         blob = bytearray(reseal(bytes(blob)))
     elif damage == "garbage":
         blob = bytearray(np.random.default_rng(1).integers(0, 256, 500, dtype=np.uint8).tobytes())

@@ -3,20 +3,8 @@
 use nalgebra::Vector3;
 use wheelsoil::geom::{closest_point_on_triangle, TriRegion};
 
-/// Tiny LCG (Knuth's MMIX constants) so the test is deterministic without deps.
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.next()
-    }
-    fn vec(&mut self, s: f64) -> Vector3<f64> {
-        Vector3::new(self.range(-s, s), self.range(-s, s), self.range(-s, s))
-    }
-}
+mod common;
+use common::Lcg;
 
 /// Nearest of a dense barycentric sample of the triangle (including its edges).
 fn brute(p: &Vector3<f64>, v: &[Vector3<f64>; 3], n: usize) -> (f64, Vector3<f64>) {

@@ -121,8 +121,7 @@ fn scene(n: usize, clumps: bool, xscale: f64, fill_z: f64, gap: f64) -> World {
     w
 }
 
-fn split(w: &World) -> String {
-    let t = w.timers();
+fn split(t: &wheelsoil::dem::StageTimers) -> String {
     let tot = t.total().as_secs_f64();
     let pc = |d: std::time::Duration| 100.0 * d.as_secs_f64() / tot;
     format!(
@@ -150,19 +149,41 @@ fn main() {
         let ns = w.particles().n_spheres();
         let t0 = Instant::now();
         let mut done = 0;
+        let mut total = wheelsoil::dem::StageTimers::default();
         while done < args.steps {
             let k = (args.steps - done).min(1000);
+            w.reset_timers();
             w.step_n(k);
             done += k;
             let s = w.stability();
+            let t = *w.timers();
+            let us = |d: std::time::Duration| 1e6 * d.as_secs_f64() / k as f64;
             println!(
-                "step {done:6}  KE {:.4e} J  pair contacts {:6}  wall contacts {:5}  max overlap/r {:.4}  {:.2} s",
+                "step {done:6}  KE {:.4e} J  pair contacts {:6} of {:6} listed  wall contacts {:5}  max overlap/r {:.4}  {:.2} s",
                 s.kinetic_energy,
                 s.pair_contacts,
+                w.neighbor_list().pair_i.len(),
                 s.geometry_contacts,
                 s.max_overlap_ratio,
                 t0.elapsed().as_secs_f64()
             );
+            println!(
+                "    us/step: neighbors {:.0} ({} builds), pairs {:.0}, geometry {:.0}, gather {:.0}, integrate {:.0}",
+                us(t.neighbors),
+                t.rebuilds,
+                us(t.pair_forces),
+                us(t.geometry),
+                us(t.gather),
+                us(t.integrate)
+            );
+            total.neighbors += t.neighbors;
+            total.pair_forces += t.pair_forces;
+            total.geometry += t.geometry;
+            total.gather += t.gather;
+            total.integrate += t.integrate;
+            total.steps += t.steps;
+            total.rebuilds += t.rebuilds;
+            total.reorders += t.reorders;
         }
         let wall = t0.elapsed().as_secs_f64();
         let ms = 1e3 * wall / args.steps as f64;
@@ -171,7 +192,7 @@ fn main() {
         let zmean = w.particles().s_pos.iter().map(|p| p.z).sum::<f64>() / ns as f64;
         println!("fill-and-settle: {} bodies, {ns} spheres, {} steps, {wall:.2} s", w.particles().n_bodies(), args.steps);
         println!("  {ms:.3} ms/step, {us:.4} us per sphere-step; z_max {zmax:.3} m, mean z {zmean:.3} m");
-        println!("  stages: {}", split(&w));
+        println!("  stages: {}", split(&total));
         println!(
             "RESULT kind={} threads={threads} spheres={ns} steps={} ms_per_step={ms:.4} us_per_particle_step={us:.5}",
             if args.clumps { "clumps" } else { "spheres" },
@@ -202,7 +223,7 @@ fn main() {
                     ns,
                     us,
                     1e3 * wall / args.sweep_steps as f64,
-                    split(&w)
+                    split(w.timers())
                 );
                 println!("RESULT kind=sweep_{} threads={threads} spheres={ns} us_per_particle_step={us:.5}", if clumps { "clumps" } else { "spheres" });
             }

@@ -285,3 +285,69 @@ fn bad_inputs_are_refused_with_field_and_value() {
     let w = World::new(cfg).unwrap();
     assert!((w.dt() - 0.2 * 5.9e-4).abs() < 0.01e-4, "default dt {}", w.dt());
 }
+
+/// Spheres resting in a row on a floor, and a side wall far from all of them.
+fn row_on_floor() -> (World, usize) {
+    let mat = Material::resolve("1311").unwrap();
+    let r = 0.005;
+    let mut cfg = WorldConfig::new(mat.clone(), vec![ClumpTemplate::sphere(r, mat.density).unwrap()]);
+    cfg.dt = Some(2e-6);
+    cfg.reorder_every = 0;
+    let mut w = World::new(cfg).unwrap();
+    w.add_geometry(Box::new(PlaneWall::new(zero(), Vector3::z())));
+    let side = w.add_geometry(Box::new(PlaneWall::new(Vector3::new(1.0, 0.0, 0.0), -Vector3::x())));
+    for k in 0..20 {
+        w.add_body(0, Vector3::new(0.03 * k as f64, 0.0, r - 1e-6), zero(), UnitQuaternion::identity(), zero()).unwrap();
+    }
+    (w, side)
+}
+
+#[test]
+fn plane_moved_by_the_caller_between_list_builds_is_still_touched() {
+    // The engine skips plane queries for spheres that were far from a fixed
+    // plane at the last list build; a plane that the caller moves must not be
+    // skipped, even when no sphere moves and so no rebuild happens.
+    let (mut w, side) = row_on_floor();
+    w.step_n(50);
+    let builds = w.neighbor_list().builds;
+    assert!(w.geometry_contacts().iter().all(|c| c.geometry == 0), "only the floor touches at first");
+    // Move the side wall onto the last sphere (x = 0.57 m) with 0.1 mm overlap.
+    let wall = w.geometry_as::<PlaneWall>(side).unwrap();
+    wall.point = Vector3::new(0.57 + 0.005 - 1e-4, 0.0, 0.0);
+    wall.motion.reference = wall.point;
+    w.step();
+    assert_eq!(w.neighbor_list().builds, builds, "no list build was needed");
+    let on_side: Vec<_> = w.geometry_contacts().iter().filter(|c| c.geometry == side as u32).collect();
+    assert_eq!(on_side.len(), 1, "the moved wall touches the last sphere");
+    assert!(on_side[0].f_normal.x < 0.0, "and pushes it back along -x");
+}
+
+#[test]
+fn moving_plane_wall_is_queried_every_step() {
+    // A wall with a velocity sweeps into spheres that were far at the last
+    // build: it must be found on the step it arrives.
+    let (mut w, side) = row_on_floor();
+    // Start 10 mm from the last sphere's surface (beyond the near-plane
+    // reach of r + skin/2 = 6 mm), closing at 0.1 mm per step.
+    let wall = w.geometry_as::<PlaneWall>(side).unwrap();
+    wall.point.x = 0.585;
+    wall.motion.reference = wall.point;
+    w.step_n(10);
+    let builds = w.neighbor_list().builds;
+    let wall = w.geometry_as::<PlaneWall>(side).unwrap();
+    wall.motion.velocity = Vector3::new(-50.0, 0.0, 0.0);
+    let mut first = None;
+    for k in 0..200 {
+        w.step();
+        if w.geometry_contacts().iter().any(|c| c.geometry == side as u32) {
+            first = Some(k);
+            break;
+        }
+    }
+    let wall = w.geometry_as::<PlaneWall>(side).unwrap();
+    let x = wall.point.x;
+    let k = first.expect("the moving wall reaches the last sphere");
+    // It touches on the first step its plane is within r of the sphere centre.
+    assert!(x < 0.575 && x > 0.575 - 1e-4 * 1.01, "touched at wall x = {x} (step {k})");
+    assert_eq!(w.neighbor_list().builds, builds, "no list build was needed");
+}

@@ -5,7 +5,10 @@
 //!    positions and velocities from their bodies; geometry bodies advance.
 //! 2. `neighbors`: displacement check, and when needed reorder by cell and
 //!    rebuild the Verlet list (history carried over).
-//! 3. `pair_forces`: one evaluation per listed pair, each writing its own slot.
+//! 3. `pair_forces`: one evaluation per listed pair (half list, rows by the
+//!    first sphere): the first sphere's share is summed along its row into its
+//!    own slot, the partner's share goes to the pair's slot in the partner's
+//!    reverse row.
 //! 4. `geometry`: each sphere queries the geometry bodies and applies the
 //!    particle–geometry law, with history keyed by (sphere, body, feature).
 //! 5. `gather`: each body sums its spheres' pair and geometry contributions in
@@ -183,12 +186,11 @@ struct State {
     forces_ready: bool,
 }
 
-/// Per-pair output of the force stage for the first sphere (pair order).
+/// Summary of the last pair stage, for [`World::stability`].
 #[derive(Debug, Clone, Copy, Default)]
-struct PairOut {
-    f: Vector3<f64>,
-    ti: Vector3<f64>,
-    ovl: f64,
+struct PairStats {
+    contacts: usize,
+    max_overlap_ratio: f64,
 }
 
 /// The partner's share (force and torque on the second sphere), stored in
@@ -242,8 +244,82 @@ pub struct World {
     geometry: Vec<Box<dyn GeometryBody>>,
     pool: Option<Arc<rayon::ThreadPool>>,
     timers: StageTimers,
-    out: Vec<PairOut>,
+    /// Each sphere's share of the pairs in its own row (per-step scratch).
+    s_force: Vec<Vector3<f64>>,
+    s_torque: Vec<Vector3<f64>>,
     out_j: Vec<PairOutJ>,
+    stats: PairStats,
+    near: NearPlanes,
+}
+
+/// Which fixed plane walls each sphere can reach before the next list build.
+///
+/// A sphere moves at most skin/2 between builds, so a plane farther than
+/// r + skin/2 (+ the JKR margin) at a build cannot be touched until the next
+/// one: most spheres of a bed then skip the plane queries altogether. Bit g of
+/// `mask[s]` is set when sphere s is near body g; bodies that are not planes,
+/// planes beyond the 32nd, and planes that moved since the masks were made are
+/// always queried.
+#[derive(Debug, Clone, Default)]
+struct NearPlanes {
+    /// List build the masks belong to (`u64::MAX`: none yet).
+    build: u64,
+    mask: Vec<u32>,
+    /// (body, point, normal) of each filtered plane when the masks were made.
+    planes: Vec<(usize, Vector3<f64>, Vector3<f64>)>,
+}
+
+impl NearPlanes {
+    fn update(&mut self, geometry: &[Box<dyn GeometryBody>], p: &Particles, list: &NeighborList, pg: &PairCoeffs) {
+        if self.build == list.builds && self.mask.len() == p.n_spheres() {
+            return;
+        }
+        self.build = list.builds;
+        self.planes.clear();
+        for (g, body) in geometry.iter().enumerate().take(32) {
+            let a: &dyn std::any::Any = &**body;
+            if let Some(w) = a.downcast_ref::<PlaneWall>() {
+                let m = w.motion;
+                if m.velocity == Vector3::zeros() && m.angular_velocity == Vector3::zeros() {
+                    self.planes.push((g, w.point, w.normal));
+                }
+            }
+        }
+        let half_skin = 0.5 * list.skin;
+        let jkr = pg.parts.jkr;
+        let planes = &self.planes;
+        self.mask.resize(p.n_spheres(), 0);
+        self.mask.par_chunks_mut(CHUNK).enumerate().for_each(|(c, ms)| {
+            for (k, m) in ms.iter_mut().enumerate() {
+                let s = c * CHUNK + k;
+                let r = p.s_radius[s];
+                let margin = if jkr { -pg.jkr_break_overlap(r) } else { 0.0 };
+                // 1 % slack over the bound keeps rounding on the safe side.
+                let reach = (r + margin + half_skin) * 1.01;
+                *m = 0;
+                for &(g, x0, nrm) in planes {
+                    if (p.s_pos[s] - x0).dot(&nrm) < reach {
+                        *m |= 1 << g;
+                    }
+                }
+            }
+        });
+    }
+
+    /// Bits of the bodies whose queries the masks may skip this step.
+    fn filtered(&self, geometry: &[Box<dyn GeometryBody>]) -> u32 {
+        let mut bits = 0u32;
+        for &(g, x0, nrm) in &self.planes {
+            let a: &dyn std::any::Any = &*geometry[g];
+            if let Some(w) = a.downcast_ref::<PlaneWall>() {
+                let m = w.motion;
+                if w.point == x0 && w.normal == nrm && m.velocity == Vector3::zeros() && m.angular_velocity == Vector3::zeros() {
+                    bits |= 1 << g;
+                }
+            }
+        }
+        bits
+    }
 }
 
 impl World {
@@ -313,7 +389,17 @@ impl World {
             steps: 0,
             forces_ready: false,
         };
-        Ok(World { st, geometry: Vec::new(), pool, timers: StageTimers::default(), out: Vec::new(), out_j: Vec::new() })
+        Ok(World {
+            st,
+            geometry: Vec::new(),
+            pool,
+            timers: StageTimers::default(),
+            s_force: Vec::new(),
+            s_torque: Vec::new(),
+            out_j: Vec::new(),
+            stats: PairStats::default(),
+            near: NearPlanes { build: u64::MAX, ..Default::default() },
+        })
     }
 
     /// Add a body of template `template`; returns its stable tag.
@@ -510,14 +596,16 @@ impl World {
         let p = &self.st.particles;
         let l = &self.st.list;
         let mut v = Vec::new();
-        for (q, o) in self.out.iter().enumerate().take(l.pair_i.len()) {
+        for q in 0..l.pair_i.len().min(self.out_j.len()) {
             if !l.hist[q].touching {
                 continue;
             }
+            // The partner's slot holds the exact negative of the force on i.
+            let f = -self.out_j[l.rev_pos[q] as usize].f;
             let (i, j) = (l.pair_i[q] as usize, l.pair_j[q] as usize);
             let mut d = p.s_pos[i] - p.s_pos[j];
             self.st.domain.min_image(&mut d);
-            v.push((p.s_tag[i], p.s_tag[j], o.f, d.normalize()));
+            v.push((p.s_tag[i], p.s_tag[j], f, d.normalize()));
         }
         v
     }
@@ -542,8 +630,7 @@ impl World {
         let non_finite = p.body.iter().any(|k| {
             !(k.pos.iter().chain(k.vel.iter()).chain(k.angmom.iter()).all(|v| v.is_finite()))
         });
-        let touching = || self.out.iter().zip(&self.st.list.hist).filter(|(_, h)| h.touching).map(|(o, _)| o);
-        let mut m = touching().map(|o| o.ovl).fold(0.0, f64::max);
+        let mut m = self.stats.max_overlap_ratio;
         for g in &self.st.geo {
             m = m.max(g.overlap / p.s_radius[g.sphere as usize]);
         }
@@ -551,7 +638,7 @@ impl World {
             max_overlap_ratio: m,
             kinetic_energy: self.kinetic_energy(),
             non_finite,
-            pair_contacts: touching().count(),
+            pair_contacts: self.stats.contacts,
             geometry_contacts: self.st.geo.len(),
         }
     }
@@ -575,8 +662,10 @@ impl World {
         }
         self.st = s.state.clone();
         // Pair outputs are per-step scratch; the body forces they produced are in the state.
-        self.out = vec![PairOut::default(); self.st.list.pair_i.len()];
         self.out_j = vec![PairOutJ::default(); self.st.list.pair_i.len()];
+        self.stats = PairStats::default();
+        // The near-plane masks belong to the list they were made with.
+        self.near.build = u64::MAX;
         // Every touching pair rewrites its slots each step and the others must
         // be zero, so zeroed scratch continues bitwise; only `pair_contacts` and
         // `stability` see no pair forces until the next step.
@@ -632,12 +721,12 @@ impl World {
             self.st.forces_ready = true;
         }
         let t0 = Instant::now();
-        self.first_half();
+        let moved = self.first_half();
         for g in &mut self.geometry {
             g.advance(self.st.dt);
         }
         self.timers.integrate += t0.elapsed();
-        self.neighbors();
+        self.neighbors_after_drift(moved);
         self.forces_and_kick(true);
         self.st.time += self.st.dt;
         self.st.steps += 1;
@@ -646,7 +735,10 @@ impl World {
 
     /// Half kick, drift and rotation of each active body, then its spheres'
     /// positions and velocities (a body's spheres are contiguous, so one pass).
-    fn first_half(&mut self) {
+    /// Returns whether any sphere moved more than skin/2 since the last list
+    /// build: checked here, while the new position is in a register, instead
+    /// of in a separate pass over all spheres.
+    fn first_half(&mut self) -> bool {
         let st = &mut self.st;
         let (dt, g) = (st.dt, st.gravity);
         let p = &mut st.particles;
@@ -657,7 +749,16 @@ impl World {
         let (pos, vel, om, arm) =
             (Disjoint::new(&mut p.s_pos), Disjoint::new(&mut p.s_vel), Disjoint::new(&mut p.s_omega), Disjoint::new(&mut p.s_arm));
         let loc = &p.s_local;
-        for_ranges(p.body.len(), |a, b| {
+        let ref_pos = &st.list.ref_pos;
+        let check = st.list.valid && ref_pos.len() == p.s_pos.len();
+        let lim2 = 0.25 * st.list.skin * st.list.skin;
+        let far = |x: &Vector3<f64>, s: usize| {
+            let mut d = x - ref_pos[s];
+            dom.min_image(&mut d);
+            d.norm_squared() > lim2
+        };
+        let moved = map_ranges(p.body.len(), |a, b| {
+            let mut moved = false;
             for k in a..b {
                 if !act[k] {
                     continue;
@@ -673,18 +774,23 @@ impl World {
                         *pos.at(s0) = kin.pos;
                         *vel.at(s0) = kin.vel;
                         *om.at(s0) = kin.omega;
+                        moved |= check && far(&kin.pos, s0);
                     } else {
                         for s in s0..ss[k + 1] as usize {
                             let r = kin.orient.transform_vector(&loc[s]);
-                            *pos.at(s) = kin.pos + r;
+                            let x = kin.pos + r;
+                            *pos.at(s) = x;
                             *vel.at(s) = kin.vel + kin.omega.cross(&r);
                             *arm.at(s) = r;
                             *om.at(s) = kin.omega;
+                            moved |= check && far(&x, s);
                         }
                     }
                 }
             }
+            moved
         });
+        !check || moved.into_iter().any(|m| m)
     }
 
     fn update_spheres(&mut self) {
@@ -719,9 +825,16 @@ impl World {
     }
 
     fn neighbors(&mut self) {
+        let st = &self.st;
+        let need = st.list.needs_rebuild(&st.particles, &st.domain);
+        self.neighbors_after_drift(need);
+    }
+
+    /// The neighbour stage, told whether the displacement criterion fired.
+    fn neighbors_after_drift(&mut self, moved: bool) {
         let t0 = Instant::now();
         let st = &mut self.st;
-        if st.list.needs_rebuild(&st.particles, &st.domain) {
+        if moved || !st.list.valid || st.list.ref_pos.len() != st.particles.n_spheres() {
             st.list.park_frozen(&st.particles);
             let reorder = st.reorder_request || (st.reorder_every > 0 && st.builds_since_reorder >= st.reorder_every);
             if reorder && st.particles.n_bodies() > 0 {
@@ -748,8 +861,6 @@ impl World {
             }
             // Slots are rewritten only while a pair touches (or just stopped), so
             // they start from zero after a build.
-            self.out.clear();
-            self.out.resize(st.list.pair_i.len(), PairOut::default());
             self.out_j.clear();
             self.out_j.resize(st.list.pair_i.len(), PairOutJ::default());
             self.timers.rebuilds += 1;
@@ -760,15 +871,24 @@ impl World {
     fn forces_and_kick(&mut self, kick: bool) {
         let t0 = Instant::now();
         let pp = self.st.pp;
-        dispatch_parts!(pp.parts, pair_stage::<>(&pp, &self.st.particles, &self.st.domain, &mut self.st.list, &mut self.out, &mut self.out_j, self.st.dt));
+        let n = self.st.particles.n_spheres();
+        self.s_force.resize(n, Vector3::zeros());
+        self.s_torque.resize(n, Vector3::zeros());
+        self.stats = dispatch_parts!(
+            pp.parts,
+            pair_stage::<>(&pp, &self.st.particles, &self.st.domain, &mut self.st.list, &mut self.s_force, &mut self.s_torque, &mut self.out_j, self.st.dt)
+        );
         let t1 = Instant::now();
         self.timers.pair_forces += t1 - t0;
         let pg = self.st.pg;
         let geo = if self.geometry.is_empty() {
             Vec::new()
         } else {
+            self.near.update(&self.geometry, &self.st.particles, &self.st.list, &pg);
+            let filtered = self.near.filtered(&self.geometry);
+            let near = (&self.near.mask[..], filtered);
             let refs: Vec<GeomRef<'_>> = self.geometry.iter().map(|g| GeomRef::of(&**g)).collect();
-            dispatch_parts!(pg.parts, geometry_stage::<>(&pg, &self.st.particles, &refs, &self.st.geo, &self.st.geo_start, self.st.dt))
+            dispatch_parts!(pg.parts, geometry_stage::<>(&pg, &self.st.particles, &refs, near, &self.st.geo, &self.st.geo_start, self.st.dt))
         };
         self.st.geo = geo;
         rebuild_geo_start(&self.st.geo, &mut self.st.geo_start, self.st.particles.n_spheres());
@@ -786,7 +906,7 @@ impl World {
         let templates = &st.templates;
         let p = &mut st.particles;
         let l = &st.list;
-        let out = &self.out;
+        let (sf, stq) = (&self.s_force, &self.s_torque);
         let out_j = &self.out_j;
         let geo = &st.geo;
         let gs = &st.geo_start;
@@ -801,12 +921,8 @@ impl World {
                 let mut f = Vector3::zeros();
                 let mut t = Vector3::zeros();
                 for s in ss[k] as usize..ss[k + 1] as usize {
-                    let mut fs = Vector3::zeros();
-                    let mut ts = Vector3::zeros();
-                    for o in &out[l.row_start[s] as usize..l.row_start[s + 1] as usize] {
-                        fs += o.f;
-                        ts += o.ti;
-                    }
+                    let mut fs = sf[s];
+                    let mut ts = stq[s];
                     for o in &out_j[l.rev_start[s] as usize..l.rev_start[s + 1] as usize] {
                         fs += o.f;
                         ts += o.t;
@@ -851,87 +967,118 @@ fn rebuild_geo_start(geo: &[GeoContact], start: &mut Vec<u32>, n: usize) {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn pair_stage<const D: bool, const R: bool, const J: bool>(
     pc: &PairCoeffs,
     p: &Particles,
     dom: &Domain,
     list: &mut NeighborList,
-    out: &mut [PairOut],
+    s_force: &mut [Vector3<f64>],
+    s_torque: &mut [Vector3<f64>],
     out_j: &mut [PairOutJ],
     dt: f64,
-) {
-    let n = list.pair_i.len();
-    let (pi, pj, rp) = (&list.pair_i, &list.pair_j, &list.rev_pos);
+) -> PairStats {
+    let n = p.n_spheres();
+    let (rs, pj, rp) = (&list.row_start, &list.pair_j, &list.rev_pos);
     let hist = Disjoint::new(&mut list.hist);
-    let outd = Disjoint::new(out);
+    let (fo, to) = (Disjoint::new(s_force), Disjoint::new(s_torque));
     let outj = Disjoint::new(out_j);
-    for_ranges(n, |a, b| {
-        for q in a..b {
-            // SAFETY: pair q (and its reverse slot rev_pos[q], a permutation)
-            // belongs to this chunk only.
-            let (h, o, oj) = unsafe { (hist.at(q), outd.at(q), outj.at(rp[q] as usize)) };
-            let was = h.touching;
-            let (i, j) = (pi[q] as usize, pj[q] as usize);
-            let mut d = p.s_pos[i] - p.s_pos[j];
-            dom.min_image(&mut d);
-            let (ri, rj) = (p.s_radius[i], p.s_radius[j]);
-            let sum = ri + rj;
-            let d2 = d.norm_squared();
-            if (!J || !h.touching) && d2 >= sum * sum {
-                if was {
+    // Chunks of rows (spheres): a row's pairs and its sphere's slot belong to
+    // the chunk, and each pair's reverse slot (rev_pos is a permutation) too.
+    let parts = map_ranges(n, |a, b| {
+        let mut st = PairStats::default();
+        let mut sel: Vec<u32> = Vec::new();
+        for i in a..b {
+            let (xi, ri) = (p.s_pos[i], p.s_radius[i]);
+            let (q0, q1) = (rs[i] as usize, rs[i + 1] as usize);
+            // Pass 1 selects the pairs in contact without a data-dependent
+            // branch, so pass 2 runs over independent contacts that the CPU can
+            // overlap.
+            sel.resize(q1 - q0, 0);
+            let mut m = 0;
+            for q in q0..q1 {
+                let j = pj[q] as usize;
+                let mut d = xi - p.s_pos[j];
+                dom.min_image(&mut d);
+                let sum = ri + p.s_radius[j];
+                // SAFETY: pair q belongs to this chunk only.
+                let h = unsafe { hist.at(q) };
+                let touch = d.norm_squared() < sum * sum || (J && h.touching);
+                sel[m] = q as u32;
+                m += touch as usize;
+                if !touch && h.touching {
+                    // Just separated: clear the history and the partner's slot.
                     *h = History::default();
-                    *o = PairOut::default();
-                    *oj = PairOutJ::default();
+                    unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() };
                 }
-                continue;
             }
-            let inv_m = p.s_inv_mass[i] + p.s_inv_mass[j];
-            if inv_m == 0.0 {
-                // Both frozen (until the next build drops the pair): nothing moves.
-                continue;
-            }
-            let dist = d2.sqrt();
-            let nrm = d / dist;
-            let delta = sum - dist;
-            let (ai, aj) = (ri - 0.5 * delta, rj - 0.5 * delta);
-            let vi = p.s_vel[i] - p.s_omega[i].cross(&nrm) * ai;
-            let vj = p.s_vel[j] + p.s_omega[j].cross(&nrm) * aj;
-            let (mut di, mut dj, mut resp) = (0.0, 0.0, 0.0);
-            if R {
-                di = (p.s_arm[i] - nrm * ai).norm();
-                dj = (p.s_arm[j] + nrm * aj).norm();
-                resp = di * p.s_inv_inertia[i] + dj * p.s_inv_inertia[j];
-            }
-            let c = ContactData {
-                n: nrm,
-                delta,
-                r_star: ri * rj / sum,
-                m_star: 1.0 / inv_m,
-                v_rel: vi - vj,
-                w_rel: p.s_omega[i] - p.s_omega[j],
-                roll_response: resp,
-            };
-            match interact::<D, R, J>(pc, &c, h, dt) {
-                None => {
-                    if was {
-                        *o = PairOut::default();
-                        *oj = PairOutJ::default();
+            let (mut fs, mut ts) = (Vector3::zeros(), Vector3::zeros());
+            let (vi0, wi, inv_mi) = (p.s_vel[i], p.s_omega[i], p.s_inv_mass[i]);
+            for &q in &sel[..m] {
+                let q = q as usize;
+                // SAFETY: as above.
+                let (h, oj) = unsafe { (hist.at(q), outj.at(rp[q] as usize)) };
+                let j = pj[q] as usize;
+                let mut d = xi - p.s_pos[j];
+                dom.min_image(&mut d);
+                let rj = p.s_radius[j];
+                let sum = ri + rj;
+                let inv_m = inv_mi + p.s_inv_mass[j];
+                if inv_m == 0.0 {
+                    // Both frozen (until the next build drops the pair): nothing moves.
+                    continue;
+                }
+                let dist = d.norm_squared().sqrt();
+                let nrm = d * (1.0 / dist);
+                let delta = sum - dist;
+                let (ai, aj) = (ri - 0.5 * delta, rj - 0.5 * delta);
+                let vi = vi0 - wi.cross(&nrm) * ai;
+                let vj = p.s_vel[j] + p.s_omega[j].cross(&nrm) * aj;
+                let (mut di, mut dj, mut resp) = (0.0, 0.0, 0.0);
+                if R {
+                    di = (p.s_arm[i] - nrm * ai).norm();
+                    dj = (p.s_arm[j] + nrm * aj).norm();
+                    resp = di * p.s_inv_inertia[i] + dj * p.s_inv_inertia[j];
+                }
+                let c = ContactData {
+                    n: nrm,
+                    delta,
+                    r_star: ri * rj / sum,
+                    m_star: 1.0 / inv_m,
+                    v_rel: vi - vj,
+                    w_rel: wi - p.s_omega[j],
+                    roll_response: resp,
+                };
+                match interact::<D, R, J>(pc, &c, h, dt) {
+                    None => *oj = PairOutJ::default(),
+                    Some(cf) => {
+                        let f = nrm * cf.f_n + cf.f_t;
+                        let nxf = nrm.cross(&cf.f_t);
+                        let (mut ti, mut tj) = (-nxf * ai, -nxf * aj);
+                        if R {
+                            ti += cf.roll * di;
+                            tj -= cf.roll * dj;
+                        }
+                        fs += f;
+                        ts += ti;
+                        *oj = PairOutJ { f: -f, t: tj };
+                        st.contacts += 1;
+                        st.max_overlap_ratio = st.max_overlap_ratio.max(delta / ri.min(rj));
                     }
                 }
-                Some(cf) => {
-                    let f = nrm * cf.f_n + cf.f_t;
-                    let nxf = nrm.cross(&cf.f_t);
-                    let (mut ti, mut tj) = (-nxf * ai, -nxf * aj);
-                    if R {
-                        ti += cf.roll * di;
-                        tj -= cf.roll * dj;
-                    }
-                    *o = PairOut { f, ti, ovl: delta / ri.min(rj) };
-                    *oj = PairOutJ { f: -f, t: tj };
-                }
+            }
+            // SAFETY: sphere i belongs to this chunk only.
+            unsafe {
+                *fo.at(i) = fs;
+                *to.at(i) = ts;
             }
         }
+        st
     });
+    parts.into_iter().fold(PairStats::default(), |a, b| PairStats {
+        contacts: a.contacts + b.contacts,
+        max_overlap_ratio: a.max_overlap_ratio.max(b.max_overlap_ratio),
+    })
 }
 
 /// A geometry body as the force stage sees it: plane walls are recognised once
@@ -961,6 +1108,7 @@ fn geometry_stage<const D: bool, const R: bool, const J: bool>(
     pc: &PairCoeffs,
     p: &Particles,
     bodies: &[GeomRef<'_>],
+    (near, filtered): (&[u32], u32),
     old: &[GeoContact],
     old_start: &[u32],
     dt: f64,
@@ -978,7 +1126,15 @@ fn geometry_stage<const D: bool, const R: bool, const J: bool>(
             let (x, r) = (p.s_pos[s], p.s_radius[s]);
             let margin = if J { -pc.jkr_break_overlap(r) } else { 0.0 };
             let prev = if s + 1 < old_start.len() { &old[old_start[s] as usize..old_start[s + 1] as usize] } else { &[][..] };
+            // Bodies to query: those not filtered, and the filtered ones near s.
+            let query = !filtered | near[s];
+            if query == 0 && bodies.len() <= 32 {
+                continue;
+            }
             for (g, body) in bodies.iter().enumerate() {
+                if g < 32 && query & (1 << g) == 0 {
+                    continue;
+                }
                 if let Some((lo, hi)) = bounds[g] {
                     let e = Vector3::repeat(r + margin);
                     if (x + e).zip_map(&lo, |a, b| (a < b) as u8).sum() > 0 || (x - e).zip_map(&hi, |a, b| (a > b) as u8).sum() > 0 {

@@ -129,9 +129,11 @@ pub fn interact<const DAMP: bool, const ROLL: bool, const JKR: bool>(
     let mut f_n = f_elastic;
     let mut eta_t = 0.0;
     if DAMP {
-        let s_n = 2.0 * p.e_star * stiff_len; // eq. 7
-        f_n -= p.damp * (s_n * c.m_star).sqrt() * vn; // eq. 4
-        eta_t = p.damp * (s_t * c.m_star).sqrt(); // eq. 10
+        // eqs. 4, 7 and 10 with s_n = 2 E* a and s_t = 8 G* a share sqrt(a m*):
+        // one square root instead of two (the constants' roots are hoisted).
+        let sm = (stiff_len * c.m_star).sqrt();
+        f_n -= p.damp * (2.0 * p.e_star).sqrt() * sm * vn;
+        eta_t = p.damp * (8.0 * p.g_star).sqrt() * sm;
     }
     let f_lim = if JKR { f_n_limit } else { f_n.max(0.0) };
     // --- tangential part ---------------------------------------------------
@@ -153,12 +155,16 @@ pub fn interact<const DAMP: bool, const ROLL: bool, const JKR: bool>(
     }
     let ft2 = f_t.norm_squared();
     let fmax = p.mu_s * f_lim;
-    if ft2 > fmax * fmax {
-        // Coulomb: slide at μ F_n; the spring holds exactly the sliding force so
-        // that the force is continuous when sticking resumes.
-        f_t *= fmax / ft2.sqrt();
-        xi = if s_t > 0.0 { -f_t / s_t } else { Vector3::zeros() };
-    }
+    // Coulomb: slide at μ F_n; the spring holds exactly the sliding force so
+    // that the force is continuous when sticking resumes. Written with masks
+    // rather than a branch: in a granular bed whether a contact slides is
+    // unpredictable, and a mispredicted branch costs more than the arithmetic.
+    let slide = (ft2 > fmax * fmax) as u8 as f64;
+    // ≥ 1 when sticking (min gives exactly 1), fmax/|f_t| when sliding.
+    let scale = (fmax / ft2.sqrt().max(f64::MIN_POSITIVE)).min(1.0);
+    f_t *= scale;
+    let xi_slide = if s_t > 0.0 { -f_t * (1.0 / s_t) } else { Vector3::zeros() };
+    xi = xi * (1.0 - slide) + xi_slide * slide;
     h.xi = xi.into();
     // --- rolling part (type A, eq. 11) --------------------------------------
     let mut roll = Vector3::zeros();

@@ -39,6 +39,7 @@ pub mod clump;
 pub mod contact;
 pub mod geometry;
 pub mod integrate;
+pub mod lanes;
 pub mod material;
 pub mod neighbor;
 pub mod particles;

@@ -23,6 +23,7 @@ use crate::dem::clump::ClumpTemplate;
 use crate::dem::contact::{interact, ContactData, History};
 use crate::dem::geometry::{GeometryBody, PlaneWall};
 use crate::dem::integrate;
+use crate::dem::lanes;
 use crate::dem::material::{Material, PairCoeffs};
 use crate::dem::neighbor::{cell_order, Domain, NeighborList, CHUNK};
 use crate::dem::particles::{BodyKin, Particles};
@@ -250,6 +251,8 @@ pub struct World {
     out_j: Vec<PairOutJ>,
     stats: PairStats,
     near: NearPlanes,
+    /// Per-chunk geometry contact buffers (reused scratch).
+    geo_chunks: Vec<Vec<GeoContact>>,
 }
 
 /// Which fixed plane walls each sphere can reach before the next list build.
@@ -399,6 +402,7 @@ impl World {
             out_j: Vec::new(),
             stats: PairStats::default(),
             near: NearPlanes { build: u64::MAX, ..Default::default() },
+            geo_chunks: Vec::new(),
         })
     }
 
@@ -881,16 +885,23 @@ impl World {
         let t1 = Instant::now();
         self.timers.pair_forces += t1 - t0;
         let pg = self.st.pg;
-        let geo = if self.geometry.is_empty() {
-            Vec::new()
+        if self.geometry.is_empty() {
+            self.st.geo.clear();
         } else {
             self.near.update(&self.geometry, &self.st.particles, &self.st.list, &pg);
             let filtered = self.near.filtered(&self.geometry);
             let near = (&self.near.mask[..], filtered);
             let refs: Vec<GeomRef<'_>> = self.geometry.iter().map(|g| GeomRef::of(&**g)).collect();
-            dispatch_parts!(pg.parts, geometry_stage::<>(&pg, &self.st.particles, &refs, near, &self.st.geo, &self.st.geo_start, self.st.dt))
-        };
-        self.st.geo = geo;
+            let st = &self.st;
+            dispatch_parts!(
+                pg.parts,
+                geometry_stage::<>(&pg, &st.particles, &refs, near, &st.geo, &st.geo_start, &mut self.geo_chunks, st.dt)
+            );
+            self.st.geo.clear();
+            for c in &self.geo_chunks {
+                self.st.geo.extend_from_slice(c);
+            }
+        }
         rebuild_geo_start(&self.st.geo, &mut self.st.geo_start, self.st.particles.n_spheres());
         let t2 = Instant::now();
         self.timers.geometry += t2 - t1;
@@ -979,60 +990,126 @@ fn pair_stage<const D: bool, const R: bool, const J: bool>(
     dt: f64,
 ) -> PairStats {
     let n = p.n_spheres();
-    let (rs, pj, rp) = (&list.row_start, &list.pair_j, &list.rev_pos);
+    let (rs, pi, pj, rp) = (&list.row_start, &list.pair_i, &list.pair_j, &list.rev_pos);
     let hist = Disjoint::new(&mut list.hist);
     let (fo, to) = (Disjoint::new(s_force), Disjoint::new(s_torque));
     let outj = Disjoint::new(out_j);
     // Chunks of rows (spheres): a row's pairs and its sphere's slot belong to
-    // the chunk, and each pair's reverse slot (rev_pos is a permutation) too.
+    // the chunk, and so does each pair's reverse slot (rev_pos is a permutation).
     let parts = map_ranges(n, |a, b| {
         let mut st = PairStats::default();
-        let mut sel: Vec<u32> = Vec::new();
+        let (q0, q1) = (rs[a] as usize, rs[b] as usize);
+        // Pass 1 selects the pairs in contact without a data-dependent branch;
+        // pass 2 evaluates them, in pair order, several at a time.
+        let mut sel = vec![0u32; q1 - q0];
+        let mut m = 0;
+        for q in q0..q1 {
+            let (i, j) = (pi[q] as usize, pj[q] as usize);
+            let mut d = p.s_pos[i] - p.s_pos[j];
+            dom.min_image(&mut d);
+            let sum = p.s_radius[i] + p.s_radius[j];
+            // SAFETY: pair q belongs to this chunk only.
+            let h = unsafe { hist.at(q) };
+            let touch = d.norm_squared() < sum * sum || (J && h.touching);
+            sel[m] = q as u32;
+            m += touch as usize;
+            if !touch && h.touching {
+                // Just separated: clear the history and the partner's slot.
+                *h = History::default();
+                unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() };
+            }
+        }
         for i in a..b {
-            let (xi, ri) = (p.s_pos[i], p.s_radius[i]);
-            let (q0, q1) = (rs[i] as usize, rs[i + 1] as usize);
-            // Pass 1 selects the pairs in contact without a data-dependent
-            // branch, so pass 2 runs over independent contacts that the CPU can
-            // overlap.
-            sel.resize(q1 - q0, 0);
-            let mut m = 0;
-            for q in q0..q1 {
-                let j = pj[q] as usize;
-                let mut d = xi - p.s_pos[j];
-                dom.min_image(&mut d);
-                let sum = ri + p.s_radius[j];
-                // SAFETY: pair q belongs to this chunk only.
-                let h = unsafe { hist.at(q) };
-                let touch = d.norm_squared() < sum * sum || (J && h.touching);
-                sel[m] = q as u32;
-                m += touch as usize;
-                if !touch && h.touching {
-                    // Just separated: clear the history and the partner's slot.
-                    *h = History::default();
-                    unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() };
+            // SAFETY: sphere i belongs to this chunk only.
+            unsafe {
+                *fo.at(i) = Vector3::zeros();
+                *to.at(i) = Vector3::zeros();
+            }
+        }
+        // Both frozen (until the next build drops the pair): nothing moves.
+        let movable = |q: usize| p.s_inv_mass[pi[q] as usize] + p.s_inv_mass[pj[q] as usize] != 0.0;
+        // The result of one contact, applied in pair order (so each sphere's
+        // sum has the same order whatever the batching).
+        let mut apply = |q: usize, i: usize, f: Vector3<f64>, ti: Vector3<f64>, tj: Vector3<f64>, ovl: f64| unsafe {
+            *fo.at(i) += f;
+            *to.at(i) += ti;
+            *outj.at(rp[q] as usize) = PairOutJ { f: -f, t: tj };
+            st.contacts += 1;
+            st.max_overlap_ratio = st.max_overlap_ratio.max(ovl);
+        };
+        if !J {
+            let mut k = 0;
+            while k < m {
+                let mut bt = lanes::Batch::default();
+                let mut qs = [0usize; lanes::W];
+                let mut cnt = 0;
+                while cnt < lanes::W && k < m {
+                    let q = sel[k] as usize;
+                    k += 1;
+                    if !movable(q) {
+                        continue;
+                    }
+                    let (i, j) = (pi[q] as usize, pj[q] as usize);
+                    let mut d = p.s_pos[i] - p.s_pos[j];
+                    dom.min_image(&mut d);
+                    bt.d.set(cnt, &d);
+                    bt.ri[cnt] = p.s_radius[i];
+                    bt.rj[cnt] = p.s_radius[j];
+                    bt.inv_m[cnt] = p.s_inv_mass[i] + p.s_inv_mass[j];
+                    bt.vi.set(cnt, &p.s_vel[i]);
+                    bt.vj.set(cnt, &p.s_vel[j]);
+                    bt.wi.set(cnt, &p.s_omega[i]);
+                    bt.wj.set(cnt, &p.s_omega[j]);
+                    // SAFETY: as above.
+                    bt.xi.set(cnt, &Vector3::from(unsafe { hist.at(q) }.xi));
+                    if R {
+                        bt.arm_i.set(cnt, &p.s_arm[i]);
+                        bt.arm_j.set(cnt, &p.s_arm[j]);
+                        bt.ii[cnt] = p.s_inv_inertia[i];
+                        bt.ij[cnt] = p.s_inv_inertia[j];
+                    }
+                    qs[cnt] = q;
+                    cnt += 1;
+                }
+                if cnt == 0 {
+                    break;
+                }
+                // Unused lanes repeat lane 0 (finite inputs); their results are dropped.
+                for l in cnt..lanes::W {
+                    bt.copy_lane(0, l);
+                }
+                let o = lanes::pair_batch::<D, R>(pc, &bt, dt);
+                for (l, &q) in qs.iter().enumerate().take(cnt) {
+                    // SAFETY: as above.
+                    let h = unsafe { hist.at(q) };
+                    *h = lanes::history(&o, l);
+                    let i = pi[q] as usize;
+                    if o.touching[l] {
+                        let ovl = o.delta[l] / bt.ri[l].min(bt.rj[l]);
+                        apply(q, i, o.f.get(l), o.ti.get(l), o.tj.get(l), ovl);
+                    } else {
+                        unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() };
+                    }
                 }
             }
-            let (mut fs, mut ts) = (Vector3::zeros(), Vector3::zeros());
-            let (vi0, wi, inv_mi) = (p.s_vel[i], p.s_omega[i], p.s_inv_mass[i]);
+        } else {
             for &q in &sel[..m] {
                 let q = q as usize;
-                // SAFETY: as above.
-                let (h, oj) = unsafe { (hist.at(q), outj.at(rp[q] as usize)) };
-                let j = pj[q] as usize;
-                let mut d = xi - p.s_pos[j];
-                dom.min_image(&mut d);
-                let rj = p.s_radius[j];
-                let sum = ri + rj;
-                let inv_m = inv_mi + p.s_inv_mass[j];
-                if inv_m == 0.0 {
-                    // Both frozen (until the next build drops the pair): nothing moves.
+                if !movable(q) {
                     continue;
                 }
+                // SAFETY: as above.
+                let h = unsafe { hist.at(q) };
+                let (i, j) = (pi[q] as usize, pj[q] as usize);
+                let mut d = p.s_pos[i] - p.s_pos[j];
+                dom.min_image(&mut d);
+                let (ri, rj) = (p.s_radius[i], p.s_radius[j]);
+                let sum = ri + rj;
                 let dist = d.norm_squared().sqrt();
                 let nrm = d * (1.0 / dist);
                 let delta = sum - dist;
                 let (ai, aj) = (ri - 0.5 * delta, rj - 0.5 * delta);
-                let vi = vi0 - wi.cross(&nrm) * ai;
+                let vi = p.s_vel[i] - p.s_omega[i].cross(&nrm) * ai;
                 let vj = p.s_vel[j] + p.s_omega[j].cross(&nrm) * aj;
                 let (mut di, mut dj, mut resp) = (0.0, 0.0, 0.0);
                 if R {
@@ -1044,13 +1121,13 @@ fn pair_stage<const D: bool, const R: bool, const J: bool>(
                     n: nrm,
                     delta,
                     r_star: ri * rj / sum,
-                    m_star: 1.0 / inv_m,
+                    m_star: 1.0 / (p.s_inv_mass[i] + p.s_inv_mass[j]),
                     v_rel: vi - vj,
-                    w_rel: wi - p.s_omega[j],
+                    w_rel: p.s_omega[i] - p.s_omega[j],
                     roll_response: resp,
                 };
                 match interact::<D, R, J>(pc, &c, h, dt) {
-                    None => *oj = PairOutJ::default(),
+                    None => unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() },
                     Some(cf) => {
                         let f = nrm * cf.f_n + cf.f_t;
                         let nxf = nrm.cross(&cf.f_t);
@@ -1059,18 +1136,9 @@ fn pair_stage<const D: bool, const R: bool, const J: bool>(
                             ti += cf.roll * di;
                             tj -= cf.roll * dj;
                         }
-                        fs += f;
-                        ts += ti;
-                        *oj = PairOutJ { f: -f, t: tj };
-                        st.contacts += 1;
-                        st.max_overlap_ratio = st.max_overlap_ratio.max(delta / ri.min(rj));
+                        apply(q, i, f, ti, tj, delta / ri.min(rj));
                     }
                 }
-            }
-            // SAFETY: sphere i belongs to this chunk only.
-            unsafe {
-                *fo.at(i) = fs;
-                *to.at(i) = ts;
             }
         }
         st
@@ -1111,13 +1179,19 @@ fn geometry_stage<const D: bool, const R: bool, const J: bool>(
     (near, filtered): (&[u32], u32),
     old: &[GeoContact],
     old_start: &[u32],
+    chunks: &mut Vec<Vec<GeoContact>>,
     dt: f64,
-) -> Vec<GeoContact> {
+) {
     let motions: Vec<_> = bodies.iter().map(|b| b.body().motion()).collect();
     let bounds: Vec<_> = bodies.iter().map(|b| b.body().bounds()).collect();
     let n = p.n_spheres();
-    let parts = map_ranges(n, |a, b| {
-        let mut recs = Vec::new();
+    // One record buffer per chunk, kept from step to step: a fresh vector per
+    // step is large enough to be mapped and unmapped by the allocator each
+    // time, and the page faults cost more than the contacts.
+    chunks.resize_with(n.div_ceil(CHUNK).max(1), Vec::new);
+    chunks.par_iter_mut().enumerate().for_each(|(c, recs)| {
+        let (a, b) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
+        recs.clear();
         let mut buf = Vec::new();
         for s in a..b {
             if !p.s_active[s] {
@@ -1191,14 +1265,5 @@ fn geometry_stage<const D: bool, const R: bool, const J: bool>(
                 }
             }
         }
-        recs
     });
-    if parts.len() == 1 {
-        return parts.into_iter().next().unwrap();
-    }
-    let mut all = Vec::with_capacity(parts.iter().map(|v| v.len()).sum());
-    for v in parts {
-        all.extend(v);
-    }
-    all
 }

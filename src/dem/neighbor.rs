@@ -62,11 +62,20 @@ impl Domain {
 }
 
 /// A uniform grid over the spheres, items sorted by cell.
+///
+/// Cells are numbered with the axis of fewest cells varying fastest and the
+/// axis of most cells slowest, so that a cell's neighbours lie within
+/// ±(n_fast·n_mid + n_fast + 1) of it whatever the bed's length: reordering
+/// particles by cell then keeps every neighbour within a window that does not
+/// grow with the number of particles (a long bed numbered along its length
+/// fastest would put the layer above ~n_x·n_y cells away).
 #[derive(Debug, Clone, Default)]
 pub struct Grid {
     lo: Vector3<f64>,
     inv_h: Vector3<f64>,
     n: [usize; 3],
+    /// Linear-index stride of each axis.
+    stride: [usize; 3],
     periodic: [bool; 3],
     /// Items of cell c are `items[start[c]..start[c+1]]`.
     pub start: Vec<u32>,
@@ -112,6 +121,14 @@ impl Grid {
             h *= 1.5;
         }
         let ncell = g.n[0] * g.n[1] * g.n[2];
+        let mut axes = [0usize, 1, 2];
+        // Stable: ties keep x before y before z.
+        axes.sort_by_key(|&k| g.n[k]);
+        let mut st = 1;
+        for &k in &axes {
+            g.stride[k] = st;
+            st *= g.n[k];
+        }
         let cells: Vec<u32> = points.iter().map(|p| g.cell_of(p) as u32).collect();
         let mut count = vec![0u32; ncell + 1];
         for &c in &cells {
@@ -152,7 +169,7 @@ impl Grid {
     #[inline]
     pub fn cell_of(&self, p: &Vector3<f64>) -> usize {
         let c = self.coord(p);
-        (c[2] * self.n[1] + c[1]) * self.n[0] + c[0]
+        c[0] * self.stride[0] + c[1] * self.stride[1] + c[2] * self.stride[2]
     }
 
     /// Call `f` with each distinct cell of the 3×3×3 block around `p`.
@@ -178,11 +195,12 @@ impl Grid {
                 }
             }
         }
+        let s = self.stride;
         for &z in &r[2][..len[2]] {
             for &y in &r[1][..len[1]] {
-                let base = (z * self.n[1] + y) * self.n[0];
+                let base = z * s[2] + y * s[1];
                 for &x in &r[0][..len[0]] {
-                    f(base + x);
+                    f(base + x * s[0]);
                 }
             }
         }

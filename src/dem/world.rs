@@ -840,7 +840,10 @@ impl World {
         let st = &mut self.st;
         if moved || !st.list.valid || st.list.ref_pos.len() != st.particles.n_spheres() {
             st.list.park_frozen(&st.particles);
-            let reorder = st.reorder_request || (st.reorder_every > 0 && st.builds_since_reorder >= st.reorder_every);
+            // Also at the first build: bodies arrive in whatever order the
+            // caller added them.
+            let due = st.builds_since_reorder >= st.reorder_every || st.list.builds == 0;
+            let reorder = st.reorder_request || (st.reorder_every > 0 && due);
             if reorder && st.particles.n_bodies() > 0 {
                 let rmax = st.particles.s_radius.iter().copied().fold(0.0, f64::max);
                 let order = cell_order(&st.particles, 2.0 * rmax + st.list.skin, &st.domain);

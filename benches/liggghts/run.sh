@@ -4,10 +4,14 @@
 #
 #   benches/liggghts/run.sh [STEPS]          # default 12000 (the peer's settle)
 #   CLUMPS=1 benches/liggghts/run.sh 3000    # also the 2-sphere clump scene
+#   ONLY=clumps benches/liggghts/run.sh 3000 # just the clump scene
+#   REPS=3 (default 3)                       # alternating runs per row; medians
 #   PEER_DIR=path/to/peers/liggghts          # default: ../shared/peers/liggghts
 #
 # Installs liggghts with apt-get when it is missing. Prints a table:
-# ms/step, us per particle(sphere)-step, and the throughput ratio ours/LIGGGHTS.
+# ms/step, us per particle(sphere)-step, and the throughput ratio ours/LIGGGHTS,
+# each the median over REPS runs that alternate LIGGGHTS and ours, so that
+# both sides see the same machine load.
 set -euo pipefail
 STEPS="${1:-12000}"
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -49,28 +53,41 @@ ours() { # threads, extra args
 }
 field() { sed -n "s/.*$1=\([^ ]*\).*/\1/p"; }
 
+median() { sort -g | awk '{a[NR]=$1} END{ if (NR) print a[int((NR+1)/2)] }'; }
+REPS="${REPS:-3}"
 rows=()
-scenes=("spheres in.fill")
-[ "${CLUMPS:-0}" = 1 ] && scenes+=("clumps in.fill_clump")
+scenes=()
+[ "${ONLY:-spheres}" = spheres ] && scenes+=("spheres in.fill")
+{ [ "${CLUMPS:-0}" = 1 ] || [ "${ONLY:-}" = clumps ]; } && scenes+=("clumps in.fill_clump")
 for sc in "${scenes[@]}"; do
   set -- $sc; kind="$1"; input="$2"
   extra=(); [ "$kind" = clumps ] && extra=(--clumps)
   for t in 1 2; do
-    if [ "$t" = 2 ] && [ -z "$MPI" ]; then lig_out=""; else lig_out="$(lig "$input" "$t")"; fi
-    our_out="$(ours "$t" "${extra[@]}")"
-    o_ms="$(echo "$our_out" | field ms_per_step)"; o_us="$(echo "$our_out" | field us_per_particle_step)"
-    o_n="$(echo "$our_out" | field spheres)"
-    if [ -n "$lig_out" ]; then
-      read -r l_t l_n <<<"$lig_out"
-      # LIGGGHTS counts spheres as atoms also for multisphere clumps.
-      l_ms="$(awk -v t="$l_t" -v s="$STEPS" 'BEGIN{printf "%.3f", 1e3*t/s}')"
-      l_us="$(awk -v t="$l_t" -v s="$STEPS" -v n="$l_n" 'BEGIN{printf "%.4f", 1e6*t/(s*n)}')"
+    o_ms_all=(); o_us_all=(); l_ms_all=(); l_us_all=(); l_n=""
+    for rep in $(seq "$REPS"); do
+      echo "== $kind, $t thread(s)/rank(s), run $rep of $REPS" >&2
+      if [ "$t" = 2 ] && [ -z "$MPI" ]; then lig_out=""; else lig_out="$(lig "$input" "$t")"; fi
+      if [ -n "$lig_out" ]; then
+        read -r l_t l_n <<<"$lig_out"
+        # LIGGGHTS counts spheres as atoms also for multisphere clumps.
+        l_ms_all+=("$(awk -v t="$l_t" -v s="$STEPS" 'BEGIN{printf "%.3f", 1e3*t/s}')")
+        l_us_all+=("$(awk -v t="$l_t" -v s="$STEPS" -v n="$l_n" 'BEGIN{printf "%.4f", 1e6*t/(s*n)}')")
+        echo "   LIGGGHTS: ${l_ms_all[-1]} ms/step, ${l_us_all[-1]} us/sphere-step" >&2
+      fi
+      our_out="$(ours "$t" "${extra[@]}")"
+      o_ms_all+=("$(echo "$our_out" | field ms_per_step)"); o_us_all+=("$(echo "$our_out" | field us_per_particle_step)")
+      o_n="$(echo "$our_out" | field spheres)"
+    done
+    o_ms="$(printf '%s\n' "${o_ms_all[@]}" | median)"; o_us="$(printf '%s\n' "${o_us_all[@]}" | median)"
+    if [ "${#l_us_all[@]}" -gt 0 ]; then
+      l_ms="$(printf '%s\n' "${l_ms_all[@]}" | median)"; l_us="$(printf '%s\n' "${l_us_all[@]}" | median)"
       ratio="$(awk -v a="$l_us" -v b="$o_us" 'BEGIN{printf "%.2f", a/b}')"
-    else l_ms="-"; l_us="-"; l_n="-"; ratio="-"; fi
-    rows+=("$(printf '%-8s %2s | %7s %9.3f %8.4f | %7s %9s %8s | %6s' "$kind" "$t" "$o_n" "$o_ms" "$o_us" "$l_n" "$l_ms" "$l_us" "$ratio")")
+      spread="ours ${o_us_all[*]} / LIGGGHTS ${l_us_all[*]}"
+    else l_ms="-"; l_us="-"; l_n="-"; ratio="-"; spread="ours ${o_us_all[*]}"; fi
+    rows+=("$(printf '%-8s %2s | %7s %9.3f %8.4f | %7s %9s %8s | %6s | %s' "$kind" "$t" "$o_n" "$o_ms" "$o_us" "$l_n" "$l_ms" "$l_us" "$ratio" "$spread")")
   done
 done
 echo
-echo "fill-and-settle, $STEPS steps, dt 1e-4 s (ratio = LIGGGHTS us per sphere-step / ours)"
-printf '%-8s %2s | %7s %9s %8s | %7s %9s %8s | %6s\n' scene thr "ours N" "ms/step" "us/p-st" "LIG N" "ms/step" "us/p-st" ratio
+echo "fill-and-settle, $STEPS steps, dt 1e-4 s, medians of $REPS alternating runs (ratio = LIGGGHTS us per sphere-step / ours)"
+printf '%-8s %2s | %7s %9s %8s | %7s %9s %8s | %6s | %s\n' scene thr "ours N" "ms/step" "us/p-st" "LIG N" "ms/step" "us/p-st" ratio "all runs, us/sphere-step"
 for r in "${rows[@]}"; do echo "$r"; done

@@ -351,3 +351,30 @@ fn moving_plane_wall_is_queried_every_step() {
     assert!(x < 0.575 && x > 0.575 - 1e-4 * 1.01, "touched at wall x = {x} (step {k})");
     assert_eq!(w.neighbor_list().builds, builds, "no list build was needed");
 }
+
+#[test]
+fn bodies_that_start_far_apart_still_collide() {
+    // Neither pair is in the first Verlet list (10 skins apart): the
+    // displacement check during the drift must trigger the builds that find
+    // them. A missed build lets them pass through each other.
+    let mat = Material::resolve("1311").unwrap();
+    let r = 0.005;
+    let mut cfg = WorldConfig::new(mat.clone(), vec![ClumpTemplate::sphere(r, mat.density).unwrap(), clump2(r, mat.density)]);
+    cfg.gravity = zero();
+    cfg.dt = Some(2e-5);
+    let mut w = World::new(cfg).unwrap();
+    let gap = 10.0 * 0.4 * r;
+    let a = w.add_body(0, Vector3::new(-r - gap, 0.0, 0.0), Vector3::new(2.0, 0.0, 0.0), UnitQuaternion::identity(), zero()).unwrap();
+    let b = w.add_body(0, Vector3::new(r + gap, 0.0, 0.0), Vector3::new(-2.0, 0.0, 0.0), UnitQuaternion::identity(), zero()).unwrap();
+    let c = w.add_body(1, Vector3::new(-2.0 * r - gap, 0.1, 0.0), Vector3::new(2.0, 0.0, 0.0), UnitQuaternion::identity(), zero()).unwrap();
+    let d = w.add_body(1, Vector3::new(2.0 * r + gap, 0.1, 0.0), Vector3::new(-2.0, 0.0, 0.0), UnitQuaternion::identity(), zero()).unwrap();
+    w.step();
+    let builds0 = w.neighbor_list().builds;
+    // Closing at 4 m/s over two gaps (40 mm): 500 steps to touch, then rebound.
+    w.step_n(1000);
+    assert!(w.neighbor_list().builds > builds0, "the drift triggered rebuilds");
+    for (l, rgt) in [(a, b), (c, d)] {
+        assert!(w.body(l).vel.x < -0.5 && w.body(rgt).vel.x > 0.5, "bodies {l} and {rgt} rebounded: {} {}", w.body(l).vel.x, w.body(rgt).vel.x);
+        assert!(w.body(l).pos.x < w.body(rgt).pos.x, "and did not pass through each other");
+    }
+}

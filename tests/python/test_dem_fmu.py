@@ -119,12 +119,26 @@ def test_self_propelled_wheel_has_no_drawbar_pull(unzipdir, md, bed_cache):
 
 
 def test_side_slip_gives_lateral_force_and_costs_drawbar_pull(unzipdir, md, bed_cache):
+    """12 degrees of side slip at 20 % slip, paired with beta = 0 on the same soil.
+
+    In this small bed of 15 mm clumps the drawbar pull of one run depends on the
+    patch of soil the wheel crosses: moving the start by 2 cm changes it by
+    about 55 N (standard deviation of the paired differences, measured over nine
+    start positions), against a mean cost of side slip of about 40 N. One pair
+    of runs therefore says little (a rounding-level change of the engine flipped
+    it), so the drawbar-pull claim is tested on the mean over six start
+    positions; the lateral force, several times its noise, in every pair.
+    """
     beta = math.radians(12.0)
-    a, _ = steady(unzipdir, md, bed_cache, inputs={"v_travel": v_for(0.2), "omega": OMEGA})
-    b, _ = steady(unzipdir, md, bed_cache,
-                  inputs={"v_travel": v_for(0.2, beta), "omega": OMEGA, "slip_angle": beta})
-    assert abs(b["Fy"]) > abs(a["Fy"]) + 0.03 * W, (a["Fy"], b["Fy"])
-    assert b["drawbar_pull"] < a["drawbar_pull"], (a["drawbar_pull"], b["drawbar_pull"])
+    costs = []
+    for x0 in [0.40, 0.42, 0.44, 0.46, 0.48, 0.50]:
+        a, _ = steady(unzipdir, md, bed_cache, dem__wheel_x0=x0,
+                      inputs={"v_travel": v_for(0.2), "omega": OMEGA})
+        b, _ = steady(unzipdir, md, bed_cache, dem__wheel_x0=x0,
+                      inputs={"v_travel": v_for(0.2, beta), "omega": OMEGA, "slip_angle": beta})
+        assert abs(b["Fy"]) > abs(a["Fy"]) + 0.03 * W, (x0, a["Fy"], b["Fy"])
+        costs.append(a["drawbar_pull"] - b["drawbar_pull"])
+    assert np.mean(costs) > 0, costs
 
 
 def bits(rows):

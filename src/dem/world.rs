@@ -763,6 +763,45 @@ impl World {
         };
         let moved = map_ranges(p.body.len(), |a, b| {
             let mut moved = false;
+            // Spheres of a body from its (new) pose.
+            let place = |k: usize, moved: &mut bool| unsafe {
+                let kin = body.at(k);
+                for s in ss[k] as usize..ss[k + 1] as usize {
+                    let r = kin.orient.transform_vector(&loc[s]);
+                    let x = kin.pos + r;
+                    *pos.at(s) = x;
+                    *vel.at(s) = kin.vel + kin.omega.cross(&r);
+                    *arm.at(s) = r;
+                    *om.at(s) = kin.omega;
+                    *moved |= check && far(&x, s);
+                }
+            };
+            // Clumps wait for a full batch of free rotations (independent
+            // chains of divisions, evaluated together); their spheres follow.
+            let mut pend = [0usize; integrate::ROT_W];
+            let mut np = 0;
+            let rotate = |pend: &[usize; integrate::ROT_W], np: usize, moved: &mut bool| unsafe {
+                let mut rb = integrate::RotBatch::default();
+                let mut l = [[0.0; 3]; integrate::ROT_W];
+                for lane in 0..integrate::ROT_W {
+                    // Unused lanes repeat the first body; their results are dropped.
+                    let k = pend[if lane < np { lane } else { 0 }];
+                    let kin = body.at(k);
+                    let q = kin.orient.quaternion();
+                    rb.q[lane] = [q.w, q.i, q.j, q.k];
+                    let ti = templates[tpl[k] as usize].inertia;
+                    rb.inv_i[lane] = [1.0 / ti.x, 1.0 / ti.y, 1.0 / ti.z];
+                    l[lane] = [kin.angmom.x, kin.angmom.y, kin.angmom.z];
+                }
+                let w = integrate::rotate_free_batch::<{ integrate::ROT_W }>(&mut rb, &l, dt);
+                for lane in 0..np {
+                    let kin = body.at(pend[lane]);
+                    let [qw, qx, qy, qz] = rb.q[lane];
+                    kin.orient = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(qw, qx, qy, qz));
+                    kin.omega = Vector3::new(w[lane][0], w[lane][1], w[lane][2]);
+                    place(pend[lane], moved);
+                }
+            };
             for k in a..b {
                 if !act[k] {
                     continue;
@@ -771,26 +810,27 @@ impl World {
                 unsafe {
                     let kin = body.at(k);
                     let t = &templates[tpl[k] as usize];
-                    integrate::first_half(kin, t, &f[k], &tq[k], &g, dt);
+                    integrate::kick_drift(kin, t, &f[k], &tq[k], &g, dt);
                     dom.wrap(&mut kin.pos);
                     let s0 = ss[k] as usize;
                     if t.is_single() {
+                        kin.omega = kin.angmom / t.inertia.x;
                         *pos.at(s0) = kin.pos;
                         *vel.at(s0) = kin.vel;
                         *om.at(s0) = kin.omega;
                         moved |= check && far(&kin.pos, s0);
                     } else {
-                        for s in s0..ss[k + 1] as usize {
-                            let r = kin.orient.transform_vector(&loc[s]);
-                            let x = kin.pos + r;
-                            *pos.at(s) = x;
-                            *vel.at(s) = kin.vel + kin.omega.cross(&r);
-                            *arm.at(s) = r;
-                            *om.at(s) = kin.omega;
-                            moved |= check && far(&x, s);
+                        pend[np] = k;
+                        np += 1;
+                        if np == integrate::ROT_W {
+                            rotate(&pend, np, &mut moved);
+                            np = 0;
                         }
                     }
                 }
+            }
+            if np > 0 {
+                rotate(&pend, np, &mut moved);
             }
             moved
         });

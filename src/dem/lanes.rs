@@ -260,7 +260,7 @@ pub fn history(o: &BatchOut, l: usize) -> History {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dem::contact::{interact, ContactData};
+    use crate::dem::contact::{interact, pair_wrench, ContactData};
     use crate::dem::material::Material;
 
     struct Lcg(u64);
@@ -295,16 +295,7 @@ mod tests {
             w_rel: b.wi.get(l) - b.wj.get(l),
             roll_response: di * b.ii[l] + dj * b.ij[l],
         };
-        interact::<D, R, false>(pc, &c, h, dt).map(|cf| {
-            let f = nrm * cf.f_n + cf.f_t;
-            let nxf = nrm.cross(&cf.f_t);
-            let (mut ti, mut tj) = (-nxf * ai, -nxf * aj);
-            if R {
-                ti += cf.roll * di;
-                tj -= cf.roll * dj;
-            }
-            (f, ti, tj)
-        })
+        interact::<D, R, false>(pc, &c, h, dt).map(|cf| pair_wrench::<R>(&nrm, &cf, (ai, aj), (di, dj)))
     }
 
     fn check<const D: bool, const R: bool>(pc: &PairCoeffs) {

@@ -20,7 +20,7 @@
 //! thread count.
 
 use crate::dem::clump::ClumpTemplate;
-use crate::dem::contact::{interact, ContactData, History};
+use crate::dem::contact::{interact, pair_wrench, ContactData, History};
 use crate::dem::geometry::{GeometryBody, PlaneWall};
 use crate::dem::integrate;
 use crate::dem::lanes;
@@ -1172,13 +1172,7 @@ fn pair_stage<const D: bool, const R: bool, const J: bool>(
                 match interact::<D, R, J>(pc, &c, h, dt) {
                     None => unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() },
                     Some(cf) => {
-                        let f = nrm * cf.f_n + cf.f_t;
-                        let nxf = nrm.cross(&cf.f_t);
-                        let (mut ti, mut tj) = (-nxf * ai, -nxf * aj);
-                        if R {
-                            ti += cf.roll * di;
-                            tj -= cf.roll * dj;
-                        }
+                        let (f, ti, tj) = pair_wrench::<R>(&nrm, &cf, (ai, aj), (di, dj));
                         apply(q, i, f, ti, tj, delta / ri.min(rj));
                     }
                 }

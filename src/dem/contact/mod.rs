@@ -57,6 +57,27 @@ pub struct ContactForce {
     pub roll: Vector3<f64>,
 }
 
+/// Force on sphere i and the torques on i and on its partner j about their
+/// centres, from a contact result: `n` the unit normal j → i, `ai`, `aj` the
+/// distances from the centres to the contact point, `di`, `dj` the rolling
+/// levers (used when `ROLL`).
+#[inline(always)]
+pub fn pair_wrench<const ROLL: bool>(
+    n: &Vector3<f64>,
+    cf: &ContactForce,
+    (ai, aj): (f64, f64),
+    (di, dj): (f64, f64),
+) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    let f = n * cf.f_n + cf.f_t;
+    let nxf = n.cross(&cf.f_t);
+    let (mut ti, mut tj) = (-nxf * ai, -nxf * aj);
+    if ROLL {
+        ti += cf.roll * di;
+        tj -= cf.roll * dj;
+    }
+    (f, ti, tj)
+}
+
 /// Equivalent mass of two bodies (eq. 5); `inv_mj = 0` for a geometry.
 #[inline(always)]
 pub fn equivalent_mass(inv_mi: f64, inv_mj: f64) -> f64 {

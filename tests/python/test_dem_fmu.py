@@ -124,20 +124,24 @@ def test_side_slip_gives_lateral_force_and_costs_drawbar_pull(unzipdir, md, bed_
     In this small bed of 15 mm clumps the drawbar pull of one run depends on the
     patch of soil the wheel crosses: moving the start by 2 cm changes it by
     about 55 N (standard deviation of the paired differences, measured over nine
-    start positions), against a mean cost of side slip of about 40 N. One pair
-    of runs therefore says little (a rounding-level change of the engine flipped
-    it), so the drawbar-pull claim is tested on the mean over six start
-    positions; the lateral force, several times its noise, in every pair.
+    start positions), against a mean cost of side slip of about 40 N; the
+    lateral force at 12 degrees ranges over 45-150 N, and at 0 degrees over
+    +-35 N. One pair of runs therefore says little (rounding-level changes of
+    the engine flipped both of its assertions), so both claims are tested on
+    means over six start positions.
     """
     beta = math.radians(12.0)
-    costs = []
+    costs, fy0, fy12 = [], [], []
     for x0 in [0.40, 0.42, 0.44, 0.46, 0.48, 0.50]:
         a, _ = steady(unzipdir, md, bed_cache, dem__wheel_x0=x0,
                       inputs={"v_travel": v_for(0.2), "omega": OMEGA})
         b, _ = steady(unzipdir, md, bed_cache, dem__wheel_x0=x0,
                       inputs={"v_travel": v_for(0.2, beta), "omega": OMEGA, "slip_angle": beta})
-        assert abs(b["Fy"]) > abs(a["Fy"]) + 0.03 * W, (x0, a["Fy"], b["Fy"])
         costs.append(a["drawbar_pull"] - b["drawbar_pull"])
+        fy0.append(abs(a["Fy"]))
+        fy12.append(b["Fy"])
+    # Yawed to the left, the wheel is pushed to the left (+y in the wheel frame).
+    assert np.mean(fy12) > np.mean(fy0) + 0.03 * W, (fy0, fy12)
     assert np.mean(costs) > 0, costs
 
 

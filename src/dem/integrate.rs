@@ -131,24 +131,15 @@ pub fn rotate_free_batch<const N: usize>(b: &mut RotBatch, l: &[[f64; 3]; ROT_W]
     out
 }
 
-/// The translational half kick and drift, and the half kick of the angular
-/// momentum: [`first_half`] without the rotation.
+/// First half of a step for one active body, without the rotation: the
+/// translational half kick and drift, and the half kick of the angular
+/// momentum. The world then rotates single spheres trivially and clumps with
+/// [`rotate_free_batch`], several at a time.
 #[inline]
 pub fn kick_drift(k: &mut BodyKin, t: &ClumpTemplate, f: &Vector3<f64>, tau: &Vector3<f64>, g: &Vector3<f64>, dt: f64) {
     k.vel += (f / t.mass + g) * (0.5 * dt);
     k.pos += k.vel * dt;
     k.angmom += tau * (0.5 * dt);
-}
-
-/// First half of a step for one active body: half kick, drift, free rotation.
-#[inline]
-pub fn first_half(k: &mut BodyKin, t: &ClumpTemplate, f: &Vector3<f64>, tau: &Vector3<f64>, g: &Vector3<f64>, dt: f64) {
-    kick_drift(k, t, f, tau, g, dt);
-    if t.is_single() {
-        k.omega = k.angmom / t.inertia.x;
-    } else {
-        k.omega = rotate_free(&mut k.orient, &k.angmom, &t.inertia, dt);
-    }
 }
 
 /// Second half: the closing half kick with the new forces.

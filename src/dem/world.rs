@@ -272,6 +272,14 @@ struct NearPlanes {
     planes: Vec<(usize, Vector3<f64>, Vector3<f64>)>,
 }
 
+/// Point and normal of a plane wall with no velocity (`None` for anything else).
+fn fixed_plane(g: &dyn GeometryBody) -> Option<(Vector3<f64>, Vector3<f64>)> {
+    let a: &dyn std::any::Any = g;
+    let w = a.downcast_ref::<PlaneWall>()?;
+    let m = w.motion;
+    (m.velocity == Vector3::zeros() && m.angular_velocity == Vector3::zeros()).then_some((w.point, w.normal))
+}
+
 impl NearPlanes {
     fn update(&mut self, geometry: &[Box<dyn GeometryBody>], p: &Particles, list: &NeighborList, pg: &PairCoeffs) {
         if self.build == list.builds && self.mask.len() == p.n_spheres() {
@@ -280,12 +288,8 @@ impl NearPlanes {
         self.build = list.builds;
         self.planes.clear();
         for (g, body) in geometry.iter().enumerate().take(32) {
-            let a: &dyn std::any::Any = &**body;
-            if let Some(w) = a.downcast_ref::<PlaneWall>() {
-                let m = w.motion;
-                if m.velocity == Vector3::zeros() && m.angular_velocity == Vector3::zeros() {
-                    self.planes.push((g, w.point, w.normal));
-                }
+            if let Some((x0, nrm)) = fixed_plane(&**body) {
+                self.planes.push((g, x0, nrm));
             }
         }
         let half_skin = 0.5 * list.skin;
@@ -313,12 +317,8 @@ impl NearPlanes {
     fn filtered(&self, geometry: &[Box<dyn GeometryBody>]) -> u32 {
         let mut bits = 0u32;
         for &(g, x0, nrm) in &self.planes {
-            let a: &dyn std::any::Any = &*geometry[g];
-            if let Some(w) = a.downcast_ref::<PlaneWall>() {
-                let m = w.motion;
-                if w.point == x0 && w.normal == nrm && m.velocity == Vector3::zeros() && m.angular_velocity == Vector3::zeros() {
-                    bits |= 1 << g;
-                }
+            if fixed_plane(&*geometry[g]) == Some((x0, nrm)) {
+                bits |= 1 << g;
             }
         }
         bits
@@ -874,11 +874,12 @@ impl World {
         self.neighbors_after_drift(need);
     }
 
-    /// The neighbour stage, told whether the displacement criterion fired.
-    fn neighbors_after_drift(&mut self, moved: bool) {
+    /// The neighbour stage, told whether the list must be rebuilt (the
+    /// displacement criterion fired, or the list is invalid).
+    fn neighbors_after_drift(&mut self, rebuild: bool) {
         let t0 = Instant::now();
         let st = &mut self.st;
-        if moved || !st.list.valid || st.list.ref_pos.len() != st.particles.n_spheres() {
+        if rebuild {
             st.list.park_frozen(&st.particles);
             // Also at the first build: bodies arrive in whatever order the
             // caller added them.

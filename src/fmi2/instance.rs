@@ -784,17 +784,22 @@ pub unsafe fn get_fmu_state<M: Model>(c: Fmi2Component, s: *mut *mut c_void) -> 
     })
 }
 
-/// fmi2SetFMUstate: only states of this instance; refused (instance unchanged)
-/// for a state older than a point the master promised not to go back past.
+/// fmi2SetFMUstate: only states of this instance. A state older than a point
+/// the master promised not to go back past is restored all the same, with a
+/// warning in the log.
 pub unsafe fn set_fmu_state<M: Model>(c: Fmi2Component, s: *mut c_void) -> Fmi2Status {
     with::<M>(c, "fmi2SetFMUstate", MASK_FMU_STATE, |inst| {
         if s.is_null() || !inst.owns_state(s) {
             return inst.error("fmi2SetFMUstate: not an FMU state of this instance");
         }
         let snap = &*(s as *const Snapshot);
+        // Lenient, as most FMUs are: fmpy's doStep passes the promise by default,
+        // so refusing would break every get/step/set rollback that does not know
+        // the flag. The state is complete, so the restore is exact all the same.
         if snap.time < inst.no_restore_before {
-            return inst.error(&format!(
-                "fmi2SetFMUstate: state at t = {} is before t = {}, where fmi2DoStep was told noSetFMUStatePriorToCurrentPoint = true",
+            inst.log(LogCategory::Warning, &format!(
+                "fmi2SetFMUstate: restoring the state at t = {} although fmi2DoStep at t = {} was told noSetFMUStatePriorToCurrentPoint = true; \
+                 restored exactly (pass noSetFMUStatePriorToCurrentPoint = false to fmi2DoStep to silence this)",
                 snap.time, inst.no_restore_before
             ));
         }

@@ -59,37 +59,34 @@ def test_get_set_state_rollback_reproduces_outputs_bitwise(slave_factory):
     s.fmu.freeFMUstate(state)
 
 
-def test_rollback_past_a_no_set_prior_promise_is_refused(slave_factory):
-    """doStep(t, h, noSetFMUStatePriorToCurrentPoint=True) is a promise not to go
-    back before t: restoring an older state is then fmi2Error (documented), a state
-    at t itself is still allowed."""
-    s = slave_factory().init()
+def test_rollback_after_no_set_prior_steps_is_restored_bitwise_with_a_warning(slave_factory):
+    """fmpy's doStep passes noSetFMUStatePriorToCurrentPoint = True by default; the
+    common rollback (get state, step, set state) must still work. The FMU restores
+    an older state exactly and logs a warning naming the flag (issue 11)."""
+    s = slave_factory(logging_on=True).init()
     run(s, range(3))
     old = s.fmu.getFMUstate()
     t_old = s.time
-    run(s, range(3, 5), no_prior=False)
-    at_t = s.fmu.getFMUstate()
-    t_at = s.time
-    ref_rows = run(s, range(5, 8), no_prior=True)      # promise: nothing before t_at
-    expect_error(s, s.fmu.setFMUstate, old, contains=["fmi2SetFMUstate", "noSetFMUStatePriorToCurrentPoint"])
-    # refused: the instance is unchanged and keeps stepping
-    assert s.fmu.getRealStatus(fmi2LastSuccessfulTime) == s.time
-    run(s, range(8, 9), no_prior=True)
-    # the steps after t_at promised not to go back before their own start, so
-    # the state at t_at is refused now too
-    expect_error(s, s.fmu.setFMUstate, at_t, contains=["noSetFMUStatePriorToCurrentPoint"])
-    # a fresh state at the current point can be restored after a step that promised it
+    ref_rows = run(s, range(3, 8), no_prior=True)       # fmpy's default: a promise
+    s.log.clear()
+    s.fmu.setFMUstate(old)                               # no exception: fmi2OK
+    s.time = t_old
+    assert s.fmu.getRealStatus(fmi2LastSuccessfulTime) == t_old
+    warnings = s.log.messages(1)
+    assert any("noSetFMUStatePriorToCurrentPoint" in m for m in warnings), s.log.records
+    # bitwise the same steps again, with the flag as fmpy sets it
+    assert run(s, range(3, 8), no_prior=True) == ref_rows
+    # a restore to a point no promise covers logs nothing
     here = s.fmu.getFMUstate()
     t_here = s.time
-    row = run(s, range(9, 10), no_prior=True)
+    row = run(s, range(8, 9), no_prior=False)
+    s.log.clear()
     s.fmu.setFMUstate(here)
     s.time = t_here
-    assert run(s, range(9, 10), no_prior=False) == row
-    # and after that restore, older states are allowed again only when no new promise was made
-    s.fmu.setFMUstate(at_t)
-    s.time = t_at
-    assert run(s, range(5, 8)) == ref_rows
-    assert t_old < t_at
+    assert not any("noSetFMUStatePriorToCurrentPoint" in m for m in s.log.messages())
+    assert run(s, range(8, 9)) == row
+    s.fmu.freeFMUstate(old)
+    s.fmu.freeFMUstate(here)
 
 
 def test_serialized_state_into_a_fresh_instance_reproduces_outputs_bitwise(slave_factory):

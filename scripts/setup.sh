@@ -24,9 +24,13 @@ if ! .venv/bin/python -c "import sys" 2>/dev/null && ! python3 -c "import ensure
   need+=(python3-venv)
 fi
 if [ "${1:-}" = "--tests" ]; then
-  # bindgen finds libclang through clang-sys; any libclang-*.so will do.
-  if ! ls /usr/lib/llvm-*/lib/libclang*.so* /usr/lib/*/libclang*.so* >/dev/null 2>&1 \
-     && [ -z "${LIBCLANG_PATH:-}" ]; then
+  # bindgen finds libclang through clang-sys. On Debian the package is the
+  # answer; elsewhere any libclang*.so on the usual paths, or LIBCLANG_PATH.
+  if [ -n "${LIBCLANG_PATH:-}" ]; then
+    :
+  elif command -v dpkg >/dev/null 2>&1; then
+    dpkg -s libclang-dev >/dev/null 2>&1 || need+=(libclang-dev)
+  elif ! ls /usr/lib/llvm-*/lib/libclang*.so* /usr/lib/*/libclang*.so* >/dev/null 2>&1; then
     need+=(libclang-dev)
   fi
 fi

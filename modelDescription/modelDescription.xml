@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{d9b98d17-9afd-15bf-a778-a9686f1ecd24}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{d4e30a07-0d7a-e1a4-8d34-28bd1d989e79}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WheelSoil" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -176,7 +176,7 @@
     <ScalarVariable name="dem.dt_fraction" valueReference="40" description="DEM time step as a fraction of the Rayleigh time step" causality="parameter" variability="fixed">
       <Real declaredType="Dimensionless" min="0.0001" max="1.0" start="0.2"/>
     </ScalarVariable>
-    <ScalarVariable name="dem.threads" valueReference="41" description="Worker threads for the DEM (0 = all cores); results do not depend on it" causality="parameter" variability="fixed">
+    <ScalarVariable name="dem.threads" valueReference="41" description="Worker threads for the DEM (0 = all cores; more than the cores are clamped to the cores, with a log line); results do not depend on it" causality="parameter" variability="fixed">
       <Integer min="0" max="1024" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="dem.seed" valueReference="42" description="Seed of the particle factory" causality="parameter" variability="fixed">
@@ -226,6 +226,9 @@
     </ScalarVariable>
     <ScalarVariable name="dem.wheel_facets" valueReference="57" description="Rim facets of the wheel mesh (72: chord sag 0.25 mm on the paper&apos;s wheel)" causality="parameter" variability="fixed">
       <Integer min="8" max="100000" start="72"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.max_particles" valueReference="58" description="Budget of the bed: a scene whose bed takes more particles to make (counted before anything is allocated; the factory inserts up to 2x what the trimmed bed keeps) is refused; also refused when its memory (about 6 kB a particle) exceeds 80 % of the memory available" causality="parameter" variability="fixed">
+      <Integer min="1" start="500000"/>
     </ScalarVariable>
     <ScalarVariable name="v_travel" valueReference="100" description="Travel speed of the carriage along ground x (input except in self_propelled)" causality="input" variability="continuous">
       <Real declaredType="Velocity" start="0.07651840000000001"/>
@@ -305,7 +308,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="43"/>
       <Unknown index="44"/>
       <Unknown index="45"/>
       <Unknown index="46"/>
@@ -326,9 +328,9 @@
       <Unknown index="61"/>
       <Unknown index="62"/>
       <Unknown index="63"/>
+      <Unknown index="64"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="43"/>
       <Unknown index="44"/>
       <Unknown index="45"/>
       <Unknown index="46"/>
@@ -349,6 +351,7 @@
       <Unknown index="61"/>
       <Unknown index="62"/>
       <Unknown index="63"/>
+      <Unknown index="64"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -98,7 +98,7 @@ pub static VARIABLES: &[Variable] = &[
     par("bekker.alpha", 30, 0.684, "Dimensionless", POS, None, "Slip exponent alpha of the contact area (eq. 21)"),
     // --- DEM numerics and scene ---
     par("dem.dt_fraction", 40, 0.2, "Dimensionless", Some(1e-4), Some(1.0), "DEM time step as a fraction of the Rayleigh time step"),
-    ipar("dem.threads", 41, 0, POS, Some(1024.0), "Worker threads for the DEM (0 = all cores); results do not depend on it"),
+    ipar("dem.threads", 41, 0, POS, Some(1024.0), "Worker threads for the DEM (0 = all cores; more than the cores are clamped to the cores, with a log line); results do not depend on it"),
     ipar("dem.seed", 42, 1, POS, None, "Seed of the particle factory"),
     par("dem.particle_radius", 43, 0.015, "Length", Some(1e-4), None, "Radius of the spheres of a particle (paper: 9.5 mm; default 15 mm: the small default scene)"),
     ipar("dem.clump_spheres", 44, 2, Some(1.0), Some(4.0), "Spheres per multi-sphere particle (1-4)"),
@@ -117,6 +117,8 @@ pub static VARIABLES: &[Variable] = &[
     ipar("dem.bed_blocks", 55, 4, Some(1.0), Some(1000.0), "Blocks the bed is made of (one settled under periodic boundaries, replicated along x; paper: 5)"),
     par("dem.wheel_x0", 56, 0.0, "Length", POS, None, "Start position of the wheel centre along the bin; 0 = auto: min(0.5 m, bed length / 3), at least r + 5 cm"),
     ipar("dem.wheel_facets", 57, 72, Some(8.0), Some(100000.0), "Rim facets of the wheel mesh (72: chord sag 0.25 mm on the paper's wheel)"),
+    ipar("dem.max_particles", 58, 500000, Some(1.0), None,
+      "Budget of the bed: a scene whose bed takes more particles to make (counted before anything is allocated; the factory inserts up to 2x what the trimmed bed keeps) is refused; also refused when its memory (about 6 kB a particle) exceeds 80 % of the memory available"),
     // --- inputs ---
     v("v_travel", 100, VarType::Real, Causality::Input, Start::Real(V0), Some("Velocity"), None, None,
       "Travel speed of the carriage along ground x (input except in self_propelled)"),

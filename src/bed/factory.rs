@@ -85,22 +85,56 @@ pub(crate) fn bodies_of(w: &World) -> Vec<BedBody> {
         .collect()
 }
 
+/// Cells of the insertion lattice of one block and their spacing.
+struct Lattice {
+    nx: usize,
+    ny: usize,
+    nz: usize,
+    hx: f64,
+    hy: f64,
+    h: f64,
+}
+
+impl Lattice {
+    fn of(spec: &BedSpec, tpl: &ClumpTemplate) -> Lattice {
+        let r = spec.template.radius;
+        let rb = tpl.bounding_radius;
+        let gap = LATTICE_GAP * r;
+        let h = 2.0 * rb + gap;
+        let lb = spec.block_length();
+        let nx = ((lb / h).floor() as usize).max(1);
+        let ny = (((spec.width - gap) / h).floor() as usize).max(1);
+        let extent = 2.0 * rb;
+        // In f64 first: a tiny particle in a large bin must give a large count
+        // for the budget check, not an overflowed one.
+        let want = (lb * spec.width * (spec.depth + EXTRA_LENGTHS * extent) * INSERT_SOLID_FRACTION / tpl.volume).ceil();
+        let nz = (want / (nx * ny) as f64).ceil().min(usize::MAX as f64 / 16.0) as usize;
+        Lattice { nx, ny, nz, hx: lb / nx as f64, hy: spec.width / ny as f64, h }
+    }
+}
+
+/// Particles the factory inserts for `spec` (all blocks), before anything is
+/// allocated: the bed it makes holds fewer (the trim removes the top layer),
+/// so this bounds the bed's size from above. Saturates instead of overflowing.
+pub fn estimate_particles(spec: &BedSpec) -> Result<u64, String> {
+    spec.validate()?;
+    let tpl = spec.template.template(spec.material()?.density)?;
+    let l = Lattice::of(spec, &tpl);
+    let per_block = (l.nx as f64) * (l.ny as f64) * (l.nz as f64);
+    Ok((per_block * spec.blocks as f64).min(u64::MAX as f64) as u64)
+}
+
+/// Peak memory of the factory per inserted particle [bytes]: measured on the
+/// paper's bed (92,106 particles, 471 MiB peak: 5.2 kB each), rounded up.
+pub const BYTES_PER_PARTICLE: u64 = 6 * 1024;
+
 /// Insertion lattice of one block: a jittered simple-cubic lattice of the
 /// particles' bounding spheres, periodic-consistent along x (and y when the
 /// block is periodic there), sized so that the settled block is deeper than
 /// the requested depth.
 pub(crate) fn insertion_lattice(spec: &BedSpec, tpl: &ClumpTemplate, rng: &mut Rng) -> Vec<BedBody> {
-    let r = spec.template.radius;
-    let rb = tpl.bounding_radius;
-    let gap = LATTICE_GAP * r;
-    let h = 2.0 * rb + gap;
-    let lb = spec.block_length();
-    let nx = ((lb / h).floor() as usize).max(1);
-    let ny = (((spec.width - gap) / h).floor() as usize).max(1);
-    let (hx, hy) = (lb / nx as f64, spec.width / ny as f64);
-    let extent = 2.0 * rb;
-    let want = (lb * spec.width * (spec.depth + EXTRA_LENGTHS * extent) * INSERT_SOLID_FRACTION / tpl.volume).ceil() as usize;
-    let nz = want.div_ceil(nx * ny);
+    let Lattice { nx, ny, nz, hx, hy, h } = Lattice::of(spec, tpl);
+    let gap = LATTICE_GAP * spec.template.radius;
     let jit = 0.45 * gap;
     let mut out = Vec::with_capacity(nx * ny * nz);
     for k in 0..nz {

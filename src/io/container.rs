@@ -176,10 +176,21 @@ impl Cache {
             },
             Err(_) => None,
         };
+        // Fail before the (possibly long) make, not after it, when the result
+        // could not be stored.
+        probe_writable(&self.dir).map_err(|e| format!("cannot store in the cache folder {}: {e}", self.dir.display()))?;
         let t = make()?;
         write_atomic(&path, &encode(kind, version, key, &t)?)?;
         Ok((t, CacheOutcome::Made(path, reason)))
     }
+}
+
+/// Create `dir` if needed and check that a file can be written in it.
+pub fn probe_writable(dir: &Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let probe = dir.join(format!(".probe-{}", std::process::id()));
+    std::fs::write(&probe, b"")?;
+    std::fs::remove_file(&probe)
 }
 
 #[cfg(test)]

@@ -43,6 +43,33 @@ const G: f64 = 9.81;
 const SETTLE_SPEED: f64 = 0.2;
 /// Gap between the wheel's lowest point and the surface at the start.
 const START_GAP: f64 = 0.002;
+/// Time constant of the force guard's running mean [s]: long against a DEM
+/// step and a contact's duration, short against any vehicle motion.
+pub const FORCE_GUARD_TAU: f64 = 0.02;
+/// The force guard's limit on the running mean of |F|, in wheel loads, when
+/// the wheel carries its load: a mean of 4 W for 0.02 s would throw the wheel
+/// up at 3 g; in sand it never comes near.
+pub const FORCE_LIMIT_LOAD: f64 = 4.0;
+/// The limit in position mode, where the master may push the wheel deep and
+/// the soil's reaction is legitimately several loads (Bekker's 1311 at a
+/// sinkage of half the radius: about 20 W).
+pub const FORCE_LIMIT_POSITION: f64 = 50.0;
+
+/// Running mean of the wheel force's magnitude over [`FORCE_GUARD_TAU`]: a
+/// blow-up of the wheel–soil contact shows as a mean far beyond the load,
+/// where single DEM steps may spike harmlessly.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct ForceGuard {
+    /// Running mean of |F| [N].
+    pub mean: f64,
+}
+
+impl ForceGuard {
+    /// Take the force magnitude of one DEM step of length `dt`.
+    pub fn observe(&mut self, force: f64, dt: f64) {
+        self.mean += (force - self.mean) * (dt / FORCE_GUARD_TAU).min(1.0);
+    }
+}
 
 /// A faceted wheel whose mesh keeps its heading; the spin is in its velocity field.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -325,6 +352,8 @@ struct SceneState {
     free: f64,
     /// Wheel x at the last active-zone update (NaN: never).
     zone_x: f64,
+    /// Running mean of the wheel force.
+    guard: ForceGuard,
     stress: StressProfile,
     last: Outputs,
 }
@@ -391,6 +420,7 @@ impl WheelScene {
             vz: 0.0,
             free: 0.0,
             zone_x: f64::NAN,
+            guard: ForceGuard::default(),
             stress: StressProfile { normal: vec![0.0; cfg.stress_bins], shear: vec![0.0; cfg.stress_bins], steps: 0 },
             last: Outputs::default(),
         };
@@ -522,11 +552,14 @@ impl WheelScene {
         let mut sum_m = Vector3::zeros();
         let mut sum_t16 = 0.0;
         let mut load = self.world.geometry_load(self.wheel);
+        let mut guard_peak: f64 = 0.0;
         for _ in 0..n {
             self.control(inp, load.force, load.moment, h);
             self.world.step_n(1);
             self.st.t += dt;
             load = self.world.geometry_load(self.wheel);
+            self.st.guard.observe(load.force.norm(), dt);
+            guard_peak = guard_peak.max(self.st.guard.mean);
             sum_f += load.force;
             sum_m += load.moment;
             sum_t16 += self.accumulate_contacts();
@@ -541,7 +574,7 @@ impl WheelScene {
         let stab = self.world.stability();
         let (entry, exit, contacts) = self.patch_angles();
         let v = wb.velocity.x;
-        let slip = crate::soil::slip_ratio(v, wb.spin, wb.heading, r).unwrap_or(0.0);
+        let slip = crate::soil::slip_ratio(v, wb.spin, wb.heading, r);
         let out = Outputs {
             force: [fw.x, fw.y, fw.z],
             moment: [mw.x, mw.y, mw.z],
@@ -562,7 +595,7 @@ impl WheelScene {
             z: wb.centre.z,
             x: wb.centre.x,
         };
-        self.check(&out, stab.non_finite)?;
+        self.check(&out, stab.non_finite, guard_peak)?;
         self.st.last = out;
         Ok(out)
     }
@@ -630,7 +663,7 @@ impl WheelScene {
         (entry, exit, cs.len())
     }
 
-    fn check(&self, o: &Outputs, non_finite: bool) -> Result<(), SceneError> {
+    fn check(&self, o: &Outputs, non_finite: bool, guard_peak: f64) -> Result<(), SceneError> {
         let finite = o.force.iter().chain(o.moment.iter()).all(|x| x.is_finite())
             && [o.sinkage, o.gross_traction, o.gross_traction_eq16, o.kinetic_energy, o.z].iter().all(|x| x.is_finite());
         if non_finite || !finite {
@@ -658,10 +691,48 @@ impl WheelScene {
                 fatal: true,
             });
         }
-        let wb = self.wheel();
-        if wb.centre.x + self.radius > self.bin.length - 0.01 || wb.centre.x - self.radius < 0.01 {
+        let (limit, mode) = if self.cfg.position_mode {
+            (FORCE_LIMIT_POSITION, "position")
+        } else {
+            (FORCE_LIMIT_LOAD, "load")
+        };
+        if guard_peak > limit * self.cfg.load {
             return Err(SceneError {
-                message: format!("the wheel reached the end of the {} m bin at x = {:.3} m: use a longer dem.bed_length or a shorter run", self.bin.length, wb.centre.x),
+                message: format!(
+                    "the DEM went unstable: the wheel force, averaged over {FORCE_GUARD_TAU} s, reached {guard_peak:.0} N, more than \
+                     {limit} x wheel.load = {:.0} N in vertical_mode = {mode}: the wheel-soil contact blew up. Remedy: a smaller \
+                     dem.dt_fraction, a wider wheel.width or a smaller dem.particle_radius{}; then restore an earlier FMU state or reset",
+                    limit * self.cfg.load,
+                    if self.cfg.position_mode { ", or a z input that does not drive the wheel deep into the soil" } else { "" }
+                ),
+                fatal: true,
+            });
+        }
+        let wb = self.wheel();
+        let (r, l, x0) = (self.radius, self.bin.length, self.cfg.x0);
+        if wb.centre.x + r > l - 0.01 {
+            return Err(SceneError {
+                message: format!(
+                    "the wheel reached the end of the {l} m bin at x = {:.3} m: from its start at x = {x0:.3} m it can travel {:.3} m forward. \
+                     Remedy: a longer dem.bed_length, a smaller dem.wheel_x0 (at least {:.3} m), or a shorter run",
+                    wb.centre.x,
+                    l - 0.01 - r - x0,
+                    r + 0.01
+                ),
+                fatal: false,
+            });
+        }
+        if wb.centre.x - r < 0.01 {
+            return Err(SceneError {
+                message: format!(
+                    "the wheel reached the start of the {l} m bin at x = {:.3} m travelling backward at {:.3} m/s: from its start at \
+                     x = {x0:.3} m it can travel {:.3} m backward. Remedy: a larger dem.wheel_x0 (at most {:.3} m; 0 = automatic places a \
+                     wheel that starts reversing at the far end), a longer dem.bed_length, or a shorter run",
+                    wb.centre.x,
+                    wb.velocity.x,
+                    x0 - 0.01 - r,
+                    l - 0.01 - r
+                ),
                 fatal: false,
             });
         }
@@ -712,4 +783,45 @@ struct Full {
     tags: Vec<u32>,
     world: Vec<u8>,
     st: SceneState,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The guard's running mean fed `n` DEM steps of `dt` from `f(k)`; returns its peak.
+    fn peak(dt: f64, n: usize, f: impl Fn(usize) -> f64) -> f64 {
+        let mut g = ForceGuard::default();
+        let mut p: f64 = 0.0;
+        for k in 0..n {
+            g.observe(f(k), dt);
+            p = p.max(g.mean);
+        }
+        p
+    }
+
+    #[test]
+    fn force_guard_catches_a_wheel_force_blow_up() {
+        // issue 11: a 1 mm wide wheel swung Fz 27 -> 3298 -> -0.7 N (load 980 N)
+        // unnoticed. A contact blowing up like that, with the magnitude some
+        // steps at 20 load and the rest near nothing, lasting 0.05 s:
+        let w = 980.33;
+        let dt = 1e-5;
+        let p = peak(dt, 5000, |k| if k % 4 == 0 { 20.0 * w } else { 0.7 });
+        assert!(p > FORCE_LIMIT_LOAD * w, "peak {p}");
+        // sustained far beyond the load trips it in position mode too
+        assert!(peak(dt, 10000, |_| 60.0 * w) > FORCE_LIMIT_POSITION * w);
+    }
+
+    #[test]
+    fn force_guard_ignores_single_step_spikes_of_a_healthy_run() {
+        let w = 980.33;
+        let dt = 1e-5;
+        // the load with noise, and a spike of 30 loads one step in a thousand
+        let p = peak(dt, 200_000, |k| {
+            let noise = 0.4 * w * ((k as f64 * 0.37).sin());
+            if k % 1000 == 999 { 30.0 * w } else { w + noise }
+        });
+        assert!(p < 2.0 * w, "peak {p}");
+    }
 }

@@ -76,14 +76,21 @@ fn find_bed(spec: &BedSpec, values: &Values, resources: Option<&Path>, log: &mut
         "" => bed::default_cache_dir(),
         d => PathBuf::from(d),
     };
-    let mut last = -1.0;
+    let start = std::time::Instant::now();
+    let mut throttle = Throttle::default();
     let mut progress = |stage: &str, f: f64| {
-        if f >= last + 0.1 || f >= 1.0 && last < 1.0 {
-            last = f;
-            log(LogCategory::Event, &format!("making the bed: {stage} {:.0} %", 100.0 * f));
+        let wall = start.elapsed().as_secs_f64();
+        if throttle.due(f, wall) {
+            log(LogCategory::Event, &format!("making the bed: {stage} {:.0} % after {wall:.0} s", 100.0 * f));
         }
     };
-    let (b, outcome) = bed::load_or_make(spec, &dir, &mut progress)?;
+    let (b, outcome) = bed::load_or_make(spec, &dir, &mut progress).map_err(|e| {
+        if values.string("dem.bed_cache").is_empty() {
+            format!("{e}. Remedy: set dem.bed_cache to a folder you can write to")
+        } else {
+            format!("dem.bed_cache = {:?}: {e}. Remedy: a folder you can write to, or \"\" for the default cache", values.string("dem.bed_cache"))
+        }
+    })?;
     match outcome {
         CacheOutcome::Loaded(p) => log(LogCategory::Event, &format!("bed loaded from {}", p.display())),
         CacheOutcome::Made(p, why) => {
@@ -96,17 +103,221 @@ fn find_bed(spec: &BedSpec, values: &Values, resources: Option<&Path>, log: &mut
     Ok(b)
 }
 
+/// When to log progress of long work: every tenth of it, at its end, and at
+/// least every [`Throttle::EVERY_SECONDS`] of wall time, so a long make
+/// never looks like a hang.
+#[derive(Debug, Default)]
+struct Throttle {
+    last_fraction: Option<f64>,
+    last_wall: f64,
+}
+
+impl Throttle {
+    const EVERY_SECONDS: f64 = 10.0;
+
+    /// Whether to log at fraction `f` done and `wall` seconds since the start.
+    fn due(&mut self, f: f64, wall: f64) -> bool {
+        let due = match self.last_fraction {
+            None => true,
+            Some(last) => f >= last + 0.1 || (f >= 1.0 && last < 1.0) || wall >= self.last_wall + Self::EVERY_SECONDS,
+        };
+        if due {
+            self.last_fraction = Some(f);
+            self.last_wall = wall;
+        }
+        due
+    }
+}
+
+/// Bed edge the wheel keeps away from (the scene's end-of-bin check).
+const END_MARGIN: f64 = 0.01;
+
+/// Auto start of the wheel centre: `min(0.5 m, length/3)`, at least r + 5 cm
+/// from the end it starts at; mirrored to the far end when the wheel starts
+/// reversing (`v_travel` < 0), so both directions get the same travel.
+fn auto_x0(length: f64, r: f64, reversing: bool) -> f64 {
+    let d = (length / 3.0).min(0.5).max(r + 0.05);
+    if reversing { length - d } else { d }
+}
+
+/// Memory the system reports as available [bytes], where it says (Linux).
+fn mem_available() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// What the parameter checks settle beyond the values themselves.
+struct Checked {
+    spec: BedSpec,
+    material: Material,
+    x0: f64,
+    threads: Option<usize>,
+    particles: u64,
+}
+
+/// Check every DEM parameter before anything is built or allocated. Each
+/// error names the FMU variable the user sets, its value, the limit and the
+/// remedy; the engine's own checks (in the bed and scene modules) stay as a
+/// second line that a user should never reach.
+fn check(values: &Values, log: &mut dyn FnMut(LogCategory, &str)) -> Result<Checked, String> {
+    let spec = bed_spec(values);
+    let material = Material::resolve(values.string("material")).map_err(|e| {
+        format!("material = {:?}: {e}. Remedy: 1311, 1111, or path/to/file.txt#name of a material file", values.string("material"))
+    })?;
+    let t = &spec.template;
+    let (r, n, d) = (t.radius, t.spheres, t.distance);
+    if n > 1 && !(d > 0.0 && d < 2.0) {
+        return Err(format!(
+            "dem.clump_distance = {d} must lie strictly between 0 and 2 sphere radii (the spheres of a particle overlap, \
+             as the paper's fixed overlap). Remedy: e.g. 0.7 (the default), or dem.clump_spheres = 1 for single spheres"
+        ));
+    }
+    // A particle's length in radii, and the bed's limits from it (as the factory's checks).
+    let len_r = 2.0 + (n as f64 - 1.0) * if n > 1 { d } else { 0.0 };
+    let block_r = (3.0 * 2.4f64).max(3.0 * len_r);
+    let (length, width, depth, blocks) = (spec.length, spec.width, spec.depth, spec.blocks);
+    let lb = length / blocks as f64;
+    if lb < block_r * r {
+        let max_blocks = (length / (block_r * r)).floor();
+        return Err(format!(
+            "dem.bed_blocks = {blocks} cuts dem.bed_length = {length} m into blocks of {lb:.4} m, shorter than 3 particle lengths \
+             ({:.4} m with dem.particle_radius = {r} m): each block is settled under periodic boundaries and must hold several \
+             particles along x. Remedy: {}a longer dem.bed_length, or dem.particle_radius <= {:.4} m",
+            block_r * r,
+            if max_blocks >= 1.0 { format!("dem.bed_blocks <= {max_blocks}, ") } else { String::new() },
+            lb / block_r
+        ));
+    }
+    if width < 3.0 * len_r * r {
+        return Err(format!(
+            "dem.bed_width = {width} m must be at least 3 particle lengths ({:.4} m with dem.particle_radius = {r} m). \
+             Remedy: a wider dem.bed_width or dem.particle_radius <= {:.4} m",
+            3.0 * len_r * r,
+            width / (3.0 * len_r)
+        ));
+    }
+    if depth < 2.0 * len_r * r {
+        return Err(format!(
+            "dem.bed_depth = {depth} m must be at least 2 particle lengths ({:.4} m with dem.particle_radius = {r} m). \
+             Remedy: a deeper dem.bed_depth or dem.particle_radius <= {:.4} m",
+            2.0 * len_r * r,
+            depth / (2.0 * len_r)
+        ));
+    }
+    let (dia, wheel_w) = (values.real("wheel.diameter"), values.real("wheel.width"));
+    let rw = dia / 2.0;
+    if wheel_w >= width {
+        return Err(format!(
+            "wheel.width = {wheel_w} m does not fit the dem.bed_width = {width} m bin. Remedy: a wider dem.bed_width (the paper's is 0.48 m)"
+        ));
+    }
+    // A rim narrower than a few grains cuts between them instead of bearing on
+    // them: the load then rests on a handful of contacts and the forces jump
+    // by the full load from step to step.
+    let min_w = 3.0 * 2.0 * r;
+    if wheel_w < min_w {
+        return Err(format!(
+            "wheel.width = {wheel_w} m is narrower than 3 particle diameters ({min_w:.4} m with dem.particle_radius = {r} m): \
+             the rim would cut between particles instead of bearing on them. Remedy: wheel.width >= {min_w:.4} m, or \
+             dem.particle_radius <= {:.4} m",
+            wheel_w / 6.0
+        ));
+    }
+    if dia < 2.0 * len_r * r {
+        return Err(format!(
+            "wheel.diameter = {dia} m is smaller than 2 particle lengths ({:.4} m with dem.particle_radius = {r} m). \
+             Remedy: a larger wheel.diameter or a smaller dem.particle_radius",
+            2.0 * len_r * r
+        ));
+    }
+    let (lo, hi) = (rw + END_MARGIN, length - rw - END_MARGIN);
+    let x0 = match values.real("dem.wheel_x0") {
+        x if x > 0.0 => {
+            if !(lo..=hi).contains(&x) {
+                return Err(format!(
+                    "dem.wheel_x0 = {x} m puts the wheel (radius {rw} m from wheel.diameter) outside the dem.bed_length = {length} m bin: \
+                     it must lie in [{lo:.3}, {hi:.3}] m. Remedy: a dem.wheel_x0 in that range, 0 for the automatic start, or a longer dem.bed_length"
+                ));
+            }
+            x
+        }
+        _ => {
+            let x = auto_x0(length, rw, values.real("v_travel") < 0.0);
+            if !(lo..=hi).contains(&x) {
+                return Err(format!(
+                    "dem.bed_length = {length} m is too short for the wheel (wheel.diameter = {dia} m): the automatic start needs at least {:.3} m. \
+                     Remedy: a longer dem.bed_length",
+                    2.0 * (rw + 0.05)
+                ));
+            }
+            x
+        }
+    };
+    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    let threads = match values.int("dem.threads") {
+        0 => None,
+        k if k as usize > cores => {
+            log(LogCategory::Warning, &format!(
+                "dem.threads = {k} is more than the {cores} cores of this machine: using {cores} (more threads than cores only wait on each other; results do not depend on the count)"
+            ));
+            Some(cores)
+        }
+        k => Some(k as usize),
+    };
+    // The budget, before the factory or the scene allocates anything.
+    let particles = bed::estimate_particles(&spec).map_err(|e| format!("the DEM bed parameters: {e}"))?;
+    let budget = values.int("dem.max_particles").max(1) as u64;
+    let bytes = particles.saturating_mul(bed::BYTES_PER_PARTICLE);
+    let r_for = |n_max: f64| r * (particles as f64 / n_max).cbrt();
+    if particles > budget {
+        return Err(format!(
+            "the bed of dem.bed_length x dem.bed_width x dem.bed_depth = {length} x {width} x {depth} m with dem.particle_radius = {r} m \
+             takes about {particles} particles to make (about {:.1} GiB), more than dem.max_particles = {budget}. \
+             Remedy: dem.particle_radius >= {:.4} m, a smaller bed, or a larger dem.max_particles where the machine has the memory and time \
+             (the paper's bed, 92,106 particles, takes about 10 minutes to make on 2 cores)",
+            bytes as f64 / (1u64 << 30) as f64,
+            r_for(budget as f64)
+        ));
+    }
+    if let Some(avail) = mem_available() {
+        if bytes as f64 > 0.8 * avail as f64 {
+            return Err(format!(
+                "the bed of {particles} particles (dem.particle_radius = {r} m in a {length} x {width} x {depth} m bed) needs about {:.1} GiB, \
+                 more than 80 % of the {:.1} GiB this machine has available. Remedy: dem.particle_radius >= {:.4} m or a smaller bed",
+                bytes as f64 / (1u64 << 30) as f64,
+                avail as f64 / (1u64 << 30) as f64,
+                r_for(0.8 * avail as f64 / bed::BYTES_PER_PARTICLE as f64)
+            ));
+        }
+    }
+    match values.string("dem.bed_cache") {
+        "" => {}
+        dir => {
+            if let Err(e) = std::fs::create_dir_all(dir) {
+                return Err(format!(
+                    "dem.bed_cache = {dir:?}: the folder cannot be made ({e}). Remedy: a folder you can write to, or \"\" for the default cache"
+                ));
+            }
+        }
+    }
+    match values.string("dem.stress_csv") {
+        "" => {}
+        path => {
+            if let Err(e) = std::fs::OpenOptions::new().create(true).append(true).open(path) {
+                return Err(format!("dem.stress_csv = {path:?}: cannot open it for writing ({e}). Remedy: a path in a folder you can write to, or \"\" for none"));
+            }
+        }
+    }
+    Ok(Checked { spec, material, x0, threads, particles })
+}
+
 impl DemSoil {
     /// Build the scene from the parameters.
     pub fn new(values: &Values, resources: Option<&Path>, log: Log) -> Result<DemSoil, String> {
-        let spec = bed_spec(values);
-        spec.validate()?;
-        let material = Material::resolve(values.string("material"))?;
+        let Checked { spec, material, x0, threads, particles } = check(values, log)?;
         let r = values.real("wheel.diameter") / 2.0;
-        let x0 = match values.real("dem.wheel_x0") {
-            x if x > 0.0 => x,
-            _ => (spec.length / 3.0).min(0.5).max(r + 0.05),
-        };
         let zone = values.real("dem.active_zone");
         let cfg = SceneConfig {
             diameter: 2.0 * r,
@@ -120,10 +331,7 @@ impl DemSoil {
             },
             position_mode: values.int("vertical_mode") == 2,
             dt_fraction: values.real("dem.dt_fraction"),
-            threads: match values.int("dem.threads") {
-                0 => None,
-                n => Some(n as usize),
-            },
+            threads,
             active_zone: if zone == 0.0 { f64::INFINITY } else { zone },
             x0,
             settle_time: values.real("dem.settle_time"),
@@ -133,13 +341,16 @@ impl DemSoil {
         };
         let bin = Bin { length: spec.length, width: spec.width, depth: spec.depth };
         cfg.validate(&bin)?;
+        log(LogCategory::Event, &format!("DEM bed: {particles} particles to make it (the factory's count before the trim; within dem.max_particles)"));
         let bed = find_bed(&spec, values, resources, log)?;
         let bodies: Vec<_> = bed.bodies.iter().map(|b| (b.template, b.position(), b.rotation())).collect();
         let scene = WheelScene::new(cfg, material, bed.templates.clone(), &bodies, bin)?;
+        let (ahead, behind) = (spec.length - r - END_MARGIN - x0, x0 - r - END_MARGIN);
         log(
             LogCategory::Event,
             &format!(
-                "DEM scene: {} particles, DEM step {:.3e} s, wheel at x = {x0:.3} m, active zone {}",
+                "DEM scene: {} particles, DEM step {:.3e} s, wheel at x = {x0:.3} m, active zone {}; the wheel can travel {ahead:.3} m forward \
+                 and {behind:.3} m backward before the bin ends (dem.bed_length, dem.wheel_x0)",
                 bodies.len(),
                 scene.dt(),
                 if zone == 0.0 { "off (whole bed)".to_string() } else { format!("{zone} wheel radii") }
@@ -214,5 +425,44 @@ impl DemSoil {
     pub fn from_bytes(b: &[u8]) -> Result<DemSoil, String> {
         let s: Saved = bincode::deserialize(b).map_err(|e| format!("DEM state is corrupt: {e}"))?;
         Ok(DemSoil { scene: WheelScene::from_bytes(&s.scene)?, stress: s.stress })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_bed_make_logs_progress_at_regular_wall_intervals() {
+        // issue 11: a 3 mm bed ran for minutes with one log line, because the
+        // factory's fraction moves slowly while each stage runs.
+        let mut t = Throttle::default();
+        let mut logged = Vec::new();
+        for k in 0..=600 {
+            let wall = k as f64; // one call a second, for ten minutes
+            let f = 0.05 * wall / 600.0; // 5 % of the work in all
+            if t.due(f, wall) {
+                logged.push(wall);
+            }
+        }
+        assert_eq!(logged.first(), Some(&0.0));
+        let gaps: Vec<f64> = logged.windows(2).map(|w| w[1] - w[0]).collect();
+        assert!(gaps.iter().all(|g| *g <= Throttle::EVERY_SECONDS), "{gaps:?}");
+        assert!(logged.len() >= 60, "{} lines in ten minutes", logged.len());
+        // and fast work is logged by tenths, not flooded
+        let mut t = Throttle::default();
+        let n = (0..=1000).filter(|k| t.due(*k as f64 / 1000.0, 0.001 * *k as f64)).count();
+        assert_eq!(n, 11);
+    }
+
+    #[test]
+    fn auto_start_mirrors_for_a_wheel_that_starts_reversing() {
+        let r = 0.26745;
+        assert!((auto_x0(1.2, r, false) - 0.4).abs() < 1e-12);
+        assert!((auto_x0(1.2, r, true) - 0.8).abs() < 1e-12);
+        assert_eq!(auto_x0(3.015, r, false), 0.5);
+        assert!((auto_x0(3.015, r, true) - 2.515).abs() < 1e-12);
+        // a short bin still keeps r + 5 cm from the start end
+        assert_eq!(auto_x0(0.6, r, false), r + 0.05);
     }
 }

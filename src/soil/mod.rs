@@ -135,19 +135,33 @@ const BEKKER_VARS: [(&str, &str); 11] = [
     ("bekker.alpha", "bekker.alpha"),
 ];
 
-/// Slip ratio for travel speed `v`, spin `omega`, side slip `beta`, radius `r`.
-pub fn slip_ratio(v: f64, omega: f64, beta: f64, r: f64) -> Result<f64, String> {
+/// Largest |v·cos(beta)/(omega·r)| the slip ratio resolves: a wheel whose rim
+/// turns slower than a millionth of its travel speed counts as locked.
+pub const SLIP_SPEED_RATIO_CAP: f64 = 1e6;
+
+/// Slip ratio `i = 1 − v·cos(beta)/(omega·r)` for travel speed `v`, spin
+/// `omega`, side slip `beta`, radius `r` (eq. 14 projected on the heading).
+///
+/// Convention where eq. 14 has no value: a wheel at rest (both speeds 0) has
+/// i = 0; a locked wheel (omega·r = 0 while it travels, forward or backward)
+/// has i = 1 − 10⁶, the limit of eq. 14 as the rim speed falls to a
+/// millionth of the travel speed. The speed ratio is capped at ±10⁶, so i
+/// is finite and continuous in omega up to the lock.
+pub fn slip_ratio(v: f64, omega: f64, beta: f64, r: f64) -> f64 {
     let rim = omega * r;
     let along = v * beta.cos();
-    if rim.abs() < 1e-12 {
-        if along.abs() < 1e-12 {
-            return Ok(0.0);
-        }
-        return Err(format!(
-            "slip ratio undefined: omega = {omega} rad/s with v_travel = {v} m/s (a locked wheel)"
-        ));
+    if along.abs() < 1e-12 {
+        return if rim.abs() < 1e-12 { 0.0 } else { 1.0 };
     }
-    Ok(1.0 - along / rim)
+    let q = if rim.abs() < 1e-12 { SLIP_SPEED_RATIO_CAP } else { (along / rim).clamp(-SLIP_SPEED_RATIO_CAP, SLIP_SPEED_RATIO_CAP) };
+    1.0 - q
+}
+
+/// Whether the wheel is locked: it travels while its rim turns slower than
+/// [`SLIP_SPEED_RATIO_CAP`] allows (see [`slip_ratio`]).
+pub fn is_locked(v: f64, omega: f64, beta: f64, r: f64) -> bool {
+    let along = (v * beta.cos()).abs();
+    along >= 1e-12 && (omega * r).abs() * SLIP_SPEED_RATIO_CAP <= along
 }
 
 fn resolve_bekker(values: &Values) -> Result<BekkerParams, String> {
@@ -173,25 +187,42 @@ impl Scene {
         let v = values.real("v_travel");
         let omega = values.real("omega");
         let beta = values.real("slip_angle");
-        let (out, v_use, omega_use): (BekkerOutput, f64, f64) = match self.drive {
+        // Reversing is the forward case turned by 180° about z: solved with the
+        // speeds' signs flipped, then Fx, Fy, My and the ground-frame forces
+        // flipped back (Fz, sinkage, slip and the angles are unchanged).
+        let dir = |x: f64| if x < 0.0 { -1.0 } else { 1.0 };
+        let (mut out, v_use, omega_use, s): (BekkerOutput, f64, f64, f64) = match self.drive {
             DriveMode::Prescribed => {
-                let i = slip_ratio(v, omega, beta, r)?;
+                if is_locked(v, omega, beta, r) {
+                    return Err(format!(
+                        "a locked wheel (omega = {omega} rad/s while v_travel = {v} m/s) is outside bekker_janosi: eq. 14's slip ratio \
+                         runs to minus infinity and the model's contact area (1 - i)^alpha and bulldozing term with it. \
+                         Remedy: soil_model = dem (2), which models a skidding wheel, or an omega that turns the wheel"
+                    ));
+                }
+                let s = if omega != 0.0 { dir(omega) } else { dir(v) };
+                let i = slip_ratio(v, omega, beta, r);
                 let o = if self.position_mode {
                     bekker::evaluate_sinkage(&p, &w, r - values.real("z"), i, beta)?
                 } else {
                     bekker::evaluate_load(&p, &w, self.load, i, beta)?
                 };
-                (o, v, omega)
+                (o, v, omega, s)
             }
             DriveMode::Towed => {
                 let o = bekker::solve_towed(&p, &w, self.load, beta)?;
-                (o, v, v * beta.cos() / (r * (1.0 - o.slip)))
+                (o, v, v * beta.cos() / (r * (1.0 - o.slip)), dir(v))
             }
             DriveMode::SelfPropelled => {
                 let o = bekker::solve_self_propelled(&p, &w, self.load, beta)?;
-                (o, omega * r * (1.0 - o.slip) / beta.cos(), omega)
+                (o, omega * r * (1.0 - o.slip) / beta.cos(), omega, dir(omega))
             }
         };
+        out.fx *= s;
+        out.fy *= s;
+        out.my *= s;
+        out.drawbar_pull *= s;
+        out.side_force *= s;
         values.set_real("sinkage", out.sinkage.max(0.0));
         values.set_real("slip_ratio", out.slip);
         values.set_real("omega_wheel", omega_use);
@@ -315,11 +346,31 @@ mod tests {
     fn slip_ratio_follows_eq14_projected_on_the_heading() {
         let r = 0.26745;
         let w = 0.0976 / r;
-        assert!((slip_ratio(0.0976 * (1.0 - 0.216), w, 0.0, r).unwrap() - 0.216).abs() < 1e-12);
+        assert!((slip_ratio(0.0976 * (1.0 - 0.216), w, 0.0, r) - 0.216).abs() < 1e-12);
         let b = 12f64.to_radians();
-        assert!((slip_ratio(0.0976 / b.cos(), w, b, r).unwrap()).abs() < 1e-12);
-        assert_eq!(slip_ratio(0.0, 0.0, 0.0, r).unwrap(), 0.0);
-        assert!(slip_ratio(0.1, 0.0, 0.0, r).is_err());
+        assert!((slip_ratio(0.0976 / b.cos(), w, b, r)).abs() < 1e-12);
+        assert_eq!(slip_ratio(0.0, 0.0, 0.0, r), 0.0);
+        // reversing: the same slip as forward with both speeds mirrored
+        assert_eq!(slip_ratio(-0.0976 * (1.0 - 0.216), -w, 0.0, r), slip_ratio(0.0976 * (1.0 - 0.216), w, 0.0, r));
+        // spinning in place: 100 % slip
+        assert_eq!(slip_ratio(0.0, w, 0.0, r), 1.0);
+    }
+
+    #[test]
+    fn locked_wheel_slip_ratio_is_eq14_saturated_not_zero() {
+        let r = 0.26745;
+        // issue 11: the DEM reported slip_ratio = 0 for a locked wheel
+        for v in [0.1, -0.1, 1e-6] {
+            let i = slip_ratio(v, 0.0, 0.0, r);
+            assert_eq!(i, 1.0 - SLIP_SPEED_RATIO_CAP, "v = {v}");
+            assert!(is_locked(v, 0.0, 0.0, r));
+        }
+        // continuous up to the lock: a rim at a millionth of the travel speed is locked too
+        let v = 0.2;
+        assert_eq!(slip_ratio(v, v / r * 1e-7, 0.0, r), 1.0 - SLIP_SPEED_RATIO_CAP);
+        assert!((slip_ratio(v, v / r * 1e-3, 0.0, r) - (1.0 - 1e3)).abs() < 1e-6);
+        assert!(!is_locked(v, v / r * 1e-3, 0.0, r));
+        assert!(!is_locked(0.0, 0.0, 0.0, r));
     }
 
     #[test]

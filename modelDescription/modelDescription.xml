@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{d4e30a07-0d7a-e1a4-8d34-28bd1d989e79}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{03300e6a-6538-16af-fd3f-a6df2091a114}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WheelSoil" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -228,7 +228,7 @@
       <Integer min="8" max="100000" start="72"/>
     </ScalarVariable>
     <ScalarVariable name="dem.max_particles" valueReference="58" description="Budget of the bed: a scene whose bed takes more particles to make (counted before anything is allocated; the factory inserts up to 2x what the trimmed bed keeps) is refused; also refused when its memory (about 6 kB a particle) exceeds 80 % of the memory available" causality="parameter" variability="fixed">
-      <Integer min="1" start="500000"/>
+      <Integer min="1" start="200000"/>
     </ScalarVariable>
     <ScalarVariable name="v_travel" valueReference="100" description="Travel speed of the carriage along ground x (input except in self_propelled)" causality="input" variability="continuous">
       <Real declaredType="Velocity" start="0.07651840000000001"/>

@@ -117,7 +117,7 @@ pub static VARIABLES: &[Variable] = &[
     ipar("dem.bed_blocks", 55, 4, Some(1.0), Some(1000.0), "Blocks the bed is made of (one settled under periodic boundaries, replicated along x; paper: 5)"),
     par("dem.wheel_x0", 56, 0.0, "Length", POS, None, "Start position of the wheel centre along the bin; 0 = auto: min(0.5 m, bed length / 3), at least r + 5 cm"),
     ipar("dem.wheel_facets", 57, 72, Some(8.0), Some(100000.0), "Rim facets of the wheel mesh (72: chord sag 0.25 mm on the paper's wheel)"),
-    ipar("dem.max_particles", 58, 500000, Some(1.0), None,
+    ipar("dem.max_particles", 58, 200000, Some(1.0), None,
       "Budget of the bed: a scene whose bed takes more particles to make (counted before anything is allocated; the factory inserts up to 2x what the trimmed bed keeps) is refused; also refused when its memory (about 6 kB a particle) exceeds 80 % of the memory available"),
     // --- inputs ---
     v("v_travel", 100, VarType::Real, Causality::Input, Start::Real(V0), Some("Velocity"), None, None,

@@ -157,36 +157,36 @@ impl BekkerParams {
         ];
         for (k, v) in fields {
             if !v.is_finite() {
-                return Err(format!("Bekker parameter {k} = {v} is not finite"));
+                return Err(format!("bekker.{k} = {v} is not finite"));
             }
         }
         if self.kphi < 0.0 {
             return Err(format!(
-                "Bekker parameter kphi = {} must be >= 0",
+                "bekker.kphi = {} must be >= 0",
                 self.kphi
             ));
         }
         if !(self.kphi > 0.0 || self.kc > 0.0) {
             return Err(format!(
-                "Bekker parameters kc = {} and kphi = {}: one of them must be > 0",
+                "bekker.kc = {} and bekker.kphi = {}: one of them must be > 0",
                 self.kc, self.kphi
             ));
         }
         let positive = [("n", self.n), ("kx", self.kx), ("ky", self.ky)];
         for (k, v) in positive {
             if v <= 0.0 {
-                return Err(format!("Bekker parameter {k} = {v} must be > 0"));
+                return Err(format!("bekker.{k} = {v} must be > 0"));
             }
         }
         let nonneg = [("c", self.c), ("mu_rr", self.mu_rr), ("alpha", self.alpha)];
         for (k, v) in nonneg {
             if v < 0.0 {
-                return Err(format!("Bekker parameter {k} = {v} must be >= 0"));
+                return Err(format!("bekker.{k} = {v} must be >= 0"));
             }
         }
         if !(0.0..std::f64::consts::FRAC_PI_2).contains(&self.phi) {
             return Err(format!(
-                "Bekker parameter phi = {} rad must be in [0, pi/2)",
+                "bekker.phi = {} rad must be in [0, pi/2)",
                 self.phi
             ));
         }

@@ -175,7 +175,13 @@ fn resolve_bekker(values: &Values) -> Result<BekkerParams, String> {
         }
     }
     let p = BekkerParams::from(rec);
-    p.validate()?;
+    p.validate().map_err(|e| {
+        if values.int("bekker.source") == 2 {
+            format!("{e}. Remedy: other bekker.* values, or bekker.source = material_preset (1) for the Table 4 preset of the material")
+        } else {
+            format!("the Table 4 preset of material = {material:?}: {e}. Remedy: correct the material file's entry, or set bekker.source = parameters (2)")
+        }
+    })?;
     Ok(p)
 }
 
@@ -203,10 +209,16 @@ impl Scene {
                 let s = if omega != 0.0 { dir(omega) } else { dir(v) };
                 let i = slip_ratio(v, omega, beta, r);
                 let o = if self.position_mode {
-                    bekker::evaluate_sinkage(&p, &w, r - values.real("z"), i, beta)?
+                    bekker::evaluate_sinkage(&p, &w, r - values.real("z"), i, beta)
                 } else {
-                    bekker::evaluate_load(&p, &w, self.load, i, beta)?
-                };
+                    bekker::evaluate_load(&p, &w, self.load, i, beta)
+                }
+                .map_err(|e| {
+                    format!(
+                        "at v_travel = {v} m/s, omega = {omega} rad/s, slip_angle = {beta} rad (slip ratio {i}): {e}. \
+                         Remedy: inputs inside the model's range, or soil_model = dem (2)"
+                    )
+                })?;
                 (o, v, omega, s)
             }
             DriveMode::Towed => {

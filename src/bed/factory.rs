@@ -132,11 +132,16 @@ pub const BYTES_PER_PARTICLE: u64 = 6 * 1024;
 /// particles' bounding spheres, periodic-consistent along x (and y when the
 /// block is periodic there), sized so that the settled block is deeper than
 /// the requested depth.
-pub(crate) fn insertion_lattice(spec: &BedSpec, tpl: &ClumpTemplate, rng: &mut Rng) -> Vec<BedBody> {
+pub(crate) fn insertion_lattice(spec: &BedSpec, tpl: &ClumpTemplate, rng: &mut Rng) -> Result<Vec<BedBody>, String> {
     let Lattice { nx, ny, nz, hx, hy, h } = Lattice::of(spec, tpl);
     let gap = LATTICE_GAP * spec.template.radius;
     let jit = 0.45 * gap;
-    let mut out = Vec::with_capacity(nx * ny * nz);
+    // The size follows the user's parameters: refuse what cannot be allocated
+    // instead of aborting the host (callers check a budget first; this is the
+    // last line).
+    let n = nx.saturating_mul(ny).saturating_mul(nz);
+    let mut out = Vec::new();
+    out.try_reserve_exact(n).map_err(|e| format!("bed: cannot allocate the insertion lattice of {n} particles ({e})"))?;
     for k in 0..nz {
         for j in 0..ny {
             for i in 0..nx {
@@ -153,7 +158,7 @@ pub(crate) fn insertion_lattice(spec: &BedSpec, tpl: &ClumpTemplate, rng: &mut R
             }
         }
     }
-    out
+    Ok(out)
 }
 
 /// A world for the bodies, with plane walls: floor, side walls (unless periodic
@@ -328,7 +333,7 @@ pub fn settle_block(
     let tpl = &templates[0];
     let lb = spec.block_length();
     let mut rng = Rng::new(spec.seed);
-    let lattice = insertion_lattice(spec, tpl, &mut rng);
+    let lattice = insertion_lattice(spec, tpl, &mut rng)?;
     progress(&format!("block: {} particles inserted on a jittered lattice", lattice.len()), 0.0);
     let mut w = world_for(spec, templates, &lattice, Some(lb))?;
     let top = lattice.iter().map(|b| b.pos[2]).fold(f64::MIN, f64::max);

@@ -97,7 +97,7 @@ pub static VARIABLES: &[Variable] = &[
     par("bekker.mu_rr", 29, 0.207, "Dimensionless", POS, None, "Running resistance coefficient mu_rr (eq. 26)"),
     par("bekker.alpha", 30, 0.684, "Dimensionless", POS, None, "Slip exponent alpha of the contact area (eq. 21)"),
     // --- DEM numerics and scene ---
-    par("dem.dt_fraction", 40, 0.2, "Dimensionless", Some(1e-4), Some(1.0), "DEM time step as a fraction of the Rayleigh time step"),
+    par("dem.dt_fraction", 40, crate::dem::DT_FRACTION_DEFAULT, "Dimensionless", Some(1e-4), Some(1.0), "DEM time step as a fraction of the Rayleigh time step"),
     ipar("dem.threads", 41, 0, POS, Some(1024.0), "Worker threads for the DEM (0 = all cores; more than the cores are clamped to the cores, with a log line); results do not depend on it"),
     ipar("dem.seed", 42, 1, POS, None, "Seed of the particle factory"),
     par("dem.particle_radius", 43, 0.015, "Length", Some(1e-4), None, "Radius of the spheres of a particle (paper: 9.5 mm; default 15 mm: the small default scene)"),

@@ -119,7 +119,7 @@ impl ReposeSpec {
             fill_height: 0.3,
             lift_speed: 0.1,
             seed: 1,
-            dt_fraction: 0.2,
+            dt_fraction: crate::dem::DT_FRACTION_DEFAULT,
         }
     }
 
@@ -134,9 +134,7 @@ impl ReposeSpec {
         if self.diameter < 6.0 * self.template.radius {
             return Err(format!("repose: diameter = {} m must be at least 3 sphere diameters", self.diameter));
         }
-        if !(self.dt_fraction > 0.0 && self.dt_fraction <= 1.0) {
-            return Err(format!("repose: dt_fraction = {} must lie in (0, 1]", self.dt_fraction));
-        }
+        crate::dem::check_dt_fraction("repose: dt_fraction", self.dt_fraction)?;
         Ok(())
     }
 }

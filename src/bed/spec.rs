@@ -246,7 +246,7 @@ impl BedSpec {
             template: TemplateSpec::default(),
             material: "1311".into(),
             seed: 1,
-            dt_fraction: 0.2,
+            dt_fraction: crate::dem::DT_FRACTION_DEFAULT,
             side_walls: true,
         }
     }
@@ -286,9 +286,7 @@ impl BedSpec {
             return Err("bed: blocks = 0 must be at least 1".into());
         }
         self.template.validate().map_err(|e| format!("bed: {e}"))?;
-        if !(self.dt_fraction > 0.0 && self.dt_fraction <= 1.0) {
-            return Err(format!("bed: dt_fraction = {} must lie in (0, 1]", self.dt_fraction));
-        }
+        crate::dem::check_dt_fraction("bed: dt_fraction", self.dt_fraction)?;
         // A particle's extent: the bin must hold several across every side,
         // and a periodic block must exceed the engine's three cut-off lengths.
         let r = self.template.radius;

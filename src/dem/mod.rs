@@ -45,6 +45,21 @@ pub mod neighbor;
 pub mod particles;
 pub mod world;
 
+/// Default time step as a fraction of the Rayleigh step: measured stable on
+/// the default scene up to 0.4 (two-sphere clumps; 0.5 went unstable), so 0.2
+/// leaves a factor of two.
+pub const DT_FRACTION_DEFAULT: f64 = 0.2;
+
+/// The one check of a time-step fraction: in (0, 1] (above the Rayleigh step
+/// itself no Hertzian contact is resolved). The error names `name`.
+pub fn check_dt_fraction(name: &str, f: f64) -> Result<(), String> {
+    if f > 0.0 && f <= 1.0 {
+        Ok(())
+    } else {
+        Err(format!("{name} = {f} must lie in (0, 1] (a fraction of the Rayleigh time step; default {DT_FRACTION_DEFAULT})"))
+    }
+}
+
 pub use clump::ClumpTemplate;
 pub use geometry::{BodyMotion, GeometryBody, PlaneWall};
 pub use material::{Material, PairCoeffs};

@@ -66,7 +66,7 @@ impl WorldConfig {
             templates,
             gravity: Vector3::new(0.0, 0.0, -9.81),
             dt: None,
-            dt_fraction: 0.2,
+            dt_fraction: super::DT_FRACTION_DEFAULT,
             skin: None,
             domain: Domain { lo: Vector3::zeros(), hi: Vector3::zeros(), periodic: [false, false] },
             reorder_every: 20,
@@ -335,9 +335,7 @@ impl World {
         let rmin = cfg.templates.iter().flat_map(|t| t.radii.iter().copied()).fold(f64::MAX, f64::min);
         let rmax = cfg.templates.iter().flat_map(|t| t.radii.iter().copied()).fold(0.0, f64::max);
         let dt_r = cfg.material.rayleigh_dt(rmin);
-        if !(cfg.dt_fraction > 0.0 && cfg.dt_fraction <= 1.0) {
-            return Err(format!("world: dt_fraction = {} must lie in (0, 1]", cfg.dt_fraction));
-        }
+        super::check_dt_fraction("world: dt_fraction", cfg.dt_fraction)?;
         let dt = cfg.dt.unwrap_or(cfg.dt_fraction * dt_r);
         if !(dt > 0.0) {
             return Err(format!("world: dt = {dt} must be positive"));

@@ -229,9 +229,7 @@ impl SceneConfig {
         if cfg.width >= bin.width {
             return Err(format!("wheel width {} m does not fit the {} m wide bin", cfg.width, bin.width));
         }
-        if !(cfg.dt_fraction > 0.0 && cfg.dt_fraction <= 1.0) {
-            return Err(format!("dem.dt_fraction = {} must lie in (0, 1]", cfg.dt_fraction));
-        }
+        crate::dem::check_dt_fraction("dem.dt_fraction", cfg.dt_fraction)?;
         if cfg.facets < 8 {
             return Err(format!("wheel facets = {} must be at least 8", cfg.facets));
         }
@@ -247,7 +245,7 @@ impl SceneConfig {
             load: 980.33,
             drive: Drive::Prescribed,
             position_mode: false,
-            dt_fraction: 0.2,
+            dt_fraction: crate::dem::DT_FRACTION_DEFAULT,
             threads: None,
             active_zone: 2.5,
             x0: 0.5,

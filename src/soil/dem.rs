@@ -46,7 +46,9 @@ pub fn bed_spec(values: &Values) -> BedSpec {
         },
         material: values.string("material").to_string(),
         seed: values.int("dem.seed").max(0) as u64,
-        dt_fraction: 0.2,
+        // The bed is always made at the default step: a bed does not depend on
+        // the run's dem.dt_fraction, so one cached bed serves every run.
+        dt_fraction: crate::dem::DT_FRACTION_DEFAULT,
         side_walls: true,
     }
 }

@@ -21,4 +21,5 @@ pub mod model;
 pub mod model_description;
 pub mod scene;
 pub mod soil;
-pub mod variables;
+
+pub use soil::variables;

@@ -149,8 +149,6 @@ pub struct Values {
     pub values: Vec<Value>,
     /// `true` where the master set the value.
     pub set_by_user: Vec<bool>,
-    #[serde(skip)]
-    table: Option<&'static [Variable]>,
 }
 
 impl Values {
@@ -169,10 +167,11 @@ impl Values {
                 (VarType::String, Start::None) => Value::String(String::new()),
             })
             .collect();
-        Values { values, set_by_user: vec![false; table.len()], table: Some(table) }
+        Values { values, set_by_user: vec![false; table.len()] }
     }
 
-    /// Re-attach the table after deserialisation.
+    /// Check values restored from an FMU state against the table: the same
+    /// number of variables, each of its declared type.
     pub fn attach(&mut self, table: &'static [Variable]) -> Result<(), String> {
         if self.values.len() != table.len() || self.set_by_user.len() != table.len() {
             return Err(format!(
@@ -193,65 +192,143 @@ impl Values {
                 return Err(format!("state holds a value of the wrong type for {}", d.name));
             }
         }
-        self.table = Some(table);
         Ok(())
     }
 
-    fn index(&self, name: &str) -> usize {
-        self.table
-            .expect("values attached to a table")
-            .iter()
-            .position(|v| v.name == name)
-            .unwrap_or_else(|| panic!("no variable named {name}"))
+    fn get(&self, row: usize) -> &Value {
+        &self.values[row]
     }
 
-    /// A real by name (panics on a name not in the table: a programming error).
-    pub fn real(&self, name: &str) -> f64 {
-        match &self.values[self.index(name)] {
+    /// A real.
+    pub fn real(&self, h: RealVar) -> f64 {
+        match self.get(h.0) {
             Value::Real(x) => *x,
-            v => panic!("{name} is not a real: {v:?}"),
+            v => unreachable!("row {} is not a real: {v:?} (the table's handle test checks every handle)", h.0),
         }
     }
 
-    /// An integer or enumeration by name.
-    pub fn int(&self, name: &str) -> i32 {
-        match &self.values[self.index(name)] {
+    /// An integer.
+    pub fn int(&self, h: IntVar) -> i32 {
+        match self.get(h.0) {
             Value::Integer(x) => *x,
-            v => panic!("{name} is not an integer: {v:?}"),
+            v => unreachable!("row {} is not an integer: {v:?}", h.0),
         }
     }
 
-    /// A boolean by name.
-    pub fn boolean(&self, name: &str) -> bool {
-        match &self.values[self.index(name)] {
-            Value::Boolean(x) => *x,
-            v => panic!("{name} is not a boolean: {v:?}"),
-        }
-    }
-
-    /// A string by name.
-    pub fn string(&self, name: &str) -> &str {
-        match &self.values[self.index(name)] {
+    /// A string.
+    pub fn string(&self, h: StrVar) -> &str {
+        match self.get(h.0) {
             Value::String(x) => x,
-            v => panic!("{name} is not a string: {v:?}"),
+            v => unreachable!("row {} is not a string: {v:?}", h.0),
+        }
+    }
+
+    /// An enumeration as its Rust enum. The FMI layer lets only the declared
+    /// items through, so the error case means the table and the enum disagree.
+    pub fn enumeration<E: TryFrom<i32, Error = String>>(&self, h: EnumVar<E>) -> Result<E, String> {
+        match self.get(h.row()) {
+            Value::Integer(x) => E::try_from(*x),
+            v => unreachable!("row {} is not an enumeration: {v:?}", h.row()),
         }
     }
 
     /// Whether the master set this variable explicitly.
-    pub fn was_set(&self, name: &str) -> bool {
-        self.set_by_user[self.index(name)]
+    pub fn was_set(&self, row: usize) -> bool {
+        self.set_by_user[row]
     }
 
-    /// Write a real output by name.
-    pub fn set_real(&mut self, name: &str, x: f64) {
-        let i = self.index(name);
-        self.values[i] = Value::Real(x);
+    /// Write a real output.
+    pub fn set_real(&mut self, h: RealVar, x: f64) {
+        self.values[h.0] = Value::Real(x);
     }
 
-    /// Write an integer output by name.
-    pub fn set_int(&mut self, name: &str, x: i32) {
-        let i = self.index(name);
-        self.values[i] = Value::Integer(x);
+    /// Write an integer output.
+    pub fn set_int(&mut self, h: IntVar, x: i32) {
+        self.values[h.0] = Value::Integer(x);
+    }
+}
+
+/// Handle of a real variable: its row in the table. Handles are generated
+/// with the table, so a misspelt variable does not compile and an access is
+/// an index, not a search.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RealVar(pub usize);
+/// Handle of an integer variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct IntVar(pub usize);
+/// Handle of a string variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StrVar(pub usize);
+/// Handle of an enumeration variable read as the Rust enum `E`.
+#[derive(Debug, PartialEq, Eq)]
+pub struct EnumVar<E>(pub usize, pub std::marker::PhantomData<fn() -> E>);
+
+impl<E> Clone for EnumVar<E> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<E> Copy for EnumVar<E> {}
+
+impl<E> EnumVar<E> {
+    /// The handle of row `row`.
+    pub const fn at(row: usize) -> Self {
+        EnumVar(row, std::marker::PhantomData)
+    }
+    /// Its row in the table.
+    pub const fn row(&self) -> usize {
+        self.0
+    }
+}
+
+/// What a handle reads, to check handles against the table's types.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HandleKind {
+    /// [`RealVar`].
+    Real,
+    /// [`IntVar`].
+    Integer,
+    /// [`StrVar`].
+    String,
+    /// [`EnumVar`].
+    Enumeration,
+}
+
+macro_rules! plain_handle {
+    ($t:ident, $kind:ident) => {
+        impl $t {
+            /// The handle of row `row`.
+            pub const fn at(row: usize) -> Self {
+                $t(row)
+            }
+            /// Its row in the table.
+            pub const fn row(&self) -> usize {
+                self.0
+            }
+            /// What it reads.
+            pub const KIND: HandleKind = HandleKind::$kind;
+        }
+    };
+}
+plain_handle!(RealVar, Real);
+plain_handle!(IntVar, Integer);
+plain_handle!(StrVar, String);
+
+impl<E> EnumVar<E> {
+    /// What it reads.
+    pub const KIND: HandleKind = HandleKind::Enumeration;
+}
+
+impl HandleKind {
+    /// Whether a handle of this kind reads a variable of type `ty`.
+    pub fn reads(self, ty: VarType) -> bool {
+        matches!(
+            (self, ty),
+            (HandleKind::Real, VarType::Real)
+                | (HandleKind::Integer, VarType::Integer)
+                | (HandleKind::String, VarType::String)
+                | (HandleKind::Enumeration, VarType::Enumeration(_))
+        )
     }
 }
 

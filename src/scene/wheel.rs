@@ -35,6 +35,7 @@
 use crate::dem::{ClumpTemplate, GeometryBody, Material, PlaneWall, World, WorldConfig};
 use crate::dem::geometry::BodyMotion;
 use crate::geom::{wheel_mesh, Pose, SurfaceContact, TriMesh};
+use super::kinematics::Drive;
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -155,17 +156,6 @@ impl GeometryBody for WheelBody {
 fn wheel_of(world: &World, id: usize) -> &WheelBody {
     let any: &dyn std::any::Any = world.geometry(id);
     any.downcast_ref::<WheelBody>().expect("geometry body is the wheel")
-}
-
-/// Which velocities are given.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Drive {
-    /// v_travel and omega given.
-    Prescribed,
-    /// omega free, no driving torque.
-    Towed,
-    /// v_travel free, no drawbar load.
-    SelfPropelled,
 }
 
 /// The soil bin: x in [0, length], y in [−width/2, width/2], floor at −depth.
@@ -572,7 +562,7 @@ impl WheelScene {
         let stab = self.world.stability();
         let (entry, exit, contacts) = self.patch_angles();
         let v = wb.velocity.x;
-        let slip = crate::soil::slip_ratio(v, wb.spin, wb.heading, r);
+        let slip = super::kinematics::slip_ratio(v, wb.spin, wb.heading, r);
         let out = Outputs {
             force: [fw.x, fw.y, fw.z],
             moment: [mw.x, mw.y, mw.z],

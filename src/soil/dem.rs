@@ -1,11 +1,14 @@
-//! The DEM soil behind the FMU: parameters to a bed and a wheel scene, the
-//! scene's outputs to the variable table, stress-profile CSV output.
+//! The DEM soil behind the FMU: parameters to a bed and a wheel scene (checked
+//! with the FMU's names first), the scene's outputs in the FMU's shape,
+//! stress-profile CSV output.
 
 use crate::bed::{self, BedSpec, TemplateSpec};
 use crate::dem::Material;
 use crate::io::container::CacheOutcome;
 use crate::model::{Log, LogCategory, StepError, Values};
-use crate::scene::wheel::{Bin, Drive, Inputs, SceneConfig, WheelScene};
+use crate::scene::wheel::{Bin, Inputs, SceneConfig, WheelScene};
+use super::variables::*;
+use super::StepOutputs;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -35,17 +38,17 @@ struct Saved {
 /// The bed spec the parameters ask for.
 pub fn bed_spec(values: &Values) -> BedSpec {
     BedSpec {
-        length: values.real("dem.bed_length"),
-        width: values.real("dem.bed_width"),
-        depth: values.real("dem.bed_depth"),
-        blocks: values.int("dem.bed_blocks").max(1) as usize,
+        length: values.real(DEM_BED_LENGTH),
+        width: values.real(DEM_BED_WIDTH),
+        depth: values.real(DEM_BED_DEPTH),
+        blocks: values.int(DEM_BED_BLOCKS).max(1) as usize,
         template: TemplateSpec {
-            spheres: values.int("dem.clump_spheres").max(1) as usize,
-            radius: values.real("dem.particle_radius"),
-            distance: values.real("dem.clump_distance"),
+            spheres: values.int(DEM_CLUMP_SPHERES).max(1) as usize,
+            radius: values.real(DEM_PARTICLE_RADIUS),
+            distance: values.real(DEM_CLUMP_DISTANCE),
         },
-        material: values.string("material").to_string(),
-        seed: values.int("dem.seed").max(0) as u64,
+        material: values.string(MATERIAL).to_string(),
+        seed: values.int(DEM_SEED).max(0) as u64,
         // The bed is always made at the default step: a bed does not depend on
         // the run's dem.dt_fraction, so one cached bed serves every run.
         dt_fraction: crate::dem::DT_FRACTION_DEFAULT,
@@ -74,7 +77,7 @@ fn find_bed(spec: &BedSpec, values: &Values, resources: Option<&Path>, log: &mut
             }
         }
     }
-    let dir = match values.string("dem.bed_cache") {
+    let dir = match values.string(DEM_BED_CACHE) {
         "" => bed::default_cache_dir(),
         d => PathBuf::from(d),
     };
@@ -87,10 +90,10 @@ fn find_bed(spec: &BedSpec, values: &Values, resources: Option<&Path>, log: &mut
         }
     };
     let (b, outcome) = bed::load_or_make(spec, &dir, &mut progress).map_err(|e| {
-        if values.string("dem.bed_cache").is_empty() {
+        if values.string(DEM_BED_CACHE).is_empty() {
             format!("{e}. Remedy: set dem.bed_cache to a folder you can write to")
         } else {
-            format!("dem.bed_cache = {:?}: {e}. Remedy: a folder you can write to, or \"\" for the default cache", values.string("dem.bed_cache"))
+            format!("dem.bed_cache = {:?}: {e}. Remedy: a folder you can write to, or \"\" for the default cache", values.string(DEM_BED_CACHE))
         }
     })?;
     match outcome {
@@ -131,6 +134,24 @@ impl Throttle {
     }
 }
 
+/// The scene's outputs in the FMU's shape.
+fn outputs_of(o: &crate::scene::wheel::Outputs) -> StepOutputs {
+    let (f, m) = (o.force, o.moment);
+    StepOutputs {
+        forces: [f[0], f[1], f[2], m[0], m[1], m[2], o.drawbar_pull, o.side_force, o.gross_traction, o.gross_traction_eq16],
+        sinkage: o.sinkage,
+        slip: o.slip,
+        omega: o.omega,
+        v_travel: o.v_travel,
+        entry_angle: o.entry_angle,
+        exit_angle: o.exit_angle,
+        contacts: o.contacts as i32,
+        active: o.active as i32,
+        kinetic_energy: o.kinetic_energy,
+        max_overlap_ratio: o.max_overlap_ratio,
+    }
+}
+
 /// Bed edge the wheel keeps away from (the scene's end-of-bin check).
 const END_MARGIN: f64 = 0.01;
 
@@ -165,8 +186,8 @@ struct Checked {
 /// second line that a user should never reach.
 fn check(values: &Values, log: &mut dyn FnMut(LogCategory, &str)) -> Result<Checked, String> {
     let spec = bed_spec(values);
-    let material = Material::resolve(values.string("material")).map_err(|e| {
-        format!("material = {:?}: {e}. Remedy: 1311, 1111, or path/to/file.txt#name of a material file", values.string("material"))
+    let material = Material::resolve(values.string(MATERIAL)).map_err(|e| {
+        format!("material = {:?}: {e}. Remedy: 1311, 1111, or path/to/file.txt#name of a material file", values.string(MATERIAL))
     })?;
     let t = &spec.template;
     let (r, n, d) = (t.radius, t.spheres, t.distance);
@@ -208,7 +229,7 @@ fn check(values: &Values, log: &mut dyn FnMut(LogCategory, &str)) -> Result<Chec
             depth / (2.0 * len_r)
         ));
     }
-    let (dia, wheel_w) = (values.real("wheel.diameter"), values.real("wheel.width"));
+    let (dia, wheel_w) = (values.real(WHEEL_DIAMETER), values.real(WHEEL_WIDTH));
     let rw = dia / 2.0;
     if wheel_w >= width {
         return Err(format!(
@@ -235,7 +256,7 @@ fn check(values: &Values, log: &mut dyn FnMut(LogCategory, &str)) -> Result<Chec
         ));
     }
     let (lo, hi) = (rw + END_MARGIN, length - rw - END_MARGIN);
-    let x0 = match values.real("dem.wheel_x0") {
+    let x0 = match values.real(DEM_WHEEL_X0) {
         x if x > 0.0 => {
             if !(lo..=hi).contains(&x) {
                 return Err(format!(
@@ -246,7 +267,7 @@ fn check(values: &Values, log: &mut dyn FnMut(LogCategory, &str)) -> Result<Chec
             x
         }
         _ => {
-            let x = auto_x0(length, rw, values.real("v_travel") < 0.0);
+            let x = auto_x0(length, rw, values.real(V_TRAVEL) < 0.0);
             if !(lo..=hi).contains(&x) {
                 return Err(format!(
                     "dem.bed_length = {length} m is too short for the wheel (wheel.diameter = {dia} m): the automatic start needs at least {:.3} m. \
@@ -258,7 +279,7 @@ fn check(values: &Values, log: &mut dyn FnMut(LogCategory, &str)) -> Result<Chec
         }
     };
     let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
-    let threads = match values.int("dem.threads") {
+    let threads = match values.int(DEM_THREADS) {
         0 => None,
         k if k as usize > cores => {
             log(LogCategory::Warning, &format!(
@@ -270,7 +291,7 @@ fn check(values: &Values, log: &mut dyn FnMut(LogCategory, &str)) -> Result<Chec
     };
     // The budget, before the factory or the scene allocates anything.
     let particles = bed::estimate_particles(&spec).map_err(|e| format!("the DEM bed parameters: {e}"))?;
-    let budget = values.int("dem.max_particles").max(1) as u64;
+    let budget = values.int(DEM_MAX_PARTICLES).max(1) as u64;
     let bytes = particles.saturating_mul(bed::BYTES_PER_PARTICLE);
     let r_for = |n_max: f64| r * (particles as f64 / n_max).cbrt();
     if particles > budget {
@@ -294,7 +315,7 @@ fn check(values: &Values, log: &mut dyn FnMut(LogCategory, &str)) -> Result<Chec
             ));
         }
     }
-    match values.string("dem.bed_cache") {
+    match values.string(DEM_BED_CACHE) {
         "" => {}
         dir => {
             if let Err(e) = std::fs::create_dir_all(dir) {
@@ -304,7 +325,7 @@ fn check(values: &Values, log: &mut dyn FnMut(LogCategory, &str)) -> Result<Chec
             }
         }
     }
-    match values.string("dem.stress_csv") {
+    match values.string(DEM_STRESS_CSV) {
         "" => {}
         path => {
             if let Err(e) = std::fs::OpenOptions::new().create(true).append(true).open(path) {
@@ -319,25 +340,21 @@ impl DemSoil {
     /// Build the scene from the parameters.
     pub fn new(values: &Values, resources: Option<&Path>, log: Log) -> Result<DemSoil, String> {
         let Checked { spec, material, x0, threads, particles } = check(values, log)?;
-        let r = values.real("wheel.diameter") / 2.0;
-        let zone = values.real("dem.active_zone");
+        let r = values.real(WHEEL_DIAMETER) / 2.0;
+        let zone = values.real(DEM_ACTIVE_ZONE);
         let cfg = SceneConfig {
             diameter: 2.0 * r,
-            width: values.real("wheel.width"),
-            facets: values.int("dem.wheel_facets") as usize,
-            load: values.real("wheel.load"),
-            drive: match values.int("drive_mode") {
-                1 => Drive::Prescribed,
-                2 => Drive::Towed,
-                _ => Drive::SelfPropelled,
-            },
-            position_mode: values.int("vertical_mode") == 2,
-            dt_fraction: values.real("dem.dt_fraction"),
+            width: values.real(WHEEL_WIDTH),
+            facets: values.int(DEM_WHEEL_FACETS) as usize,
+            load: values.real(WHEEL_LOAD),
+            drive: values.enumeration(DRIVE_MODE)?,
+            position_mode: values.enumeration(VERTICAL_MODE)? == VerticalMode::Position,
+            dt_fraction: values.real(DEM_DT_FRACTION),
             threads,
             active_zone: if zone == 0.0 { f64::INFINITY } else { zone },
             x0,
-            settle_time: values.real("dem.settle_time"),
-            ramp_time: values.real("dem.ramp_time"),
+            settle_time: values.real(DEM_SETTLE_TIME),
+            ramp_time: values.real(DEM_RAMP_TIME),
             stress_bins: 36,
             max_overlap_ratio: 0.6,
         };
@@ -358,47 +375,32 @@ impl DemSoil {
                 if zone == 0.0 { "off (whole bed)".to_string() } else { format!("{zone} wheel radii") }
             ),
         );
-        let stress = match values.string("dem.stress_csv") {
+        let stress = match values.string(DEM_STRESS_CSV) {
             "" => None,
-            p => Some(StressOut { path: PathBuf::from(p), interval: values.real("dem.stress_interval"), next: values.real("dem.stress_interval"), header_written: false }),
+            p => Some(StressOut { path: PathBuf::from(p), interval: values.real(DEM_STRESS_INTERVAL), next: values.real(DEM_STRESS_INTERVAL), header_written: false }),
         };
         Ok(DemSoil { scene, stress })
     }
 
     /// Outputs at the start (before any step): all zero, the wheel above the bed.
-    pub fn initial_outputs(&self, values: &mut Values) -> [f64; 10] {
-        self.write(values, &self.scene.outputs());
-        [0.0; 10]
+    pub fn initial_outputs(&self) -> StepOutputs {
+        outputs_of(&self.scene.outputs())
     }
 
-    fn write(&self, values: &mut Values, o: &crate::scene::wheel::Outputs) {
-        values.set_real("sinkage", o.sinkage);
-        values.set_real("slip_ratio", o.slip);
-        values.set_real("omega_wheel", o.omega);
-        values.set_real("v_wheel", o.v_travel);
-        values.set_real("entry_angle", o.entry_angle);
-        values.set_real("exit_angle", o.exit_angle);
-        values.set_int("dem.contacts", o.contacts as i32);
-        values.set_int("dem.active_particles", o.active as i32);
-        values.set_real("dem.kinetic_energy", o.kinetic_energy);
-        values.set_real("dem.max_overlap_ratio", o.max_overlap_ratio);
-    }
-
-    /// One communication step; returns the force outputs for the filter.
-    pub fn step(&mut self, values: &mut Values, t: f64, h: f64) -> Result<[f64; 10], StepError> {
+    /// One communication step.
+    pub fn step(&mut self, values: &Values, t: f64, h: f64) -> Result<StepOutputs, StepError> {
         let inp = Inputs {
-            v_travel: values.real("v_travel"),
-            omega: values.real("omega"),
-            beta: values.real("slip_angle"),
-            z: values.real("z"),
+            v_travel: values.real(V_TRAVEL),
+            omega: values.real(OMEGA),
+            beta: values.real(SLIP_ANGLE),
+            z: values.real(Z),
         };
         let o = self.scene.advance(h, &inp).map_err(|e| StepError { message: e.message, fatal: e.fatal })?;
-        self.write(values, &o);
         if let Some(s) = &mut self.stress {
             if t + h >= s.next - 1e-12 {
                 let prof = self.scene.take_stress();
                 let r = self.scene.radius();
-                let (sig, tau) = prof.stresses(r, values.real("wheel.width"));
+                let (sig, tau) = prof.stresses(r, values.real(WHEEL_WIDTH));
                 let res = (|| -> std::io::Result<()> {
                     let mut f = std::fs::OpenOptions::new().create(true).append(true).open(&s.path)?;
                     if !s.header_written {
@@ -414,8 +416,7 @@ impl DemSoil {
                 s.next += s.interval;
             }
         }
-        let m = o.moment;
-        Ok([o.force[0], o.force[1], o.force[2], m[0], m[1], m[2], o.drawbar_pull, o.side_force, o.gross_traction, o.gross_traction_eq16])
+        Ok(outputs_of(&o))
     }
 
     /// The whole state.

@@ -1,7 +1,7 @@
 //! The wheel–soil model behind the FMU: reads the scene's parameters and inputs
 //! from the variable table, dispatches to a soil model, and writes the outputs.
 //!
-//! Conventions (DESIGN §2): ground x along travel, y left, z up; wheel frame x
+//! Conventions (docs/conventions.md): ground x along travel, y left, z up; wheel frame x
 //! along the heading, y along the spin axis; forces and moments are those of
 //! the soil on the wheel, moments about the wheel centre. Slip ratio
 //! `i = 1 − v_travel·cos(beta)/(omega·r)`: eq. 14 with the travel speed
@@ -10,30 +10,69 @@
 
 pub mod bekker;
 pub mod dem;
+pub mod variables;
 
 use crate::materials::MaterialFile;
-use crate::model::{Log, LogCategory, Model, ModelInfo, StepError, Values};
+use crate::model::{Log, LogCategory, Model, ModelInfo, RealVar, StepError, Values};
+use variables::*;
+use crate::scene::kinematics::{is_locked, slip_ratio, Drive};
 use bekker::{BekkerOutput, BekkerParams, Wheel};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::path::PathBuf;
 
-/// Drive modes (enumeration `DriveMode`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum DriveMode {
-    /// v_travel and omega given.
-    Prescribed,
-    /// omega free.
-    Towed,
-    /// v_travel free.
-    SelfPropelled,
+/// The force and moment outputs, in the order of [`StepOutputs::forces`]; the
+/// moving-average filter acts on these.
+const FILTERED: [RealVar; 10] =
+    [FX, FY, FZ, MX, MY, MZ, DRAWBAR_PULL, SIDE_FORCE, GROSS_TRACTION, GROSS_TRACTION_EQ16];
+
+/// What either soil model gives for a step: the one shape in which both hand
+/// their outputs to [`write_outputs`], the one place that writes them.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StepOutputs {
+    /// Fx, Fy, Fz, Mx, My, Mz, drawbar pull, side force, gross traction and
+    /// gross traction by eq. 16 ([`FILTERED`] order).
+    pub forces: [f64; 10],
+    /// Sinkage [m].
+    pub sinkage: f64,
+    /// Slip ratio in use.
+    pub slip: f64,
+    /// Spin rate in use [rad/s].
+    pub omega: f64,
+    /// Travel speed in use [m/s].
+    pub v_travel: f64,
+    /// Entry angle [rad].
+    pub entry_angle: f64,
+    /// Exit angle [rad].
+    pub exit_angle: f64,
+    /// Wheel contacts (DEM; 0 otherwise).
+    pub contacts: i32,
+    /// Active particles (DEM; 0 otherwise).
+    pub active: i32,
+    /// Kinetic energy of the soil (DEM; 0 otherwise) [J].
+    pub kinetic_energy: f64,
+    /// Largest overlap over radius (DEM; 0 otherwise).
+    pub max_overlap_ratio: f64,
 }
 
-/// Names of the force and moment outputs the moving-average filter acts on.
-const FILTERED: [&str; 10] = [
-    "Fx", "Fy", "Fz", "Mx", "My", "Mz", "drawbar_pull", "side_force", "gross_traction",
-    "gross_traction_eq16",
-];
+/// Write a step's outputs, with the forces as filtered, and the wall time per
+/// simulated second.
+fn write_outputs(values: &mut Values, o: &StepOutputs, forces: &[f64; 10], wall_per_sim: f64) {
+    for (h, x) in FILTERED.iter().zip(forces) {
+        values.set_real(*h, *x);
+    }
+    values.set_real(SINKAGE, o.sinkage);
+    values.set_real(SLIP_RATIO, o.slip);
+    values.set_real(OMEGA_WHEEL, o.omega);
+    values.set_real(V_WHEEL, o.v_travel);
+    values.set_real(ENTRY_ANGLE, o.entry_angle);
+    values.set_real(EXIT_ANGLE, o.exit_angle);
+    values.set_int(DEM_CONTACTS, o.contacts);
+    values.set_int(DEM_ACTIVE_PARTICLES, o.active);
+    values.set_real(DEM_KINETIC_ENERGY, o.kinetic_energy);
+    values.set_real(DEM_MAX_OVERLAP_RATIO, o.max_overlap_ratio);
+    values.set_real(DEM_WALL_PER_SIM, wall_per_sim);
+}
 
 /// Time-weighted moving average over a window of simulated time.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -86,7 +125,7 @@ impl From<BekkerRecord> for BekkerParams {
 /// The Bekker/Janosi scene after initialization.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct Scene {
-    drive: DriveMode,
+    drive: Drive,
     position_mode: bool,
     radius: f64,
     width: f64,
@@ -119,64 +158,24 @@ pub struct WheelSoil {
     active: Option<Active>,
 }
 
-/// Bekker parameter names in the table, in [`BekkerRecord`] order, with their
-/// material-file keys.
-const BEKKER_VARS: [(&str, &str); 11] = [
-    ("bekker.kc", "bekker.kc"),
-    ("bekker.kphi", "bekker.kphi"),
-    ("bekker.n", "bekker.n"),
-    ("bekker.c", "bekker.c"),
-    ("bekker.phi", "bekker.phi"),
-    ("bekker.kx", "bekker.kx"),
-    ("bekker.ky", "bekker.ky"),
-    ("bekker.d", "bekker.d"),
-    ("bekker.e", "bekker.e"),
-    ("bekker.mu_rr", "bekker.mu_rr"),
-    ("bekker.alpha", "bekker.alpha"),
-];
-
-/// Largest |v·cos(beta)/(omega·r)| the slip ratio resolves: a wheel whose rim
-/// turns slower than a millionth of its travel speed counts as locked.
-pub const SLIP_SPEED_RATIO_CAP: f64 = 1e6;
-
-/// Slip ratio `i = 1 − v·cos(beta)/(omega·r)` for travel speed `v`, spin
-/// `omega`, side slip `beta`, radius `r` (eq. 14 projected on the heading).
-///
-/// Convention where eq. 14 has no value: a wheel at rest (both speeds 0) has
-/// i = 0; a locked wheel (omega·r = 0 while it travels, forward or backward)
-/// has i = 1 − 10⁶, the limit of eq. 14 as the rim speed falls to a
-/// millionth of the travel speed. The speed ratio is capped at ±10⁶, so i
-/// is finite and continuous in omega up to the lock.
-pub fn slip_ratio(v: f64, omega: f64, beta: f64, r: f64) -> f64 {
-    let rim = omega * r;
-    let along = v * beta.cos();
-    if along.abs() < 1e-12 {
-        return if rim.abs() < 1e-12 { 0.0 } else { 1.0 };
-    }
-    let q = if rim.abs() < 1e-12 { SLIP_SPEED_RATIO_CAP } else { (along / rim).clamp(-SLIP_SPEED_RATIO_CAP, SLIP_SPEED_RATIO_CAP) };
-    1.0 - q
-}
-
-/// Whether the wheel is locked: it travels while its rim turns slower than
-/// [`SLIP_SPEED_RATIO_CAP`] allows (see [`slip_ratio`]).
-pub fn is_locked(v: f64, omega: f64, beta: f64, r: f64) -> bool {
-    let along = (v * beta.cos()).abs();
-    along >= 1e-12 && (omega * r).abs() * SLIP_SPEED_RATIO_CAP <= along
-}
+/// The Bekker parameters in the table, in [`BekkerRecord`] order.
+const BEKKER_VARS: [RealVar; 11] =
+    [BEKKER_KC, BEKKER_KPHI, BEKKER_N, BEKKER_C, BEKKER_PHI, BEKKER_KX, BEKKER_KY, BEKKER_D, BEKKER_E, BEKKER_MU_RR, BEKKER_ALPHA];
 
 fn resolve_bekker(values: &Values) -> Result<BekkerParams, String> {
-    let material = values.string("material");
+    let material = values.string(MATERIAL);
     let (name, section) = MaterialFile::resolve(material)?;
     let preset = BekkerParams::from_section(&name, &section)?;
     let mut rec = BekkerRecord::from(&preset);
-    if values.int("bekker.source") == 2 {
-        for (k, (var, _)) in BEKKER_VARS.iter().enumerate() {
-            rec.0[k] = values.real(var);
+    let source = values.enumeration(BEKKER_SOURCE)?;
+    if source == BekkerSource::Parameters {
+        for (k, var) in BEKKER_VARS.iter().enumerate() {
+            rec.0[k] = values.real(*var);
         }
     }
     let p = BekkerParams::from(rec);
     p.validate().map_err(|e| {
-        if values.int("bekker.source") == 2 {
+        if source == BekkerSource::Parameters {
             format!("{e}. Remedy: other bekker.* values, or bekker.source = material_preset (1) for the Table 4 preset of the material")
         } else {
             format!("the Table 4 preset of material = {material:?}: {e}. Remedy: correct the material file's entry, or set bekker.source = parameters (2)")
@@ -186,19 +185,19 @@ fn resolve_bekker(values: &Values) -> Result<BekkerParams, String> {
 }
 
 impl Scene {
-    fn evaluate(&self, values: &mut Values) -> Result<[f64; 10], String> {
+    fn evaluate(&self, values: &Values) -> Result<StepOutputs, String> {
         let p = BekkerParams::from(self.bekker);
         let w = Wheel { radius: self.radius, width: self.width };
         let r = self.radius;
-        let v = values.real("v_travel");
-        let omega = values.real("omega");
-        let beta = values.real("slip_angle");
+        let v = values.real(V_TRAVEL);
+        let omega = values.real(OMEGA);
+        let beta = values.real(SLIP_ANGLE);
         // Reversing is the forward case turned by 180° about z: solved with the
         // speeds' signs flipped, then Fx, Fy, My and the ground-frame forces
         // flipped back (Fz, sinkage, slip and the angles are unchanged).
         let dir = |x: f64| if x < 0.0 { -1.0 } else { 1.0 };
         let (mut out, v_use, omega_use, s): (BekkerOutput, f64, f64, f64) = match self.drive {
-            DriveMode::Prescribed => {
+            Drive::Prescribed => {
                 if is_locked(v, omega, beta, r) {
                     return Err(format!(
                         "a locked wheel (omega = {omega} rad/s while v_travel = {v} m/s) is outside bekker_janosi: eq. 14's slip ratio \
@@ -209,7 +208,7 @@ impl Scene {
                 let s = if omega != 0.0 { dir(omega) } else { dir(v) };
                 let i = slip_ratio(v, omega, beta, r);
                 let o = if self.position_mode {
-                    bekker::evaluate_sinkage(&p, &w, r - values.real("z"), i, beta)
+                    bekker::evaluate_sinkage(&p, &w, r - values.real(Z), i, beta)
                 } else {
                     bekker::evaluate_load(&p, &w, self.load, i, beta)
                 }
@@ -221,11 +220,11 @@ impl Scene {
                 })?;
                 (o, v, omega, s)
             }
-            DriveMode::Towed => {
+            Drive::Towed => {
                 let o = bekker::solve_towed(&p, &w, self.load, beta)?;
                 (o, v, v * beta.cos() / (r * (1.0 - o.slip)), dir(v))
             }
-            DriveMode::SelfPropelled => {
+            Drive::SelfPropelled => {
                 let o = bekker::solve_self_propelled(&p, &w, self.load, beta)?;
                 (o, omega * r * (1.0 - o.slip) / beta.cos(), omega, dir(omega))
             }
@@ -235,30 +234,23 @@ impl Scene {
         out.my *= s;
         out.drawbar_pull *= s;
         out.side_force *= s;
-        values.set_real("sinkage", out.sinkage.max(0.0));
-        values.set_real("slip_ratio", out.slip);
-        values.set_real("omega_wheel", omega_use);
-        values.set_real("v_wheel", v_use);
-        values.set_real("entry_angle", out.entry_angle);
-        values.set_real("exit_angle", 0.0);
-        values.set_int("dem.contacts", 0);
-        values.set_int("dem.active_particles", 0);
-        values.set_real("dem.kinetic_energy", 0.0);
-        values.set_real("dem.max_overlap_ratio", 0.0);
         let gte = -out.my / r;
-        Ok([out.fx, out.fy, out.fz, 0.0, out.my, 0.0, out.drawbar_pull, out.side_force, gte, gte])
-    }
-}
-
-fn write_forces(values: &mut Values, f: &[f64; 10]) {
-    for (name, x) in FILTERED.iter().zip(f) {
-        values.set_real(name, *x);
+        Ok(StepOutputs {
+            forces: [out.fx, out.fy, out.fz, 0.0, out.my, 0.0, out.drawbar_pull, out.side_force, gte, gte],
+            sinkage: out.sinkage.max(0.0),
+            slip: out.slip,
+            omega: omega_use,
+            v_travel: v_use,
+            entry_angle: out.entry_angle,
+            exit_angle: 0.0,
+            ..StepOutputs::default()
+        })
     }
 }
 
 impl Model for WheelSoil {
     fn info() -> &'static ModelInfo {
-        &crate::variables::INFO
+        &variables::INFO
     }
 
     fn new(resources: Option<PathBuf>) -> Self {
@@ -266,29 +258,25 @@ impl Model for WheelSoil {
     }
 
     fn initialize(&mut self, values: &mut Values, _start_time: f64, log: Log) -> Result<(), String> {
-        let drive = match values.int("drive_mode") {
-            1 => DriveMode::Prescribed,
-            2 => DriveMode::Towed,
-            _ => DriveMode::SelfPropelled,
-        };
-        let position_mode = values.int("vertical_mode") == 2;
-        let filter = Filter { window: values.real("output.filter_window"), history: VecDeque::new() };
-        if values.int("soil_model") == 2 {
+        let drive: Drive = values.enumeration(DRIVE_MODE)?;
+        let position_mode = values.enumeration(VERTICAL_MODE)? == VerticalMode::Position;
+        let filter = Filter { window: values.real(OUTPUT_FILTER_WINDOW), history: VecDeque::new() };
+        if values.enumeration(SOIL_MODEL)? == SoilModel::Dem {
             let soil = dem::DemSoil::new(values, self.resources.as_deref(), log)?;
-            let f = soil.initial_outputs(values);
-            write_forces(values, &f);
-            values.set_real("dem.wall_per_sim", 0.0);
+            let o = soil.initial_outputs();
+            write_outputs(values, &o, &o.forces, 0.0);
             self.active = Some(Active { soil: Soil::Dem(Box::new(soil)), filter });
             return Ok(());
         }
-        if position_mode && drive != DriveMode::Prescribed {
+        if position_mode && drive != Drive::Prescribed {
             return Err(format!(
                 "drive_mode = {drive:?} needs vertical_mode = load in bekker_janosi: the towed and self-propelled equilibria are solved under wheel.load"
             ));
         }
         let bekker = resolve_bekker(values)?;
-        if values.int("bekker.source") == 1 {
-            let set: Vec<&str> = BEKKER_VARS.iter().map(|(v, _)| *v).filter(|v| values.was_set(v)).collect();
+        if values.enumeration(BEKKER_SOURCE)? == BekkerSource::MaterialPreset {
+            let set: Vec<&str> =
+                BEKKER_VARS.iter().filter(|v| values.was_set(v.row())).map(|v| VARIABLES[v.row()].name).collect();
             if !set.is_empty() {
                 log(LogCategory::Warning, &format!(
                     "{} set but bekker.source = material_preset: the Table 4 preset of the material is used; set bekker.source = parameters (2) to use them",
@@ -300,14 +288,13 @@ impl Model for WheelSoil {
         let scene = Scene {
             drive,
             position_mode,
-            radius: values.real("wheel.diameter") / 2.0,
-            width: values.real("wheel.width"),
-            load: values.real("wheel.load"),
+            radius: values.real(WHEEL_DIAMETER) / 2.0,
+            width: values.real(WHEEL_WIDTH),
+            load: values.real(WHEEL_LOAD),
             bekker: BekkerRecord::from(&bekker),
         };
-        let f = scene.evaluate(values).map_err(|e| format!("at the start inputs: {e}"))?;
-        write_forces(values, &f);
-        values.set_real("dem.wall_per_sim", 0.0);
+        let o = scene.evaluate(values).map_err(|e| format!("at the start inputs: {e}"))?;
+        write_outputs(values, &o, &o.forces, 0.0);
         self.active = Some(Active { soil: Soil::Bekker(scene), filter });
         Ok(())
     }
@@ -318,13 +305,12 @@ impl Model for WheelSoil {
             message: "model is not initialized".into(),
             fatal: true,
         })?;
-        let f = match &mut active.soil {
+        let o = match &mut active.soil {
             Soil::Bekker(scene) => scene.evaluate(values).map_err(|e| StepError { message: e, fatal: false })?,
             Soil::Dem(d) => d.step(values, t, h)?,
         };
-        let f = active.filter.push(t + h, h, f);
-        write_forces(values, &f);
-        values.set_real("dem.wall_per_sim", wall.elapsed().as_secs_f64() / h);
+        let f = active.filter.push(t + h, h, o.forces);
+        write_outputs(values, &o, &f, wall.elapsed().as_secs_f64() / h);
         Ok(())
     }
 
@@ -353,37 +339,6 @@ crate::export_fmi2!(crate::soil::WheelSoil);
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn slip_ratio_follows_eq14_projected_on_the_heading() {
-        let r = 0.26745;
-        let w = 0.0976 / r;
-        assert!((slip_ratio(0.0976 * (1.0 - 0.216), w, 0.0, r) - 0.216).abs() < 1e-12);
-        let b = 12f64.to_radians();
-        assert!((slip_ratio(0.0976 / b.cos(), w, b, r)).abs() < 1e-12);
-        assert_eq!(slip_ratio(0.0, 0.0, 0.0, r), 0.0);
-        // reversing: the same slip as forward with both speeds mirrored
-        assert_eq!(slip_ratio(-0.0976 * (1.0 - 0.216), -w, 0.0, r), slip_ratio(0.0976 * (1.0 - 0.216), w, 0.0, r));
-        // spinning in place: 100 % slip
-        assert_eq!(slip_ratio(0.0, w, 0.0, r), 1.0);
-    }
-
-    #[test]
-    fn locked_wheel_slip_ratio_is_eq14_saturated_not_zero() {
-        let r = 0.26745;
-        // issue 11: the DEM reported slip_ratio = 0 for a locked wheel
-        for v in [0.1, -0.1, 1e-6] {
-            let i = slip_ratio(v, 0.0, 0.0, r);
-            assert_eq!(i, 1.0 - SLIP_SPEED_RATIO_CAP, "v = {v}");
-            assert!(is_locked(v, 0.0, 0.0, r));
-        }
-        // continuous up to the lock: a rim at a millionth of the travel speed is locked too
-        let v = 0.2;
-        assert_eq!(slip_ratio(v, v / r * 1e-7, 0.0, r), 1.0 - SLIP_SPEED_RATIO_CAP);
-        assert!((slip_ratio(v, v / r * 1e-3, 0.0, r) - (1.0 - 1e3)).abs() < 1e-6);
-        assert!(!is_locked(v, v / r * 1e-3, 0.0, r));
-        assert!(!is_locked(0.0, 0.0, 0.0, r));
-    }
 
     #[test]
     fn moving_average_weights_by_time_and_forgets_old_steps() {

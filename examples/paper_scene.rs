@@ -115,7 +115,7 @@ fn main() -> Result<(), String> {
     for (mat, beta, _, _, _, _, bj) in &rows {
         println!("{:>5} {:>5} DBP {:>8.1} side {:>8.1} sink[mm] {:>6.1} GTE {:>8.1}", mat, beta, bj.drawbar_pull, bj.side_force, 1000.0 * bj.sinkage, bj.gross_traction);
     }
-    println!("Sanity (Wong–Reece estimates, DESIGN §5): sinkage 40–50 mm, DBP/W ≈ 0.07 at 0 % slip to 0.35 at 55 %, |lateral|/W ≈ 0.1–0.4 at 3–12°");
+    println!("Sanity (Wong–Reece estimates, docs/modelling.md): sinkage 40–50 mm, DBP/W ≈ 0.07 at 0 % slip to 0.35 at 55 %, |lateral|/W ≈ 0.1–0.4 at 3–12°");
     for (mat, beta, r, _, _, _, _) in &rows {
         println!("{:>5} {:>5} DBP/W {:>6.3} |side|/W {:>6.3}", mat, beta, r[6] / 980.33, r[7].abs() / 980.33);
     }

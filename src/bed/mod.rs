@@ -4,7 +4,7 @@
 //! VTK output.
 //!
 //! # Frame
-//! DESIGN §2: x ∈ [0, length] along the bin, y ∈ [−width/2, width/2], floor at
+//! docs/conventions.md: x ∈ [0, length] along the bin, y ∈ [−width/2, width/2], floor at
 //! z = −depth, the level surface at z = 0.
 //!
 //! # The factory ([`make_bed`])
@@ -64,7 +64,7 @@
 //!   base of frozen particles.
 //!
 //! # The default template ([`TemplateSpec::default`])
-//! Two 9.5 mm spheres at a centre distance of 0.7 r (DESIGN §5's estimate),
+//! Two 9.5 mm spheres at a centre distance of 0.7 r (docs/modelling.md),
 //! kept after measuring it (material 1311, seed 1, dt = 0.2 dt_R):
 //! - one settled paper block (0.603 × 0.48 m, 0.60 m deep, `wheelsoil bed
 //!   --length 0.603 --blocks 1`): solid fraction 0.601 in the central box,

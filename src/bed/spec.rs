@@ -208,7 +208,7 @@ impl Shape {
 
 /// Everything that shapes a bed.
 ///
-/// Frame (DESIGN §2): x ∈ [0, `length`] along the bin, y ∈ [−`width`/2,
+/// Frame (docs/conventions.md): x ∈ [0, `length`] along the bin, y ∈ [−`width`/2,
 /// `width`/2], floor at z = −`depth`, level surface at z = 0.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BedSpec {

@@ -2,7 +2,7 @@
 //! forward and side slip (section 4), every drive mode, start-up without a
 //! shock, six-axis load, sinkage, stress profiles, and an active zone.
 //!
-//! Frames (DESIGN §2): ground x along travel, y left, z up, the undisturbed
+//! Frames (docs/conventions.md): ground x along travel, y left, z up, the undisturbed
 //! surface at z = 0. The wheel heading is yawed by the side-slip angle beta;
 //! the wheel frame has x along the heading, y along the spin axis.
 //!

@@ -2,7 +2,7 @@
 //!
 //! The printed equations of the paper are garbled in places; this module
 //! implements the following reading (SI units, angles in radians, slip ratio
-//! `i` as in DESIGN §2, side slip `beta` positive when the wheel heading is
+//! `i` as in docs/conventions.md, side slip `beta` positive when the wheel heading is
 //! turned to the left of the direction of travel).
 //!
 //! # Equations

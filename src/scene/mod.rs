@@ -1,7 +1,10 @@
 //! Scenes built from the DEM engine and the geometry: the wheel in the soil
 //! bed. Knows nothing of FMI.
 
+pub mod guard;
 pub mod kinematics;
 pub mod mesh;
 pub mod wheel;
 pub mod run;
+pub mod stress;
+pub mod wheel_body;

@@ -32,9 +32,12 @@
 //!   (always less than one DEM step), so the DEM step stays at its stable value.
 //! - **Outputs** are averages over the DEM steps of the communication step.
 
-use crate::dem::{ClumpTemplate, GeometryBody, Material, PlaneWall, World, WorldConfig};
-use crate::dem::geometry::BodyMotion;
-use crate::geom::{wheel_mesh, Pose, SurfaceContact, TriMesh};
+use super::guard::{ForceGuard, FORCE_GUARD_TAU, FORCE_LIMIT_LOAD, FORCE_LIMIT_POSITION};
+pub use super::stress::StressProfile;
+use super::wheel_body::wheel_of;
+pub use super::wheel_body::WheelBody;
+use crate::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig};
+use crate::geom::wheel_mesh;
 use super::kinematics::Drive;
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
@@ -44,120 +47,6 @@ const G: f64 = 9.81;
 const SETTLE_SPEED: f64 = 0.2;
 /// Gap between the wheel's lowest point and the surface at the start.
 const START_GAP: f64 = 0.002;
-/// Time constant of the force guard's running mean [s]: long against a DEM
-/// step and a contact's duration, short against any vehicle motion.
-pub const FORCE_GUARD_TAU: f64 = 0.02;
-/// The force guard's limit on the running mean of |F|, in wheel loads, when
-/// the wheel carries its load: a mean of 4 W for 0.02 s would throw the wheel
-/// up at 3 g; in sand it never comes near.
-pub const FORCE_LIMIT_LOAD: f64 = 4.0;
-/// The limit in position mode, where the master may push the wheel deep and
-/// the soil's reaction is legitimately several loads (Bekker's 1311 at a
-/// sinkage of half the radius: about 20 W).
-pub const FORCE_LIMIT_POSITION: f64 = 50.0;
-
-/// Running mean of the wheel force's magnitude over [`FORCE_GUARD_TAU`]: a
-/// blow-up of the wheel–soil contact shows as a mean far beyond the load,
-/// where single DEM steps may spike harmlessly.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-pub struct ForceGuard {
-    /// Running mean of |F| [N].
-    pub mean: f64,
-}
-
-impl ForceGuard {
-    /// Take the force magnitude of one DEM step of length `dt`.
-    pub fn observe(&mut self, force: f64, dt: f64) {
-        self.mean += (force - self.mean) * (dt / FORCE_GUARD_TAU).min(1.0);
-    }
-}
-
-/// A faceted wheel whose mesh keeps its heading; the spin is in its velocity field.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct WheelBody {
-    /// Mesh in the wheel frame: axis along y, centred at the origin.
-    pub mesh: TriMesh,
-    /// Wheel centre, world frame.
-    pub centre: Vector3<f64>,
-    /// Heading yaw from ground x [rad] (the side-slip angle).
-    pub heading: f64,
-    /// Velocity of the centre.
-    pub velocity: Vector3<f64>,
-    /// Spin rate about the wheel's y axis [rad/s].
-    pub spin: f64,
-    /// Largest distance of a mesh vertex from the centre.
-    pub extent: f64,
-}
-
-impl WheelBody {
-    /// The wheel frame's rotation.
-    pub fn rotation(&self) -> UnitQuaternion<f64> {
-        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.heading)
-    }
-    /// Placement of the mesh.
-    pub fn pose(&self) -> Pose {
-        Pose::new(self.rotation(), self.centre)
-    }
-    /// Spin axis in the world.
-    pub fn axis(&self) -> Vector3<f64> {
-        self.rotation() * Vector3::y()
-    }
-    /// Heading in the world.
-    pub fn forward(&self) -> Vector3<f64> {
-        self.rotation() * Vector3::x()
-    }
-    /// Height of the mesh's lowest point.
-    pub fn lowest_z(&self) -> f64 {
-        let pose = self.pose();
-        self.mesh.vertices().iter().map(|v| pose.transform_point(v).z).fold(f64::INFINITY, f64::min)
-    }
-}
-
-impl GeometryBody for WheelBody {
-    fn contacts(&self, centre: &Vector3<f64>, radius: f64, margin: f64, out: &mut Vec<SurfaceContact>) {
-        let from = out.len();
-        self.mesh.sphere_contacts_posed(&self.pose(), *centre, radius + margin.max(0.0), out);
-        if margin > 0.0 {
-            for c in &mut out[from..] {
-                c.overlap -= margin;
-            }
-        }
-    }
-    fn motion(&self) -> BodyMotion {
-        BodyMotion { reference: self.centre, velocity: self.velocity, angular_velocity: self.spin * self.axis() }
-    }
-    fn bounds(&self) -> Option<(Vector3<f64>, Vector3<f64>)> {
-        let e = Vector3::repeat(self.extent);
-        Some((self.centre - e, self.centre + e))
-    }
-    fn advance(&mut self, dt: f64) {
-        self.centre += self.velocity * dt;
-    }
-    fn state(&self) -> Vec<f64> {
-        let mut v = Vec::with_capacity(8);
-        v.extend_from_slice(self.centre.as_slice());
-        v.push(self.heading);
-        v.extend_from_slice(self.velocity.as_slice());
-        v.push(self.spin);
-        v
-    }
-    fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
-        if s.len() != 8 {
-            return Err(format!("wheel state has {} numbers, expected 8", s.len()));
-        }
-        self.centre = Vector3::new(s[0], s[1], s[2]);
-        self.heading = s[3];
-        self.velocity = Vector3::new(s[4], s[5], s[6]);
-        self.spin = s[7];
-        Ok(())
-    }
-}
-
-fn wheel_of(world: &World, id: usize) -> &WheelBody {
-    let any: &dyn std::any::Any = world.geometry(id);
-    any.downcast_ref::<WheelBody>().expect("geometry body is the wheel")
-}
-
 /// The soil bin: x in [0, length], y in [−width/2, width/2], floor at −depth.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Bin {
@@ -299,32 +188,6 @@ pub struct Outputs {
     pub z: f64,
     /// Wheel centre along x.
     pub x: f64,
-}
-
-/// Normal and shear stress along the contact patch, accumulated over DEM steps.
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
-pub struct StressProfile {
-    /// Sum of normal force per bin over the accumulated steps.
-    pub normal: Vec<f64>,
-    /// Sum of rim-tangential force per bin (positive where it resists the spin).
-    pub shear: Vec<f64>,
-    /// DEM steps accumulated.
-    pub steps: u64,
-}
-
-impl StressProfile {
-    /// Bin centres [rad] (0 = bottom, positive = forward, the entry side).
-    pub fn angles(&self) -> Vec<f64> {
-        let n = self.normal.len();
-        (0..n).map(|k| -std::f64::consts::FRAC_PI_2 + (k as f64 + 0.5) * std::f64::consts::PI / n as f64).collect()
-    }
-    /// Mean stresses [Pa] per bin: force per step over the bin's rim area r·dθ·b.
-    pub fn stresses(&self, r: f64, b: f64) -> (Vec<f64>, Vec<f64>) {
-        let n = self.normal.len();
-        let area = r * std::f64::consts::PI / n as f64 * b;
-        let k = 1.0 / (area * self.steps.max(1) as f64);
-        (self.normal.iter().map(|x| x * k).collect(), self.shear.iter().map(|x| x * k).collect())
-    }
 }
 
 /// Everything of the scene that is not in the world.
@@ -771,45 +634,4 @@ struct Full {
     tags: Vec<u32>,
     world: Vec<u8>,
     st: SceneState,
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The guard's running mean fed `n` DEM steps of `dt` from `f(k)`; returns its peak.
-    fn peak(dt: f64, n: usize, f: impl Fn(usize) -> f64) -> f64 {
-        let mut g = ForceGuard::default();
-        let mut p: f64 = 0.0;
-        for k in 0..n {
-            g.observe(f(k), dt);
-            p = p.max(g.mean);
-        }
-        p
-    }
-
-    #[test]
-    fn force_guard_catches_a_wheel_force_blow_up() {
-        // issue 11: a 1 mm wide wheel swung Fz 27 -> 3298 -> -0.7 N (load 980 N)
-        // unnoticed. A contact blowing up like that, with the magnitude some
-        // steps at 20 load and the rest near nothing, lasting 0.05 s:
-        let w = 980.33;
-        let dt = 1e-5;
-        let p = peak(dt, 5000, |k| if k % 4 == 0 { 20.0 * w } else { 0.7 });
-        assert!(p > FORCE_LIMIT_LOAD * w, "peak {p}");
-        // sustained far beyond the load trips it in position mode too
-        assert!(peak(dt, 10000, |_| 60.0 * w) > FORCE_LIMIT_POSITION * w);
-    }
-
-    #[test]
-    fn force_guard_ignores_single_step_spikes_of_a_healthy_run() {
-        let w = 980.33;
-        let dt = 1e-5;
-        // the load with noise, and a spike of 30 loads one step in a thousand
-        let p = peak(dt, 200_000, |k| {
-            let noise = 0.4 * w * ((k as f64 * 0.37).sin());
-            if k % 1000 == 999 { 30.0 * w } else { w + noise }
-        });
-        assert!(p < 2.0 * w, "peak {p}");
-    }
 }

@@ -15,6 +15,8 @@ pub mod uri;
 pub use instance::*;
 pub use state::{Snapshot, FORMAT_VERSION, KIND};
 
+use crate::io::checksum::Fnv;
+
 /// Hash of the variable table: the GUID changes whenever the interface does.
 pub fn guid_of(info: &crate::model::ModelInfo) -> String {
     let mut h = Fnv::new();
@@ -36,34 +38,6 @@ pub fn guid_of(info: &crate::model::ModelInfo) -> String {
         (b >> 48) as u16,
         b & 0xffff_ffff_ffff
     )
-}
-
-/// FNV-1a, 64 bit: a dependency-free checksum for state blobs.
-#[derive(Debug, Clone)]
-pub struct Fnv(u64);
-
-impl Fnv {
-    /// Start a hash.
-    pub fn new() -> Self {
-        Fnv(0xcbf2_9ce4_8422_2325)
-    }
-    /// Feed bytes.
-    pub fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.0 ^= b as u64;
-            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-    /// The hash so far.
-    pub fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
-impl Default for Fnv {
-    fn default() -> Self {
-        Self::new()
-    }
 }
 
 /// Defines the 34 `fmi2*` Co-Simulation entry points for one model type.

@@ -6,7 +6,7 @@
 //! the inputs), payload length (u64 LE), payload (bincode), FNV-1a 64 checksum
 //! (u64 LE) of everything before it. Any mismatch is reported, never ignored.
 
-use crate::fmi2::Fnv;
+use super::checksum::Fnv;
 use serde::{de::DeserializeOwned, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};

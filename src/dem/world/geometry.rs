@@ -1,0 +1,188 @@
+//! The geometry stage: each sphere queries the geometry bodies and applies
+//! the particle–geometry law; its records and the loads they sum to.
+
+use crate::dem::contact::{interact, ContactData, History};
+use crate::dem::geometry::{GeometryBody, PlaneWall};
+use crate::dem::material::PairCoeffs;
+use crate::dem::neighbor::CHUNK;
+use crate::dem::particles::Particles;
+use nalgebra::Vector3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// One particle–geometry contact of the last step (forces on the sphere).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GeoContact {
+    /// Sphere index (valid until the next reorder).
+    pub sphere: u32,
+    /// Stable sphere tag.
+    pub sphere_tag: u32,
+    /// Geometry body index.
+    pub geometry: u32,
+    /// Feature of the geometry (face, edge, vertex id).
+    pub feature: u64,
+    /// Contact point on the surface.
+    pub point: Vector3<f64>,
+    /// Unit normal, surface → sphere.
+    pub normal: Vector3<f64>,
+    /// Overlap [m].
+    pub overlap: f64,
+    /// Normal force on the sphere.
+    pub f_normal: Vector3<f64>,
+    /// Tangential force on the sphere.
+    pub f_tangential: Vector3<f64>,
+    /// Torque on the sphere about its centre (tangential lever + rolling).
+    pub torque: Vector3<f64>,
+    /// Velocity of the sphere's material point minus the surface's, at the point.
+    pub v_rel: Vector3<f64>,
+    /// Tangential history.
+    pub hist: History,
+}
+
+/// Total load of the particles on one geometry body, from the last step.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct GeometryLoad {
+    /// Force on the body [N].
+    pub force: Vector3<f64>,
+    /// Moment about the body's reference point [N m] (rolling-friction couples
+    /// on the spheres are not reflected onto the geometry).
+    pub moment: Vector3<f64>,
+}
+
+/// Where each sphere's records start in `geo` (sorted by sphere): those of
+/// sphere s are `geo[start[s]..start[s + 1]]`, so the gather and the history
+/// lookup read them without a search.
+pub(super) fn rebuild_geo_start(geo: &[GeoContact], start: &mut Vec<u32>, n: usize) {
+    start.clear();
+    start.resize(n + 1, 0);
+    for g in geo {
+        start[g.sphere as usize + 1] += 1;
+    }
+    for s in 0..n {
+        start[s + 1] += start[s];
+    }
+}
+
+/// A geometry body as the force stage sees it: plane walls are recognised once
+/// per step so their (trivial) query is inlined instead of a virtual call.
+pub(super) enum GeomRef<'a> {
+    Plane(&'a PlaneWall),
+    Other(&'a dyn GeometryBody),
+}
+
+impl GeomRef<'_> {
+    pub(super) fn of(g: &dyn GeometryBody) -> GeomRef<'_> {
+        let a: &dyn std::any::Any = g;
+        match a.downcast_ref::<PlaneWall>() {
+            Some(p) => GeomRef::Plane(p),
+            None => GeomRef::Other(g),
+        }
+    }
+    fn body(&self) -> &dyn GeometryBody {
+        match self {
+            GeomRef::Plane(p) => *p,
+            GeomRef::Other(g) => *g,
+        }
+    }
+}
+
+/// Contacts of every active sphere with the geometry bodies, one record
+/// buffer per chunk of spheres (`chunks`, concatenated by the caller in chunk
+/// order); tangential history comes from last step's record with the same
+/// (body, feature).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
+    pc: &PairCoeffs,
+    p: &Particles,
+    bodies: &[GeomRef<'_>],
+    (near, filtered): (&[u32], u32),
+    old: &[GeoContact],
+    old_start: &[u32],
+    chunks: &mut Vec<Vec<GeoContact>>,
+    dt: f64,
+) {
+    let motions: Vec<_> = bodies.iter().map(|b| b.body().motion()).collect();
+    let bounds: Vec<_> = bodies.iter().map(|b| b.body().bounds()).collect();
+    let n = p.n_spheres();
+    // One record buffer per chunk, kept from step to step: a fresh vector per
+    // step is large enough to be mapped and unmapped by the allocator each
+    // time, and the page faults cost more than the contacts.
+    chunks.resize_with(n.div_ceil(CHUNK).max(1), Vec::new);
+    chunks.par_iter_mut().enumerate().for_each(|(c, recs)| {
+        let (a, b) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
+        recs.clear();
+        let mut buf = Vec::new();
+        for s in a..b {
+            if !p.s_active[s] {
+                continue;
+            }
+            let (x, r) = (p.s_pos[s], p.s_radius[s]);
+            let margin = if J { -pc.jkr_break_overlap(r) } else { 0.0 };
+            let prev = if s + 1 < old_start.len() { &old[old_start[s] as usize..old_start[s + 1] as usize] } else { &[][..] };
+            // Bodies to query: those not filtered, and the filtered ones near s.
+            let query = !filtered | near[s];
+            if query == 0 && bodies.len() <= 32 {
+                continue;
+            }
+            for (g, body) in bodies.iter().enumerate() {
+                if g < 32 && query & (1 << g) == 0 {
+                    continue;
+                }
+                if let Some((lo, hi)) = bounds[g] {
+                    let e = Vector3::repeat(r + margin);
+                    if (x + e).zip_map(&lo, |a, b| (a < b) as u8).sum() > 0 || (x - e).zip_map(&hi, |a, b| (a > b) as u8).sum() > 0 {
+                        continue;
+                    }
+                }
+                buf.clear();
+                match body {
+                    GeomRef::Plane(w) => w.contacts(&x, r, margin, &mut buf),
+                    GeomRef::Other(g) => g.contacts(&x, r, margin, &mut buf),
+                }
+                for sc in &buf {
+                    let mut h = prev
+                        .iter()
+                        .find(|o| o.geometry == g as u32 && o.feature == sc.feature)
+                        .map(|o| o.hist)
+                        .unwrap_or_default();
+                    let lever = sc.point - x;
+                    let v_rel = p.s_vel[s] + p.s_omega[s].cross(&lever) - motions[g].velocity_at(&sc.point);
+                    let mut di = 0.0;
+                    if R {
+                        di = (p.s_arm[s] + lever).norm();
+                    }
+                    let c = ContactData {
+                        n: sc.normal,
+                        delta: sc.overlap,
+                        r_star: r,
+                        m_star: 1.0 / p.s_inv_mass[s],
+                        v_rel,
+                        w_rel: p.s_omega[s] - motions[g].angular_velocity,
+                        roll_response: di * p.s_inv_inertia[s],
+                    };
+                    if let Some(cf) = interact::<D, R, J>(pc, &c, &mut h, dt) {
+                        let fnv = sc.normal * cf.f_n;
+                        let mut torque = lever.cross(&(fnv + cf.f_t));
+                        if R {
+                            torque += cf.roll * di;
+                        }
+                        recs.push(GeoContact {
+                            sphere: s as u32,
+                            sphere_tag: p.s_tag[s],
+                            geometry: g as u32,
+                            feature: sc.feature,
+                            point: sc.point,
+                            normal: sc.normal,
+                            overlap: sc.overlap,
+                            f_normal: fnv,
+                            f_tangential: cf.f_t,
+                            torque,
+                            v_rel,
+                            hist: h,
+                        });
+                    }
+                }
+            }
+        }
+    });
+}

@@ -1,0 +1,566 @@
+//! The DEM world: particles, geometry bodies and the time step as named,
+//! timed stages, one file per stage:
+//!
+//! 1. `integrate` (first half, [`integration`]): half kick, drift, free
+//!    rotation; sphere positions and velocities from their bodies; geometry
+//!    bodies advance.
+//! 2. `neighbors` ([`neighbors`]): displacement check, and when needed reorder
+//!    by cell and rebuild the Verlet list (history carried over).
+//! 3. `pair_forces` ([`pairs`]): one evaluation per listed pair (half list,
+//!    rows by the first sphere): the first sphere's share is summed along its
+//!    row into its own slot, the partner's share goes to the pair's slot in the
+//!    partner's reverse row.
+//! 4. `geometry` ([`geometry`], with [`near_planes`] to skip far walls): each
+//!    sphere queries the geometry bodies and applies the particle–geometry
+//!    law, with history keyed by (sphere, body, feature).
+//! 5. `gather` ([`gather`]): each body sums its spheres' pair and geometry
+//!    contributions in a fixed order; per-geometry loads are summed serially.
+//! 6. `integrate` (second half, in [`gather`]): closing half kick.
+//!
+//! Every parallel stage partitions its work into fixed chunks and each chunk
+//! writes only its own slots ([`chunks`]), so results are bitwise independent
+//! of the thread count. Save and restore are in [`state`].
+
+mod chunks;
+mod gather;
+mod geometry;
+mod integration;
+mod near_planes;
+mod neighbors;
+mod pairs;
+mod state;
+
+pub use geometry::{GeoContact, GeometryLoad};
+pub use state::WorldSnapshot;
+
+use crate::dem::clump::ClumpTemplate;
+use crate::dem::geometry::GeometryBody;
+use crate::dem::integrate;
+use crate::dem::material::{Material, PairCoeffs};
+use crate::dem::neighbor::{Domain, NeighborList};
+use crate::dem::particles::{BodyKin, Particles};
+use crate::dem::{check_dt_fraction, DT_FRACTION_DEFAULT};
+use crate::dispatch_parts;
+use geometry::{geometry_stage, rebuild_geo_start, GeomRef};
+use near_planes::NearPlanes;
+use nalgebra::{UnitQuaternion, Vector3};
+use pairs::{pair_stage, PairOutJ, PairStats};
+use state::State;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// How to build a [`World`].
+#[derive(Debug, Clone)]
+pub struct WorldConfig {
+    /// The soil material (particle–particle and particle–geometry coefficients).
+    pub material: Material,
+    /// Particle templates; a body refers to one by index.
+    pub templates: Vec<ClumpTemplate>,
+    /// Gravity [m/s²].
+    pub gravity: Vector3<f64>,
+    /// Requested time step; `None`: `dt_fraction` × the Rayleigh step.
+    pub dt: Option<f64>,
+    /// Fraction of the Rayleigh step used when `dt` is `None` (default
+    /// [`DT_FRACTION_DEFAULT`]; checked by [`check_dt_fraction`]).
+    pub dt_fraction: f64,
+    /// Verlet skin; `None`: 0.4 × the smallest sphere radius.
+    pub skin: Option<f64>,
+    /// Domain (periodic x/y, grid bounds).
+    pub domain: Domain,
+    /// Reorder particles by cell every this many list builds (0: never).
+    pub reorder_every: u32,
+    /// Threads of a private rayon pool (`None`: the caller's / global pool).
+    pub threads: Option<usize>,
+}
+
+impl WorldConfig {
+    /// Defaults for a material and templates: gravity −9.81 z, dt
+    /// [`DT_FRACTION_DEFAULT`] × dt_R, a non-periodic domain (bounds then only
+    /// matter for periodic axes).
+    pub fn new(material: Material, templates: Vec<ClumpTemplate>) -> Self {
+        WorldConfig {
+            material,
+            templates,
+            gravity: Vector3::new(0.0, 0.0, -9.81),
+            dt: None,
+            dt_fraction: DT_FRACTION_DEFAULT,
+            skin: None,
+            domain: Domain { lo: Vector3::zeros(), hi: Vector3::zeros(), periodic: [false, false] },
+            reorder_every: 20,
+            threads: None,
+        }
+    }
+}
+
+/// Accumulated wall-clock time per stage; callers read it to profile.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StageTimers {
+    /// Displacement checks, reorders and Verlet list builds.
+    pub neighbors: Duration,
+    /// Particle–particle contact forces.
+    pub pair_forces: Duration,
+    /// Particle–geometry contact search and forces.
+    pub geometry: Duration,
+    /// Summing contributions per body and per geometry.
+    pub gather: Duration,
+    /// Both integration halves and sphere updates.
+    pub integrate: Duration,
+    /// Steps timed.
+    pub steps: u64,
+    /// List builds during the timed steps.
+    pub rebuilds: u64,
+    /// Reorders during the timed steps.
+    pub reorders: u64,
+}
+
+impl StageTimers {
+    /// Sum of all stages.
+    pub fn total(&self) -> Duration {
+        self.neighbors + self.pair_forces + self.geometry + self.gather + self.integrate
+    }
+}
+
+/// Health of the state, for a caller's stability check.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Stability {
+    /// Largest overlap over the smaller radius in any contact.
+    pub max_overlap_ratio: f64,
+    /// Translational + rotational kinetic energy of the active bodies [J].
+    pub kinetic_energy: f64,
+    /// Whether any position, velocity or angular momentum is NaN or infinite.
+    pub non_finite: bool,
+    /// Number of particle–particle contacts.
+    pub pair_contacts: usize,
+    /// Number of particle–geometry contacts.
+    pub geometry_contacts: usize,
+}
+
+/// A DEM world.
+pub struct World {
+    st: State,
+    geometry: Vec<Box<dyn GeometryBody>>,
+    pool: Option<Arc<rayon::ThreadPool>>,
+    timers: StageTimers,
+    /// Each sphere's share of the pairs in its own row (per-step scratch).
+    s_force: Vec<Vector3<f64>>,
+    s_torque: Vec<Vector3<f64>>,
+    out_j: Vec<PairOutJ>,
+    stats: PairStats,
+    near: NearPlanes,
+    /// Per-chunk geometry contact buffers (reused scratch).
+    geo_chunks: Vec<Vec<GeoContact>>,
+}
+
+impl World {
+    /// Build an empty world; errors name the offending input.
+    pub fn new(cfg: WorldConfig) -> Result<World, String> {
+        cfg.material.validate()?;
+        if cfg.templates.is_empty() {
+            return Err("world: templates = [] (at least one particle template is needed)".into());
+        }
+        let rmin = cfg.templates.iter().flat_map(|t| t.radii.iter().copied()).fold(f64::MAX, f64::min);
+        let rmax = cfg.templates.iter().flat_map(|t| t.radii.iter().copied()).fold(0.0, f64::max);
+        let dt_r = cfg.material.rayleigh_dt(rmin);
+        check_dt_fraction("world: dt_fraction", cfg.dt_fraction)?;
+        let dt = cfg.dt.unwrap_or(cfg.dt_fraction * dt_r);
+        if !(dt > 0.0) {
+            return Err(format!("world: dt = {dt} must be positive"));
+        }
+        if dt > dt_r {
+            return Err(format!(
+                "world: requested time step dt = {dt:e} s exceeds the stable bound, the Rayleigh time \
+                 step {dt_r:e} s of the smallest sphere (r = {rmin} m); use at most {:e} s ({} %)",
+                DT_FRACTION_DEFAULT * dt_r,
+                100.0 * DT_FRACTION_DEFAULT
+            ));
+        }
+        let skin = cfg.skin.unwrap_or(0.4 * rmin);
+        if !(skin > 0.0) {
+            return Err(format!("world: skin = {skin} must be positive"));
+        }
+        let pp = cfg.material.pair_pp();
+        let pg = cfg.material.pair_pg();
+        if pp.parts.jkr {
+            let brk = -pp.jkr_break_overlap(0.5 * rmax);
+            if brk >= skin {
+                return Err(format!("world: skin = {skin} must exceed the JKR break distance {brk} m"));
+            }
+        }
+        for k in 0..2 {
+            if cfg.domain.periodic[k] && !(cfg.domain.hi[k] - cfg.domain.lo[k] > 3.0 * (2.0 * rmax + skin)) {
+                return Err(format!("world: periodic axis {k} must be longer than 3 cut-off distances"));
+            }
+        }
+        let pool = match cfg.threads {
+            Some(n) => Some(Arc::new(
+                rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(|e| format!("world: threads = {n}: {e}"))?,
+            )),
+            None => None,
+        };
+        let st = State {
+            material: cfg.material,
+            templates: cfg.templates,
+            pp,
+            pg,
+            gravity: cfg.gravity,
+            dt,
+            domain: cfg.domain,
+            reorder_every: cfg.reorder_every,
+            reorder_request: false,
+            builds_since_reorder: 0,
+            particles: Particles::default(),
+            list: NeighborList { skin, ..Default::default() },
+            geo: Vec::new(),
+            geo_start: vec![0],
+            loads: Vec::new(),
+            time: 0.0,
+            steps: 0,
+            forces_ready: false,
+        };
+        Ok(World {
+            st,
+            geometry: Vec::new(),
+            pool,
+            timers: StageTimers::default(),
+            s_force: Vec::new(),
+            s_torque: Vec::new(),
+            out_j: Vec::new(),
+            stats: PairStats::default(),
+            near: NearPlanes::new(),
+            geo_chunks: Vec::new(),
+        })
+    }
+
+    /// Add a body of template `template`; returns its stable tag.
+    pub fn add_body(
+        &mut self,
+        template: usize,
+        pos: Vector3<f64>,
+        vel: Vector3<f64>,
+        orient: UnitQuaternion<f64>,
+        omega: Vector3<f64>,
+    ) -> Result<u32, String> {
+        let t = self
+            .st
+            .templates
+            .get(template)
+            .ok_or_else(|| format!("add_body: template = {template} but only {} exist", self.st.templates.len()))?;
+        if !(pos.iter().chain(vel.iter()).chain(omega.iter()).all(|v| v.is_finite())) {
+            return Err("add_body: position, velocity and angular velocity must be finite".into());
+        }
+        // Angular momentum from the body-frame inertia: L = R I Rᵀ ω.
+        let w_body = orient.inverse_transform_vector(&omega);
+        let angmom = orient.transform_vector(&w_body.component_mul(&t.inertia));
+        let omega = integrate::omega_of(&orient, &angmom, &t.inertia);
+        let kin = BodyKin { pos, vel, angmom, omega, orient };
+        let tag = self.st.particles.push(&self.st.templates, template as u32, kin);
+        let n = self.st.particles.n_spheres();
+        self.st.geo_start.resize(n + 1, *self.st.geo_start.last().unwrap());
+        self.st.list.valid = false;
+        // Once running, a new body joins at the next force evaluation (its first
+        // half kick sees no contact force); re-evaluating now would advance
+        // every contact history twice.
+        if self.st.steps == 0 {
+            self.st.forces_ready = false;
+        }
+        Ok(tag)
+    }
+
+    /// Add a geometry body; returns its index.
+    pub fn add_geometry(&mut self, g: Box<dyn GeometryBody>) -> usize {
+        self.geometry.push(g);
+        self.st.loads.push(GeometryLoad::default());
+        if self.st.steps == 0 {
+            self.st.forces_ready = false;
+        }
+        self.geometry.len() - 1
+    }
+
+    /// A geometry body.
+    pub fn geometry(&self, id: usize) -> &dyn GeometryBody {
+        &*self.geometry[id]
+    }
+
+    /// A geometry body as its concrete type (e.g. to move a wheel mesh).
+    pub fn geometry_as<T: GeometryBody>(&mut self, id: usize) -> Option<&mut T> {
+        let b: &mut dyn std::any::Any = &mut *self.geometry[id];
+        b.downcast_mut::<T>()
+    }
+
+    /// Freeze (`false`) or wake (`true`) a body by tag. A frozen body is not
+    /// integrated and has zero velocity, but other bodies still touch it and
+    /// its contact histories are kept. Freezing discards its velocity and keeps
+    /// its last contact force, which is what it gets on waking. Cheap to call
+    /// for many bodies between steps: waking only marks the list for one rebuild.
+    pub fn set_active(&mut self, tag: u32, active: bool) {
+        let p = &mut self.st.particles;
+        let b = p.index_of_tag[tag as usize] as usize;
+        if p.body_active[b] == active {
+            return;
+        }
+        p.body_active[b] = active;
+        let t = &self.st.templates[p.body_template[b] as usize];
+        if !active {
+            let k = &mut p.body[b];
+            k.vel = Vector3::zeros();
+            k.angmom = Vector3::zeros();
+            k.omega = Vector3::zeros();
+        }
+        for s in p.sphere_start[b] as usize..p.sphere_start[b + 1] as usize {
+            p.s_active[s] = active;
+            p.s_inv_mass[s] = if active { 1.0 / t.mass } else { 0.0 };
+            p.s_inv_inertia[s] = if active { 1.0 / t.min_inertia() } else { 0.0 };
+            if !active {
+                p.s_vel[s] = Vector3::zeros();
+                p.s_omega[s] = Vector3::zeros();
+            }
+        }
+        if active {
+            // Frozen–frozen pairs are not listed: the woken body needs them back.
+            self.st.list.valid = false;
+        }
+    }
+
+    /// Set a body's velocity and angular velocity (world frame).
+    pub fn set_velocity(&mut self, tag: u32, vel: Vector3<f64>, omega: Vector3<f64>) {
+        let p = &mut self.st.particles;
+        let b = p.index_of_tag[tag as usize] as usize;
+        let t = &self.st.templates[p.body_template[b] as usize];
+        let k = &mut p.body[b];
+        k.vel = vel;
+        let wb = k.orient.inverse_transform_vector(&omega);
+        k.angmom = k.orient.transform_vector(&wb.component_mul(&t.inertia));
+        k.omega = omega;
+        for s in p.sphere_start[b] as usize..p.sphere_start[b + 1] as usize {
+            p.s_vel[s] = vel + omega.cross(&p.s_arm[s]);
+            p.s_omega[s] = omega;
+        }
+    }
+
+    /// Kinematics of a body by tag.
+    pub fn body(&self, tag: u32) -> &BodyKin {
+        &self.st.particles.body[self.st.particles.index_of_tag[tag as usize] as usize]
+    }
+
+    /// Template of a body by tag.
+    pub fn body_template(&self, tag: u32) -> &ClumpTemplate {
+        let p = &self.st.particles;
+        &self.st.templates[p.body_template[p.index_of_tag[tag as usize] as usize] as usize]
+    }
+
+    /// The particle arrays (read only; indices change on reorder, tags do not).
+    pub fn particles(&self) -> &Particles {
+        &self.st.particles
+    }
+
+    /// The material.
+    pub fn material(&self) -> &Material {
+        &self.st.material
+    }
+
+    /// Particle–particle and particle–geometry coefficients.
+    pub fn pair_coeffs(&self) -> (PairCoeffs, PairCoeffs) {
+        (self.st.pp, self.st.pg)
+    }
+
+    /// Change gravity (e.g. tilt it to emulate an incline).
+    pub fn set_gravity(&mut self, g: Vector3<f64>) {
+        self.st.gravity = g;
+    }
+
+    /// Time step [s].
+    pub fn dt(&self) -> f64 {
+        self.st.dt
+    }
+
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.st.time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.st.steps
+    }
+
+    /// The neighbour list (pairs, history, build count).
+    pub fn neighbor_list(&self) -> &NeighborList {
+        &self.st.list
+    }
+
+    /// Stage timers accumulated since creation or the last reset.
+    pub fn timers(&self) -> &StageTimers {
+        &self.timers
+    }
+
+    /// Zero the stage timers.
+    pub fn reset_timers(&mut self) {
+        self.timers = StageTimers::default();
+    }
+
+    /// Force a Verlet list rebuild at the next step.
+    pub fn request_rebuild(&mut self) {
+        self.st.list.valid = false;
+    }
+
+    /// Force a reorder (with rebuild) at the next step.
+    pub fn request_reorder(&mut self) {
+        self.st.reorder_request = true;
+        self.st.list.valid = false;
+    }
+
+    /// Particle–geometry contacts of the last step, sorted by sphere index.
+    pub fn geometry_contacts(&self) -> &[GeoContact] {
+        &self.st.geo
+    }
+
+    /// Load on geometry body `id` from the last step.
+    pub fn geometry_load(&self, id: usize) -> GeometryLoad {
+        self.st.loads[id]
+    }
+
+    /// Particle–particle contacts of the last step as (sphere tag i, sphere
+    /// tag j, force on i, unit normal j → i).
+    pub fn pair_contacts(&self) -> Vec<(u32, u32, Vector3<f64>, Vector3<f64>)> {
+        let p = &self.st.particles;
+        let l = &self.st.list;
+        let mut v = Vec::new();
+        for q in 0..l.pair_i.len().min(self.out_j.len()) {
+            if !l.hist[q].touching {
+                continue;
+            }
+            // The partner's slot holds the exact negative of the force on i.
+            let f = -self.out_j[l.rev_pos[q] as usize].f;
+            let (i, j) = (l.pair_i[q] as usize, l.pair_j[q] as usize);
+            let mut d = p.s_pos[i] - p.s_pos[j];
+            self.st.domain.min_image(&mut d);
+            v.push((p.s_tag[i], p.s_tag[j], f, d.normalize()));
+        }
+        v
+    }
+
+    /// Kinetic energy (translation + rotation) of the active bodies [J].
+    pub fn kinetic_energy(&self) -> f64 {
+        let p = &self.st.particles;
+        let mut e = 0.0;
+        for b in 0..p.n_bodies() {
+            if p.body_active[b] {
+                let k = &p.body[b];
+                let m = self.st.templates[p.body_template[b] as usize].mass;
+                e += 0.5 * m * k.vel.norm_squared() + 0.5 * k.omega.dot(&k.angmom);
+            }
+        }
+        e
+    }
+
+    /// Stability indicators of the current state.
+    pub fn stability(&self) -> Stability {
+        let p = &self.st.particles;
+        let non_finite = p.body.iter().any(|k| {
+            !(k.pos.iter().chain(k.vel.iter()).chain(k.angmom.iter()).all(|v| v.is_finite()))
+        });
+        let mut m = self.stats.max_overlap_ratio;
+        for g in &self.st.geo {
+            m = m.max(g.overlap / p.s_radius[g.sphere as usize]);
+        }
+        Stability {
+            max_overlap_ratio: m,
+            kinetic_energy: self.kinetic_energy(),
+            non_finite,
+            pair_contacts: self.stats.contacts,
+            geometry_contacts: self.st.geo.len(),
+        }
+    }
+
+    /// Advance `n` steps.
+    pub fn step_n(&mut self, n: usize) {
+        match self.pool.clone() {
+            Some(pool) => pool.install(|| {
+                for _ in 0..n {
+                    self.step_inner()
+                }
+            }),
+            // Run the loop on a worker of the global pool: parallel stages
+            // started from outside a pool pay a cross-thread hand-off each.
+            None if rayon::current_thread_index().is_none() => rayon::scope(|_| {
+                for _ in 0..n {
+                    self.step_inner()
+                }
+            }),
+            None => {
+                for _ in 0..n {
+                    self.step_inner()
+                }
+            }
+        }
+    }
+
+    /// Advance one step.
+    pub fn step(&mut self) {
+        self.step_n(1)
+    }
+
+    /// One step, stage by stage. Forces are evaluated once before the first
+    /// step (or after bodies were added to a world that has not run yet), so
+    /// that the first half kick sees them.
+    fn step_inner(&mut self) {
+        if !self.st.forces_ready {
+            let t0 = Instant::now();
+            self.update_spheres();
+            self.timers.integrate += t0.elapsed();
+            self.neighbors();
+            self.forces_and_kick(false);
+            self.st.forces_ready = true;
+        }
+        let t0 = Instant::now();
+        let moved = self.first_half();
+        for g in &mut self.geometry {
+            g.advance(self.st.dt);
+        }
+        self.timers.integrate += t0.elapsed();
+        self.neighbors_after_drift(moved);
+        self.forces_and_kick(true);
+        self.st.time += self.st.dt;
+        self.st.steps += 1;
+        self.timers.steps += 1;
+    }
+
+    /// Stages 3 to 5 (pairs, geometry, gather), and stage 6, the closing half
+    /// kick, when `kick`.
+    fn forces_and_kick(&mut self, kick: bool) {
+        let t0 = Instant::now();
+        let pp = self.st.pp;
+        let n = self.st.particles.n_spheres();
+        self.s_force.resize(n, Vector3::zeros());
+        self.s_torque.resize(n, Vector3::zeros());
+        self.stats = dispatch_parts!(
+            pp.parts,
+            pair_stage::<>(&pp, &self.st.particles, &self.st.domain, &mut self.st.list, &mut self.s_force, &mut self.s_torque, &mut self.out_j, self.st.dt)
+        );
+        let t1 = Instant::now();
+        self.timers.pair_forces += t1 - t0;
+        let pg = self.st.pg;
+        if self.geometry.is_empty() {
+            self.st.geo.clear();
+        } else {
+            self.near.update(&self.geometry, &self.st.particles, &self.st.list, &pg);
+            let filtered = self.near.filtered(&self.geometry);
+            let near = (&self.near.mask[..], filtered);
+            let refs: Vec<GeomRef<'_>> = self.geometry.iter().map(|g| GeomRef::of(&**g)).collect();
+            let st = &self.st;
+            dispatch_parts!(
+                pg.parts,
+                geometry_stage::<>(&pg, &st.particles, &refs, near, &st.geo, &st.geo_start, &mut self.geo_chunks, st.dt)
+            );
+            self.st.geo.clear();
+            for c in &self.geo_chunks {
+                self.st.geo.extend_from_slice(c);
+            }
+        }
+        rebuild_geo_start(&self.st.geo, &mut self.st.geo_start, self.st.particles.n_spheres());
+        let t2 = Instant::now();
+        self.timers.geometry += t2 - t1;
+        self.gather(kick);
+        self.timers.gather += t2.elapsed();
+    }
+}

@@ -4,9 +4,8 @@
 use std::f64::consts::PI;
 
 use nalgebra::{UnitQuaternion, Vector3};
-use wheelsoil::geom::{
-    box_mesh, faceting_error, wheel_mesh, Feature, MeshBody, Plane, Pose, SurfaceContact, TriMesh,
-};
+use wheelsoil::dem::{GeometryBody, PlaneWall};
+use wheelsoil::geom::{box_mesh, faceting_error, wheel_mesh, Feature, MeshBody, Pose, SurfaceContact, TriMesh};
 
 mod common;
 use common::Lcg;
@@ -42,7 +41,8 @@ fn square() -> TriMesh {
 #[test]
 fn sphere_on_large_triangle_equals_plane() {
     let tri = TriMesh::new(vec![v(-10.0, -10.0, 0.2), v(10.0, -10.0, 0.2), v(0.0, 10.0, 0.2)], vec![[0, 1, 2]]).unwrap();
-    let plane = Plane::new(v(0.0, 0.0, 0.2), v(0.0, 0.0, 1.0));
+    // The engine's own wall is the reference (no cohesion margin).
+    let plane = PlaneWall::new(v(0.0, 0.0, 0.2), v(0.0, 0.0, 1.0));
     let mut rng = Lcg(7);
     for _ in 0..200 {
         let r = rng.range(0.001, 0.05);
@@ -50,7 +50,7 @@ fn sphere_on_large_triangle_equals_plane() {
         let mut a = Vec::new();
         let mut b = Vec::new();
         tri.sphere_contacts(c, r, &mut a);
-        plane.sphere_contacts(c, r, &mut b);
+        plane.contacts(&c, r, 0.0, &mut b);
         assert_eq!(a.len(), 1);
         assert_eq!(b.len(), 1);
         assert!((a[0].overlap - b[0].overlap).abs() < 1e-15, "{:?} vs {:?}", a[0], b[0]);

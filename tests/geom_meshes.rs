@@ -3,11 +3,12 @@
 use std::f64::consts::PI;
 
 use nalgebra::{UnitQuaternion, Vector3};
+use wheelsoil::dem::contact::History;
+use wheelsoil::dem::{GeoContact, GeometryBody, GeometryLoad};
 use wheelsoil::geom::stl::{mesh_from_soup, parse_stl_soup};
 use wheelsoil::geom::{
     box_mesh, faceting_error, paper, paper_box, read_stl, read_stl_with, wheel_mesh, write_stl_ascii,
-    write_stl_binary, MeshBody, MeshContactRecord, MeshError, Pose, StlError, StlReadOptions, TriMesh,
-    Wrench,
+    write_stl_binary, MeshBody, MeshError, Pose, StlError, StlReadOptions, TriMesh,
 };
 
 fn v(x: f64, y: f64, z: f64) -> Vector3<f64> {
@@ -203,19 +204,38 @@ fn mesh_body_velocity_wrench_and_prescribed_motion() {
     let bottom = v(1.0, 0.0, 0.3 - 0.26745);
     let vel = body.velocity_at(&bottom);
     assert!((vel - v(0.1 - 0.5 * 0.26745, 0.0, 0.0)).norm() < 1e-15);
-    // Moment about the wheel centre of a tangential force at the bottom.
-    let rec = MeshContactRecord {
-        point: bottom,
-        normal_force: v(0.0, 0.0, 100.0),
-        tangential_force: v(-10.0, 0.0, 0.0),
-        relative_velocity: Vector3::zeros(),
+    // Moment about the wheel centre of a tangential force at the bottom, summed
+    // as the world sums its loads: the contact holds the force on the sphere,
+    // the load gets the reaction (here (-10, 0, 100) on the wheel).
+    let rec = GeoContact {
+        sphere: 0,
+        sphere_tag: 0,
+        geometry: 0,
         feature: 0,
+        point: bottom,
+        normal: v(0.0, 0.0, -1.0),
+        overlap: 1e-4,
+        f_normal: v(0.0, 0.0, -100.0),
+        f_tangential: v(10.0, 0.0, 0.0),
+        torque: Vector3::zeros(),
+        v_rel: Vector3::zeros(),
+        hist: History::default(),
     };
-    let w = body.wrench(&[rec, rec]);
+    let reference = body.motion().reference;
+    assert_eq!(reference, body.reference_point_world());
+    let load = |recs: &[GeoContact]| {
+        let mut l = GeometryLoad::default();
+        for r in recs {
+            l.add_contact(r, &reference);
+        }
+        l
+    };
+    let w = load(&[rec, rec]);
     assert!((w.force - v(-20.0, 0.0, 200.0)).norm() < 1e-12);
     // r = (0,0,-R), F = (-10,0,100): r x F = (0, 10 R, 0) per record.
     assert!((w.moment - v(0.0, 2.0 * 10.0 * 0.26745, 0.0)).norm() < 1e-12);
-    let halves: Wrench = [body.wrench(&[rec]), body.wrench(&[rec])].into_iter().sum();
+    let (h1, h2) = (load(&[rec]), load(&[rec]));
+    let halves = GeometryLoad { force: h1.force + h2.force, moment: h1.moment + h2.moment };
     assert!((halves.force - w.force).norm() < 1e-12 && (halves.moment - w.moment).norm() < 1e-12);
     // Prescribed motion: after t, centre moved by v t, wheel turned by w t.
     let dt = 1e-3;

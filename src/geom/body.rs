@@ -1,10 +1,9 @@
-//! A mesh as a rigid body, and the records the engine fills from its contacts.
+//! A mesh as a rigid body: geometry, placement and a prescribed velocity.
 //!
-//! Pure bookkeeping: the contact laws live in the DEM engine, which computes
-//! the forces and hands them back here to be summed into a force and moment.
-
-use std::iter::Sum;
-use std::ops::{Add, AddAssign};
+//! Pure kinematics: the contact laws live in the DEM engine, which sums the
+//! forces on the body into its own
+//! [`GeometryLoad`](crate::dem::GeometryLoad) (the body is a
+//! [`GeometryBody`](crate::dem::GeometryBody) through `crate::scene`).
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -81,90 +80,4 @@ impl MeshBody {
         }
         [a, b]
     }
-
-    /// Force and moment about the reference point of a set of contact records.
-    pub fn wrench(&self, records: &[MeshContactRecord]) -> Wrench {
-        wrench_about(records, &self.reference_point_world())
-    }
-}
-
-/// One particle–mesh contact as the engine resolved it, for stress profiles
-/// and for summing the mesh load. World frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct MeshContactRecord {
-    /// Contact point (on the mesh surface).
-    pub point: Vector3<f64>,
-    /// Normal force exerted by the particle on the mesh.
-    pub normal_force: Vector3<f64>,
-    /// Tangential force exerted by the particle on the mesh.
-    pub tangential_force: Vector3<f64>,
-    /// Velocity of the particle's surface at the contact minus the mesh's
-    /// velocity there.
-    pub relative_velocity: Vector3<f64>,
-    /// Touched feature, as in [`SurfaceContact::feature`].
-    pub feature: u64,
-}
-
-impl MeshContactRecord {
-    /// Normal plus tangential force.
-    pub fn total_force(&self) -> Vector3<f64> {
-        self.normal_force + self.tangential_force
-    }
-}
-
-/// Force and moment about a reference point. Summable, so per-thread partial
-/// sums can be reduced.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Wrench {
-    /// Resultant force.
-    pub force: Vector3<f64>,
-    /// Resultant moment about the reference point.
-    pub moment: Vector3<f64>,
-}
-
-impl Wrench {
-    /// No force, no moment.
-    pub fn zero() -> Wrench {
-        Wrench::default()
-    }
-
-    /// Add a force applied at `point`, with its moment about `reference`.
-    pub fn add_force_at(&mut self, force: &Vector3<f64>, point: &Vector3<f64>, reference: &Vector3<f64>) {
-        self.force += force;
-        self.moment += (point - reference).cross(force);
-    }
-
-    /// Add a pure moment.
-    pub fn add_moment(&mut self, moment: &Vector3<f64>) {
-        self.moment += moment;
-    }
-}
-
-impl Add for Wrench {
-    type Output = Wrench;
-    fn add(self, o: Wrench) -> Wrench {
-        Wrench { force: self.force + o.force, moment: self.moment + o.moment }
-    }
-}
-
-impl AddAssign for Wrench {
-    fn add_assign(&mut self, o: Wrench) {
-        self.force += o.force;
-        self.moment += o.moment;
-    }
-}
-
-impl Sum for Wrench {
-    fn sum<I: Iterator<Item = Wrench>>(iter: I) -> Wrench {
-        iter.fold(Wrench::zero(), |a, b| a + b)
-    }
-}
-
-/// Force and moment about `reference` of the records' total forces.
-pub fn wrench_about(records: &[MeshContactRecord], reference: &Vector3<f64>) -> Wrench {
-    let mut w = Wrench::zero();
-    for r in records {
-        w.add_force_at(&r.total_force(), &r.point, reference);
-    }
-    w
 }

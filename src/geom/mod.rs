@@ -6,7 +6,8 @@
 //! history by `feature`.
 //!
 //! Meshes ([`TriMesh`]) live in their own body frame; [`MeshBody`] places one
-//! with a [`Pose`] and velocities and sums contact records into a [`Wrench`].
+//! with a [`Pose`] and velocities (the engine sums the contact forces on it
+//! into a [`GeometryLoad`](crate::dem::GeometryLoad)).
 //! The rule that gives a sphere one contact per touch (shared edges and
 //! vertices, convex edges, smooth and sharp valleys) is documented in
 //! [`trimesh`]. Generators for the paper's wheel and box are in
@@ -36,41 +37,13 @@ pub mod closest;
 pub mod generators;
 pub mod grid;
 mod merge;
-pub mod plane;
 pub mod pose;
 pub mod stl;
 pub mod trimesh;
 
-pub use body::{wrench_about, MeshBody, MeshContactRecord, Wrench};
+pub use body::MeshBody;
 pub use closest::{closest_point_on_triangle, ClosestPoint, TriRegion};
 pub use generators::{box_mesh, faceting_error, paper, paper_box, paper_wheel, wheel_mesh, FacetingError};
-pub use plane::Plane;
 pub use pose::Pose;
 pub use stl::{read_stl, read_stl_file, read_stl_with, write_stl_ascii, write_stl_binary, write_stl_file, StlError, StlFormat, StlReadOptions};
 pub use trimesh::{Feature, MeshError, QueryScratch, TriMesh, DEFAULT_MERGE_ANGLE};
-
-/// Anything a sphere can be tested against; the engine can hold walls, meshes
-/// and bodies behind one interface.
-pub trait SphereQuery {
-    /// Append the contacts of the sphere (`center`, `radius`, world frame) to
-    /// `out`; return how many were appended.
-    fn sphere_contacts(&self, center: Vector3<f64>, radius: f64, out: &mut Vec<SurfaceContact>) -> usize;
-}
-
-impl SphereQuery for TriMesh {
-    fn sphere_contacts(&self, center: Vector3<f64>, radius: f64, out: &mut Vec<SurfaceContact>) -> usize {
-        TriMesh::sphere_contacts(self, center, radius, out)
-    }
-}
-
-impl SphereQuery for MeshBody {
-    fn sphere_contacts(&self, center: Vector3<f64>, radius: f64, out: &mut Vec<SurfaceContact>) -> usize {
-        MeshBody::sphere_contacts(self, center, radius, out)
-    }
-}
-
-impl SphereQuery for Plane {
-    fn sphere_contacts(&self, center: Vector3<f64>, radius: f64, out: &mut Vec<SurfaceContact>) -> usize {
-        Plane::sphere_contacts(self, center, radius, out)
-    }
-}

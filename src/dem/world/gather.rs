@@ -59,10 +59,7 @@ impl World {
         }
         for c in geo.iter() {
             let m = self.geometry[c.geometry as usize].motion();
-            let f = -(c.f_normal + c.f_tangential);
-            let ld = &mut st.loads[c.geometry as usize];
-            ld.force += f;
-            ld.moment += (c.point - m.reference).cross(&f);
+            st.loads[c.geometry as usize].add_contact(c, &m.reference);
         }
     }
 }

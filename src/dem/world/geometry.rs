@@ -49,6 +49,18 @@ pub struct GeometryLoad {
     pub moment: Vector3<f64>,
 }
 
+impl GeometryLoad {
+    /// Add one contact's share: the reaction to the force on the sphere, at
+    /// the contact point, with its moment about `reference` (the body's
+    /// [`BodyMotion::reference`](crate::dem::BodyMotion::reference)). The one
+    /// rule by which the world sums its loads.
+    pub fn add_contact(&mut self, c: &GeoContact, reference: &Vector3<f64>) {
+        let f = -(c.f_normal + c.f_tangential);
+        self.force += f;
+        self.moment += (c.point - reference).cross(&f);
+    }
+}
+
 /// Where each sphere's records start in `geo` (sorted by sphere): those of
 /// sphere s are `geo[start[s]..start[s + 1]]`, so the gather and the history
 /// lookup read them without a search.

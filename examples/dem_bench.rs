@@ -17,6 +17,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use std::time::Instant;
 use wheelsoil::dem::neighbor::Domain;
 use wheelsoil::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig};
+use wheelsoil::test_rng::Lcg;
 
 #[derive(Parser, Debug)]
 struct Args {
@@ -52,17 +53,9 @@ fn templates(mat: &Material) -> Vec<ClumpTemplate> {
     ]
 }
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// `n` lattice sites in the box with spacing ≥ `min_gap` (the largest spacing
 /// that still gives n sites), jittered by the free space; returns the sites.
-fn lattice(n: usize, lo: Vector3<f64>, hi: Vector3<f64>, body_r: f64, min_gap: f64, rng: &mut Rng) -> Vec<Vector3<f64>> {
+fn lattice(n: usize, lo: Vector3<f64>, hi: Vector3<f64>, body_r: f64, min_gap: f64, rng: &mut Lcg) -> Vec<Vector3<f64>> {
     let ext = hi - lo - Vector3::repeat(2.0 * body_r);
     let count = |s: f64| {
         let c = |l: f64| (l / s).floor() as usize + 1;
@@ -107,7 +100,7 @@ fn scene(n: usize, clumps: bool, xscale: f64, fill_z: f64, gap: f64) -> World {
     ] {
         w.add_geometry(Box::new(PlaneWall::new(p, nrm)));
     }
-    let mut rng = Rng(32452867);
+    let mut rng = Lcg(32452867);
     let body_r = if clumps { 1.35 * R } else { R };
     let sites = lattice(n, Vector3::new(0.0, -0.24, 0.0), Vector3::new(lx, 0.24, fill_z), body_r, 2.0 * body_r * gap, &mut rng);
     for p in sites {

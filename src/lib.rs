@@ -21,5 +21,6 @@ pub mod model;
 pub mod model_description;
 pub mod scene;
 pub mod soil;
+pub mod test_rng;
 
 pub use soil::variables;

@@ -5,6 +5,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 use wheelsoil::dem::neighbor::Domain;
 use wheelsoil::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig};
+use wheelsoil::test_rng::Lcg;
 
 fn zero() -> Vector3<f64> {
     Vector3::zeros()
@@ -107,11 +108,8 @@ fn mixed_bed(threads_seed: u64, reorder_every: u32) -> World {
     cfg.reorder_every = reorder_every;
     let mut w = World::new(cfg).unwrap();
     w.add_geometry(Box::new(PlaneWall::new(zero(), Vector3::z())));
-    let mut seed = 12345u64 ^ threads_seed;
-    let mut rnd = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = Lcg(12345u64 ^ threads_seed);
+    let mut rnd = || rng.next();
     let h = 2.3 * r;
     let (nx, ny) = ((lx / h) as usize, (ly / h) as usize);
     for k in 0..14 {

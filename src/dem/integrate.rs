@@ -153,18 +153,14 @@ pub fn second_half(k: &mut BodyKin, t: &ClumpTemplate, f: &Vector3<f64>, tau: &V
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn lcg(s: &mut u64) -> f64 {
-        *s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (*s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    }
+    use crate::test_rng::Lcg;
 
     #[test]
     fn quat_rotate_matches_nalgebra() {
-        let mut s = 3;
+        let mut s = Lcg(3);
         for _ in 0..1000 {
-            let q = UnitQuaternion::from_euler_angles(6.0 * lcg(&mut s), 6.0 * lcg(&mut s), 6.0 * lcg(&mut s));
-            let v = Vector3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s));
+            let q = UnitQuaternion::from_euler_angles(6.0 * s.centered(), 6.0 * s.centered(), 6.0 * s.centered());
+            let v = Vector3::new(s.centered(), s.centered(), s.centered());
             let a = q.transform_vector(&v);
             let b = quat_rotate([q.w, q.i, q.j, q.k], [v.x, v.y, v.z]);
             assert!((a - Vector3::from(b)).norm() < 1e-15, "{a} {b:?}");
@@ -178,16 +174,16 @@ mod tests {
     fn batched_rotation_equals_one_body_at_a_time_bitwise() {
         // The world rotates clumps four at a time (unused lanes repeat lane 0);
         // each body must come out exactly as from `rotate_free` alone.
-        let mut s = 5;
+        let mut s = Lcg(5);
         let dt = 1e-3;
         for _ in 0..500 {
             let mut b = RotBatch::default();
             let mut l = [[0.0; 3]; ROT_W];
             let mut one = Vec::new();
             for k in 0..ROT_W {
-                let q = UnitQuaternion::from_euler_angles(6.0 * lcg(&mut s), 6.0 * lcg(&mut s), 6.0 * lcg(&mut s));
-                let inertia = Vector3::new(1.0 + lcg(&mut s), 1.5 + lcg(&mut s), 2.0 + lcg(&mut s)) * 1e-6;
-                let lw = Vector3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s)) * 1e-3;
+                let q = UnitQuaternion::from_euler_angles(6.0 * s.centered(), 6.0 * s.centered(), 6.0 * s.centered());
+                let inertia = Vector3::new(1.0 + s.centered(), 1.5 + s.centered(), 2.0 + s.centered()) * 1e-6;
+                let lw = Vector3::new(s.centered(), s.centered(), s.centered()) * 1e-3;
                 b.q[k] = [q.w, q.i, q.j, q.k];
                 b.inv_i[k] = [1.0 / inertia.x, 1.0 / inertia.y, 1.0 / inertia.z];
                 l[k] = [lw.x, lw.y, lw.z];

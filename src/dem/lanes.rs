@@ -262,17 +262,7 @@ mod tests {
     use super::*;
     use crate::dem::contact::{interact, pair_wrench, ContactData};
     use crate::dem::material::Material;
-
-    struct Lcg(u64);
-    impl Lcg {
-        fn f(&mut self) -> f64 {
-            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        }
-        fn v(&mut self, s: f64) -> Vector3<f64> {
-            Vector3::new(self.f(), self.f(), self.f()) * s
-        }
-    }
+    use crate::test_rng::Lcg;
 
     /// The scalar law with the same kinematics as the pair stage builds them.
     fn scalar<const D: bool, const R: bool>(pc: &PairCoeffs, b: &Batch, l: usize, h: &mut History, dt: f64) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
@@ -307,26 +297,26 @@ mod tests {
             let mut b = Batch::default();
             let mut hs = [History::default(); W];
             for l in 0..W {
-                let (ri, rj) = (0.004 + 0.004 * (g.f() + 0.5), 0.004 + 0.004 * (g.f() + 0.5));
+                let (ri, rj) = (0.004 + 0.004 * (g.centered() + 0.5), 0.004 + 0.004 * (g.centered() + 0.5));
                 // Mostly overlapping (up to 2 % of r), some just apart.
-                let gap = (ri + rj) * (1.0 - 0.02 * (g.f() + 0.45));
-                b.d.set(l, &(g.v(1.0).normalize() * gap));
+                let gap = (ri + rj) * (1.0 - 0.02 * (g.centered() + 0.45));
+                b.d.set(l, &(g.centered_vec(1.0).normalize() * gap));
                 b.ri[l] = ri;
                 b.rj[l] = rj;
-                b.inv_m[l] = 1.0 / (1e-3 * (g.f() + 0.6)) + if g.f() > 0.0 { 0.0 } else { 1.0 / (1e-3 * (g.f() + 0.6)) };
-                b.vi.set(l, &g.v(0.2));
-                b.vj.set(l, &g.v(0.2));
-                b.wi.set(l, &g.v(30.0));
-                b.wj.set(l, &g.v(30.0));
+                b.inv_m[l] = 1.0 / (1e-3 * (g.centered() + 0.6)) + if g.centered() > 0.0 { 0.0 } else { 1.0 / (1e-3 * (g.centered() + 0.6)) };
+                b.vi.set(l, &g.centered_vec(0.2));
+                b.vj.set(l, &g.centered_vec(0.2));
+                b.wi.set(l, &g.centered_vec(30.0));
+                b.wj.set(l, &g.centered_vec(30.0));
                 // Stored displacements from none to well past the sliding limit.
-                let len = 2e-5 * (g.f() + 0.5);
-                let xi = if g.f() > 0.3 { Vector3::zeros() } else { g.v(len) };
+                let len = 2e-5 * (g.centered() + 0.5);
+                let xi = if g.centered() > 0.3 { Vector3::zeros() } else { g.centered_vec(len) };
                 b.xi.set(l, &xi);
                 hs[l] = History { xi: xi.into(), touching: xi != Vector3::zeros() };
-                b.arm_i.set(l, &g.v(0.004));
-                b.arm_j.set(l, &g.v(0.004));
-                b.ii[l] = 1.0 / (1e-8 * (g.f() + 0.6));
-                b.ij[l] = 1.0 / (1e-8 * (g.f() + 0.6));
+                b.arm_i.set(l, &g.centered_vec(0.004));
+                b.arm_j.set(l, &g.centered_vec(0.004));
+                b.ii[l] = 1.0 / (1e-8 * (g.centered() + 0.6));
+                b.ij[l] = 1.0 / (1e-8 * (g.centered() + 0.6));
             }
             let o = pair_batch::<D, R>(pc, &b, dt);
             for l in 0..W {

@@ -29,8 +29,9 @@
 //!   (= 1.5π·w·R* with w = 2γ the work of adhesion; EDEM's manual quotes
 //!   1.5πγR* for the same formula, which is inconsistent with it), and the
 //!   contact breaks at the smallest overlap of eq. 13, where F = −(5/3)πγR*.
-//! - Time step: `dt_fraction` (default 0.2) of the Rayleigh step of the smallest
-//!   sphere; a requested step above the Rayleigh step itself is an error.
+//! - Time step: `dt_fraction` (default [`DT_FRACTION_DEFAULT`], checked by
+//!   [`check_dt_fraction`]) of the Rayleigh step of the smallest sphere; a
+//!   requested step above the Rayleigh step itself is an error.
 //! - Frozen bodies act as immovable partners (infinite mass in m*), are not
 //!   integrated, and do not query geometry; pairs of two frozen spheres are not
 //!   listed, their histories are parked by tag until one wakes.

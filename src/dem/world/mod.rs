@@ -1,25 +1,25 @@
 //! The DEM world: particles, geometry bodies and the time step as named,
 //! timed stages, one file per stage:
 //!
-//! 1. `integrate` (first half, [`integration`]): half kick, drift, free
+//! 1. `integrate` (first half, `integration.rs`): half kick, drift, free
 //!    rotation; sphere positions and velocities from their bodies; geometry
 //!    bodies advance.
-//! 2. `neighbors` ([`neighbors`]): displacement check, and when needed reorder
+//! 2. `neighbors` (`neighbors.rs`): displacement check, and when needed reorder
 //!    by cell and rebuild the Verlet list (history carried over).
-//! 3. `pair_forces` ([`pairs`]): one evaluation per listed pair (half list,
+//! 3. `pair_forces` (`pairs.rs`): one evaluation per listed pair (half list,
 //!    rows by the first sphere): the first sphere's share is summed along its
 //!    row into its own slot, the partner's share goes to the pair's slot in the
 //!    partner's reverse row.
-//! 4. `geometry` ([`geometry`], with [`near_planes`] to skip far walls): each
+//! 4. `geometry` (`geometry.rs`, with `near_planes.rs` to skip far walls): each
 //!    sphere queries the geometry bodies and applies the particle–geometry
 //!    law, with history keyed by (sphere, body, feature).
-//! 5. `gather` ([`gather`]): each body sums its spheres' pair and geometry
+//! 5. `gather` (`gather.rs`): each body sums its spheres' pair and geometry
 //!    contributions in a fixed order; per-geometry loads are summed serially.
-//! 6. `integrate` (second half, in [`gather`]): closing half kick.
+//! 6. `integrate` (second half, in `gather.rs`): closing half kick.
 //!
 //! Every parallel stage partitions its work into fixed chunks and each chunk
-//! writes only its own slots ([`chunks`]), so results are bitwise independent
-//! of the thread count. Save and restore are in [`state`].
+//! writes only its own slots (`chunks.rs`), so results are bitwise independent
+//! of the thread count. Save and restore are in `state.rs`.
 
 mod chunks;
 mod gather;

@@ -62,33 +62,33 @@ fn from_section_defaults_c_phi_and_names_missing_keys() {
 }
 
 #[test]
-fn validate_names_field_and_value() {
+fn validate_names_the_fmu_variable_and_value() {
     let ok = p1311();
     let cases: Vec<(BekkerParams, &str)> = vec![
-        (BekkerParams { n: 0.0, ..ok }, "n = 0"),
-        (BekkerParams { kx: -0.1, ..ok }, "kx = -0.1"),
-        (BekkerParams { ky: 0.0, ..ok }, "ky = 0"),
-        (BekkerParams { c: -1.0, ..ok }, "c = -1"),
-        (BekkerParams { phi: 1.6, ..ok }, "phi = 1.6"),
-        (BekkerParams { phi: -0.1, ..ok }, "phi = -0.1"),
-        (BekkerParams { alpha: -0.5, ..ok }, "alpha = -0.5"),
-        (BekkerParams { mu_rr: -0.2, ..ok }, "mu_rr = -0.2"),
-        (BekkerParams { kphi: -3.0, ..ok }, "kphi = -3"),
+        (BekkerParams { n: 0.0, ..ok }, "bekker.n = 0"),
+        (BekkerParams { kx: -0.1, ..ok }, "bekker.kx = -0.1"),
+        (BekkerParams { ky: 0.0, ..ok }, "bekker.ky = 0"),
+        (BekkerParams { c: -1.0, ..ok }, "bekker.c = -1"),
+        (BekkerParams { phi: 1.6, ..ok }, "bekker.phi = 1.6"),
+        (BekkerParams { phi: -0.1, ..ok }, "bekker.phi = -0.1"),
+        (BekkerParams { alpha: -0.5, ..ok }, "bekker.alpha = -0.5"),
+        (BekkerParams { mu_rr: -0.2, ..ok }, "bekker.mu_rr = -0.2"),
+        (BekkerParams { kphi: -3.0, ..ok }, "bekker.kphi = -3"),
         (
             BekkerParams {
                 kphi: 0.0,
                 kc: 0.0,
                 ..ok
             },
-            "kc = 0 and kphi = 0",
+            "bekker.kc = 0 and bekker.kphi = 0",
         ),
-        (BekkerParams { d: f64::NAN, ..ok }, "d = NaN"),
+        (BekkerParams { d: f64::NAN, ..ok }, "bekker.d = NaN"),
         (
             BekkerParams {
                 e: f64::INFINITY,
                 ..ok
             },
-            "e = inf",
+            "bekker.e = inf",
         ),
     ];
     for (p, want) in cases {

@@ -247,7 +247,7 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn check_range(&self, fname: &str, i: usize, x: f64) -> Result<(), String> {
+    fn check_range(fname: &str, i: usize, x: f64) -> Result<(), String> {
         let v = &Self::table()[i];
         if !x.is_finite() {
             return Err(format!("{fname}: {} = {x} is not finite", v.name));
@@ -642,12 +642,18 @@ unsafe fn set_values<M: Model>(
     fname: &'static str,
     vr: *const u32,
     n: usize,
+    values_null: bool,
     want: VarType,
     read: impl Fn(usize) -> Result<Value, String>,
 ) -> Fmi2Status {
+    // The state check comes first, so that a call in the wrong state always
+    // says so; a NULL array is then an error that says which one.
     with::<M>(c, fname, MASK_SET, |inst| {
         if n > 0 && vr.is_null() {
-            return inst.error(&format!("{fname}: NULL array"));
+            return inst.error(&format!("{fname}: NULL array of value references"));
+        }
+        if n > 0 && values_null {
+            return inst.error(&format!("{fname}: NULL array of values"));
         }
         let mut staged = Vec::with_capacity(n);
         for k in 0..n {
@@ -656,8 +662,8 @@ unsafe fn set_values<M: Model>(
                 inst.check_settable(fname, i)?;
                 let v = read(k).map_err(|e| format!("{fname}: {}: {e}", Instance::<M>::table()[i].name))?;
                 match &v {
-                    Value::Real(x) => inst.check_range(fname, i, *x)?,
-                    Value::Integer(x) => inst.check_range(fname, i, *x as f64)?,
+                    Value::Real(x) => Instance::<M>::check_range(fname, i, *x)?,
+                    Value::Integer(x) => Instance::<M>::check_range(fname, i, *x as f64)?,
                     _ => {}
                 }
                 Ok::<_, String>((i, v))
@@ -678,34 +684,22 @@ unsafe fn set_values<M: Model>(
 /// fmi2SetReal: NaN/Inf, out-of-range values, outputs, unknown references and
 /// parameters after initialization are refused.
 pub unsafe fn set_real<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, v: *const f64) -> Fmi2Status {
-    if n > 0 && v.is_null() {
-        return ERROR;
-    }
-    set_values::<M>(c, "fmi2SetReal", vr, n, VarType::Real, |k| Ok(Value::Real(*v.add(k))))
+    set_values::<M>(c, "fmi2SetReal", vr, n, v.is_null(), VarType::Real, |k| Ok(Value::Real(*v.add(k))))
 }
 
 /// fmi2SetInteger (also enumerations).
 pub unsafe fn set_integer<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, v: *const c_int) -> Fmi2Status {
-    if n > 0 && v.is_null() {
-        return ERROR;
-    }
-    set_values::<M>(c, "fmi2SetInteger", vr, n, VarType::Integer, |k| Ok(Value::Integer(*v.add(k))))
+    set_values::<M>(c, "fmi2SetInteger", vr, n, v.is_null(), VarType::Integer, |k| Ok(Value::Integer(*v.add(k))))
 }
 
 /// fmi2SetBoolean.
 pub unsafe fn set_boolean<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, v: *const Fmi2Boolean) -> Fmi2Status {
-    if n > 0 && v.is_null() {
-        return ERROR;
-    }
-    set_values::<M>(c, "fmi2SetBoolean", vr, n, VarType::Boolean, |k| Ok(Value::Boolean(*v.add(k) != 0)))
+    set_values::<M>(c, "fmi2SetBoolean", vr, n, v.is_null(), VarType::Boolean, |k| Ok(Value::Boolean(*v.add(k) != 0)))
 }
 
 /// fmi2SetString.
 pub unsafe fn set_string<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, v: *const Fmi2String) -> Fmi2Status {
-    if n > 0 && v.is_null() {
-        return ERROR;
-    }
-    set_values::<M>(c, "fmi2SetString", vr, n, VarType::String, |k| {
+    set_values::<M>(c, "fmi2SetString", vr, n, v.is_null(), VarType::String, |k| {
         let p = *v.add(k);
         if p.is_null() {
             return Err("NULL string".into());
@@ -731,6 +725,11 @@ pub unsafe fn do_step<M: Model>(c: Fmi2Component, t: f64, h: f64, no_prior: Fmi2
                 "fmi2DoStep: currentCommunicationPoint {t} is not the FMU's time {}",
                 inst.time
             ));
+        }
+        // Else the time becomes infinite, and every finite t is then within
+        // the tolerance of it.
+        if !(t + h).is_finite() {
+            return inst.error(&format!("fmi2DoStep: the step from {t} by {h} ends at {}, not a finite time", t + h));
         }
         if let Some(stop) = inst.stop_time {
             if t + h > stop + 1e-9 * stop.abs().max(1.0) {
@@ -807,14 +806,40 @@ pub unsafe fn set_fmu_state<M: Model>(c: Fmi2Component, s: *mut c_void) -> Fmi2S
     })
 }
 
-fn apply_snapshot<M: Model>(inst: &mut Instance<M>, snap: Snapshot, fname: &str) -> Fmi2Status {
-    let Some(machine) = Machine::restorable_from_index(snap.machine) else {
-        return inst.error(&format!("{fname}: state has an invalid call-sequence state"));
-    };
-    let mut values = snap.values;
-    if let Err(e) = values.attach(Instance::<M>::table()) {
-        return inst.error(&format!("{fname}: {e}"));
+/// What a state must hold to be restored: a live call-sequence state, finite
+/// times, and parameter and input values the setters would accept. A blob
+/// with a valid checksum can still hold anything (rewritten on purpose, or
+/// from a buggy master), and a NaN parameter restored would reach the model,
+/// which trusts the FMI layer's checks. Outputs are the model's and are not
+/// judged here. Checked where a state is deserialised and again where it is
+/// restored.
+fn check_snapshot<M: Model>(snap: &Snapshot) -> Result<(Machine, Values), String> {
+    let machine = Machine::restorable_from_index(snap.machine)
+        .ok_or_else(|| "state has an invalid call-sequence state".to_string())?;
+    let times = [("time", snap.time), ("start time", snap.start_time), ("last successful time", snap.last_successful_time)];
+    for (name, t) in times.into_iter().chain(snap.stop_time.map(|t| ("stop time", t))) {
+        if !t.is_finite() {
+            return Err(format!("state has a {name} of {t}"));
+        }
     }
+    let mut values = snap.values.clone();
+    values.attach(Instance::<M>::table())?;
+    for (i, (v, x)) in Instance::<M>::table().iter().zip(&values.values).enumerate() {
+        let r = match (x, v.causality) {
+            (Value::Real(x), Causality::Parameter | Causality::Input) => Instance::<M>::check_range("state", i, *x),
+            (Value::Integer(x), Causality::Parameter | Causality::Input) => Instance::<M>::check_range("state", i, *x as f64),
+            _ => Ok(()),
+        };
+        r.map_err(|e| format!("state holds a value the FMU would refuse ({e})"))?;
+    }
+    Ok((machine, values))
+}
+
+fn apply_snapshot<M: Model>(inst: &mut Instance<M>, snap: Snapshot, fname: &str) -> Fmi2Status {
+    let (machine, values) = match check_snapshot::<M>(&snap) {
+        Ok(x) => x,
+        Err(e) => return inst.error(&format!("{fname}: {e}")),
+    };
     if let Err(e) = inst.model.restore_state(&snap.model) {
         return inst.error(&format!("{fname}: {e}"));
     }
@@ -900,12 +925,8 @@ pub unsafe fn deserialize<M: Model>(c: Fmi2Component, bytes: *const c_char, size
             Ok(x) => x,
             Err(e) => return inst.error(&format!("fmi2DeSerializeFMUstate: {e}")),
         };
-        let mut probe = snap.values.clone();
-        if let Err(e) = probe.attach(Instance::<M>::table()) {
+        if let Err(e) = check_snapshot::<M>(&snap) {
             return inst.error(&format!("fmi2DeSerializeFMUstate: {e}"));
-        }
-        if Machine::restorable_from_index(snap.machine).is_none() {
-            return inst.error("fmi2DeSerializeFMUstate: state has an invalid call-sequence state");
         }
         if !(*s).is_null() && inst.owns_state(*s) {
             *(*s as *mut Snapshot) = snap;

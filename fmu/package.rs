@@ -10,7 +10,7 @@ use clap::Parser;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use wheelsoil::variables::{INFO, MODEL_IDENTIFIER};
+use wheelsoil::soil::variables::{INFO, MODEL_IDENTIFIER};
 
 #[derive(Parser)]
 #[command(about = "Build target/fmu/WheelSoil.fmu")]
@@ -35,7 +35,7 @@ fn main() {
 
 fn run(args: Args) -> Result<(), String> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let xml = wheelsoil::model_description::generate(&INFO);
+    let xml = wheelsoil::fmi2::model_description::generate(&INFO);
     if args.write_model_description {
         let p = root.join("modelDescription/modelDescription.xml");
         std::fs::write(&p, &xml).map_err(|e| format!("{}: {e}", p.display()))?;
@@ -75,7 +75,7 @@ fn run(args: Args) -> Result<(), String> {
     add(&format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), &lib)?;
     add_dir(&mut add, &root.join("resources"), "resources")?;
     // The default scene's bed, prebuilt, so a default DEM instance needs no factory run.
-    let values = wheelsoil::model::Values::from_table(wheelsoil::variables::VARIABLES);
+    let values = wheelsoil::fmi2::model::Values::from_table(wheelsoil::soil::variables::VARIABLES);
     let spec = wheelsoil::soil::dem::bed_spec(&values);
     let cache = wheelsoil::bed::default_cache_dir();
     let (bed, _) = wheelsoil::bed::load_or_make(&spec, &cache, &mut |_, _| {})?;

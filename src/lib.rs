@@ -4,12 +4,17 @@
 //! Layers, from the C boundary inwards:
 //! - [`fmi2`]: the generic FMI 2.0 Co-Simulation layer (C ABI, call-sequence state
 //!   machine, logging, FMU state); it knows no physics.
-//! - [`model`]: the small trait between the FMI layer and a model, plus the
-//!   variable table type.
-//! - [`soil`]: the wheel–soil model behind the trait, dispatching to the
-//!   analytical Bekker/Janosi model ([`soil::bekker`]) or the DEM.
-//! - [`dem`] and [`geom`]: the discrete element engine and its geometry, plain
-//!   library modules that know nothing of FMI.
+//!   Its [`fmi2::model`] is the small trait between the FMI layer and a model,
+//!   with the variable table's types and typed handles.
+//! - [`soil`]: the wheel–soil model behind the trait, with its variable table
+//!   ([`soil::variables`]), dispatching to the analytical Bekker/Janosi model
+//!   ([`soil::bekker`]) or the DEM ([`soil::dem`]).
+//! - [`scene`]: the wheel in the DEM soil bed, and the kinematics both soil
+//!   models share; [`bed`]: the particle factory and bed files.
+//! - [`dem`] and [`geom`]: the discrete element engine and its geometry;
+//!   [`io`]: containers, checksum, VTK; [`materials`]: material files. These,
+//!   and [`scene`] and [`bed`], are plain library modules that know nothing
+//!   of FMI (checked by `tests/architecture.rs`).
 
 pub mod bed;
 pub mod dem;
@@ -17,10 +22,7 @@ pub mod fmi2;
 pub mod geom;
 pub mod io;
 pub mod materials;
-pub mod model;
-pub mod model_description;
 pub mod scene;
 pub mod soil;
 pub mod test_rng;
 
-pub use soil::variables;

@@ -28,8 +28,8 @@ use std::io::Write;
 use std::os::raw::{c_char, c_int, c_void};
 use std::sync::{mpsc, Arc, Mutex};
 use std::time::{Duration, Instant};
-use wheelsoil::model::{Causality, Start, VarType, Variable};
-use wheelsoil::variables::{ENUMS, VARIABLES};
+use wheelsoil::fmi2::model::{Causality, Start, VarType, Variable};
+use wheelsoil::soil::variables::{ENUMS, VARIABLES};
 
 const DEFAULT_SEEDS: [u64; 16] = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16];
 const DEFAULT_CALLS: usize = 40_000;
@@ -188,8 +188,6 @@ struct Snap {
     vals: Vec<Mv>,
     /// fmi2ExitInitializationMode succeeded since instantiation or reset.
     initialized: bool,
-    /// Known model defects the last step's outputs show (see [`known_defect`]).
-    defects: u8,
 }
 
 impl Snap {
@@ -202,7 +200,6 @@ impl Snap {
             last_successful: 0.0,
             vals: start_values(),
             initialized: false,
-            defects: 0,
         }
     }
 }
@@ -975,7 +972,6 @@ impl Fuzz {
             m.time = m.start;
             m.last_successful = m.start;
             m.initialized = true;
-            m.defects = 0;
             self.check_outputs_finite(i);
         }
     }
@@ -1482,7 +1478,7 @@ impl Fuzz {
             let v = &VARIABLES[k];
             if v.causality == Causality::Output {
                 if let Mv::R(x) = x {
-                    if !x.is_finite() && !known_defect(m.defects, v.vr, x) {
+                    if !x.is_finite() {
                         self.fail(format!("{fname}: output {} = {x}", v.name));
                     }
                 }
@@ -1512,12 +1508,7 @@ impl Fuzz {
         if st != OK {
             self.fail(format!("reading the outputs returned {}", status_name(st)));
         }
-        let defects = self.insts[i].m.defects;
-        if let Some((k, x)) = out
-            .iter()
-            .enumerate()
-            .find(|(k, x)| !x.is_finite() && !known_defect(defects, vrs[*k], **x))
-        {
+        if let Some((k, x)) = out.iter().enumerate().find(|(_, x)| !x.is_finite()) {
             self.fail(format!("output vr {} = {x}", vrs[k]));
         }
     }
@@ -1584,7 +1575,6 @@ impl Fuzz {
             let inst = &mut self.insts[i];
             inst.m.time = t + h;
             inst.m.last_successful = t + h;
-            inst.m.defects = defects_of_step(&inst.m.vals, t, h);
             if no_prior != 0 {
                 inst.no_restore_before = t;
             }
@@ -2135,51 +2125,6 @@ impl Fuzz {
     }
 }
 
-/// Two defects of the model (src/soil/mod.rs, not the FMI layer) that the
-/// fuzzer found, each pinned by an ignored test that fails until it is fixed;
-/// the fuzzer tolerates exactly these and nothing else (remove them here once
-/// fixed):
-/// - `dem.wall_per_sim` is wall-clock time over h: +Inf after a step with a
-///   subnormal h such as 5e-324, which is > 0 and so accepted
-///   (`wall_per_sim_is_finite_after_a_subnormal_step`);
-/// - the moving-average filter divides 0 by 0, NaN in the ten filtered
-///   outputs, when the step ends at a time so large that t + h − window
-///   rounds to t + h (`filtered_outputs_are_finite_at_a_huge_time`).
-const DEFECT_WALL: u8 = 1;
-const DEFECT_FILTER: u8 = 2;
-const FILTERED: [&str; 10] = [
-    "Fx",
-    "Fy",
-    "Fz",
-    "Mx",
-    "My",
-    "Mz",
-    "drawbar_pull",
-    "side_force",
-    "gross_traction",
-    "gross_traction_eq16",
-];
-
-fn defects_of_step(vals: &[Mv], t: f64, h: f64) -> u8 {
-    let Mv::R(window) = vals[index_of(vr("output.filter_window")).unwrap()] else {
-        unreachable!()
-    };
-    let end = t + h;
-    let mut d = 0;
-    if h < f64::MIN_POSITIVE {
-        d |= DEFECT_WALL;
-    }
-    if window > 0.0 && end - window == end {
-        d |= DEFECT_FILTER;
-    }
-    d
-}
-
-fn known_defect(defects: u8, v: u32, x: f64) -> bool {
-    (defects & DEFECT_WALL != 0 && v == vr("dem.wall_per_sim") && x == f64::INFINITY)
-        || (defects & DEFECT_FILTER != 0 && x.is_nan() && FILTERED.iter().any(|n| vr(n) == v))
-}
-
 fn nul(b: bool) -> &'static str {
     if b {
         " as NULL"
@@ -2571,12 +2516,10 @@ fn state_payloads_rewritten_behind_a_valid_checksum_never_crash_or_restore_refus
     );
 }
 
-/// Model defect (src/soil/mod.rs `restore_state` takes any filter history and
-/// scene that decode, e.g. a NaN in the filter's history): NaN outputs after
-/// restoring such a state and stepping. Un-ignore when the model checks what
-/// it restores.
+/// Regression (src/soil/mod.rs `restore_state` took any filter history and
+/// scene that decoded, e.g. a NaN in the filter's history): NaN outputs after
+/// restoring such a state and stepping. The model now checks what it restores.
 #[test]
-#[ignore = "model defect in src/soil: restore_state accepts non-finite history (see doc comment)"]
 fn model_state_rewritten_behind_a_valid_checksum_gives_finite_outputs() {
     rewritten_payloads(true);
 }
@@ -2685,11 +2628,9 @@ fn a_step_that_would_end_at_an_infinite_time_is_refused() {
     f.do_step(f64::MAX, 1.0);
 }
 
-/// Model defect (src/soil/mod.rs: `dem.wall_per_sim` = wall time / h): +Inf
+/// Regression (src/soil/mod.rs: `dem.wall_per_sim` = wall time / h): +Inf
 /// after a step with a subnormal h, which is > 0 and so a valid step.
-/// Un-ignore when fixed, and drop `DEFECT_WALL` from the fuzzer.
 #[test]
-#[ignore = "model defect in src/soil: dem.wall_per_sim = wall / h is +Inf for h = 5e-324"]
 fn wall_per_sim_is_finite_after_a_subnormal_step() {
     let f = in_state("subnormal", St::StepComplete);
     f.do_step(0.0, 5e-324);
@@ -2697,12 +2638,10 @@ fn wall_per_sim_is_finite_after_a_subnormal_step() {
     assert!(x.is_finite(), "dem.wall_per_sim = {x}");
 }
 
-/// Model defect (src/soil/mod.rs `Filter::push`): with a filter window, a
-/// step ending at a time so large that end − window rounds to end drops its
-/// own sample and divides 0 by 0: NaN in the ten filtered outputs. Un-ignore
-/// when fixed, and drop `DEFECT_FILTER` from the fuzzer.
+/// Regression (src/soil/mod.rs `Filter::push`): with a filter window, a
+/// step ending at a time so large that end − window rounds to end dropped its
+/// own sample and divided 0 by 0: NaN in the ten filtered outputs.
 #[test]
-#[ignore = "model defect in src/soil: the output filter gives NaN when t + h - window rounds to t + h"]
 fn filtered_outputs_are_finite_at_a_huge_time() {
     let f = Fmu::new("huge", true);
     f.setup(1e17);

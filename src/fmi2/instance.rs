@@ -2,7 +2,7 @@
 
 use super::ffi::*;
 use super::state::Snapshot;
-use crate::model::{Causality, LogCategory, Model, Value, Values, VarType, Variable};
+use super::model::{Causality, LogCategory, Model, Value, Values, VarType, Variable};
 use std::collections::HashMap;
 use std::ffi::{CStr, CString};
 use std::os::raw::{c_char, c_int, c_void};

@@ -1,5 +1,5 @@
 //! The generic FMI 2.0 Co-Simulation layer. It knows no physics: any
-//! [`Model`](crate::model::Model) plugs in through [`export_fmi2!`](crate::export_fmi2).
+//! [`Model`](model::Model) plugs in through [`export_fmi2!`](crate::export_fmi2).
 //!
 //! What lives here: the C types, the instance with its call-sequence state
 //! machine (allowed-state masks after modelica/Reference-FMUs), value access with
@@ -9,6 +9,8 @@
 
 pub mod ffi;
 mod instance;
+pub mod model;
+pub mod model_description;
 mod state;
 pub mod uri;
 
@@ -18,7 +20,7 @@ pub use state::{Snapshot, FORMAT_VERSION, KIND};
 use crate::io::checksum::Fnv;
 
 /// Hash of the variable table: the GUID changes whenever the interface does.
-pub fn guid_of(info: &crate::model::ModelInfo) -> String {
+pub fn guid_of(info: &model::ModelInfo) -> String {
     let mut h = Fnv::new();
     h.write(info.model_identifier.as_bytes());
     h.write(info.version.as_bytes());

@@ -7,7 +7,7 @@
 //! checksum is refused.
 
 use crate::io::container::{self, ContainerError};
-use crate::model::Values;
+use super::model::Values;
 use serde::{Deserialize, Serialize};
 
 /// Container kind of serialised FMU states.

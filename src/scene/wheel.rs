@@ -618,6 +618,11 @@ impl WheelScene {
         let mut s = WheelScene::new(cfg, full.material, full.templates, &[], full.bin)?;
         s.cfg.active_zone = zone;
         s.world.restore_bytes(&full.world)?;
+        let st = &full.st;
+        let finite = [st.t, st.carry, st.vz, st.free, st.guard.mean].iter().all(|x| x.is_finite()) && st.carry >= 0.0;
+        if !finite || s.world.stability().non_finite {
+            return Err("scene state is corrupt: non-finite time, wheel speeds or particle state".into());
+        }
         s.tags = full.tags;
         s.st = full.st;
         Ok(s)

@@ -5,7 +5,7 @@
 use crate::bed::{self, BedSpec, TemplateSpec};
 use crate::dem::Material;
 use crate::io::container::CacheOutcome;
-use crate::model::{Log, LogCategory, StepError, Values};
+use crate::fmi2::model::{Log, LogCategory, StepError, Values};
 use crate::scene::wheel::{Bin, Inputs, SceneConfig, WheelScene};
 use super::variables::*;
 use super::StepOutputs;

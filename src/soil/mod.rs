@@ -13,7 +13,7 @@ pub mod dem;
 pub mod variables;
 
 use crate::materials::MaterialFile;
-use crate::model::{Log, LogCategory, Model, ModelInfo, RealVar, StepError, Values};
+use crate::fmi2::model::{Log, LogCategory, Model, ModelInfo, RealVar, StepError, Values};
 use variables::*;
 use crate::scene::kinematics::{is_locked, slip_ratio, Drive};
 use bekker::{BekkerOutput, BekkerParams, Wheel};
@@ -97,11 +97,30 @@ impl Filter {
         for (te, hh, v) in &self.history {
             let w = hh.min(te - from);
             wsum += w;
-            for k in 0..10 {
-                sum[k] += w * v[k];
+            for (s, x) in sum.iter_mut().zip(v) {
+                *s += w * x;
             }
         }
+        // At a time so large that the window is below its resolution
+        // (t_end − window rounds to t_end) no step has weight: the latest
+        // step is then the mean.
+        if !(wsum > 0.0) {
+            return x;
+        }
         sum.map(|s| s / wsum)
+    }
+
+    /// Whether a restored filter is one this model could have made: a finite
+    /// window ≥ 0, and a history of finite samples with steps > 0.
+    fn check(&self) -> Result<(), String> {
+        let ok = self.window.is_finite()
+            && self.window >= 0.0
+            && self.history.iter().all(|(te, h, v)| te.is_finite() && *h > 0.0 && h.is_finite() && v.iter().all(|x| x.is_finite()));
+        if ok {
+            Ok(())
+        } else {
+            Err("model state is corrupt: its output filter holds a negative or non-finite window or sample".into())
+        }
     }
 }
 
@@ -185,6 +204,15 @@ fn resolve_bekker(values: &Values) -> Result<BekkerParams, String> {
 }
 
 impl Scene {
+    /// Whether a restored scene is one [`WheelSoil::initialize`] could have made.
+    fn check(&self) -> Result<(), String> {
+        let positive = [self.radius, self.width, self.load].iter().all(|x| x.is_finite() && *x > 0.0);
+        if !positive {
+            return Err("model state is corrupt: the wheel's radius, width or load is not finite and positive".into());
+        }
+        BekkerParams::from(self.bekker).validate().map_err(|e| format!("model state is corrupt: {e}"))
+    }
+
     fn evaluate(&self, values: &Values) -> Result<StepOutputs, String> {
         let p = BekkerParams::from(self.bekker);
         let w = Wheel { radius: self.radius, width: self.width };
@@ -310,7 +338,9 @@ impl Model for WheelSoil {
             Soil::Dem(d) => d.step(values, t, h)?,
         };
         let f = active.filter.push(t + h, h, o.forces);
-        write_outputs(values, &o, &f, wall.elapsed().as_secs_f64() / h);
+        // A subnormal h (a valid step) would make the ratio infinite.
+        let wall_per_sim = (wall.elapsed().as_secs_f64() / h).min(f64::MAX);
+        write_outputs(values, &o, &f, wall_per_sim);
         Ok(())
     }
 
@@ -325,11 +355,22 @@ impl Model for WheelSoil {
     fn restore_state(&mut self, bytes: &[u8]) -> Result<(), String> {
         let saved: Option<Saved> =
             bincode::deserialize(bytes).map_err(|e| format!("model state is corrupt: {e}"))?;
-        self.active = match saved {
+        // A blob can decode and still hold what this model never makes (a
+        // rewritten payload behind a valid checksum): check before use, so
+        // the outputs after a restore stay finite.
+        let active = match saved {
             None => None,
-            Some(Saved::Bekker(s, filter)) => Some(Active { soil: Soil::Bekker(s), filter }),
-            Some(Saved::Dem(b, filter)) => Some(Active { soil: Soil::Dem(Box::new(dem::DemSoil::from_bytes(&b)?)), filter }),
+            Some(Saved::Bekker(s, filter)) => {
+                filter.check()?;
+                s.check()?;
+                Some(Active { soil: Soil::Bekker(s), filter })
+            }
+            Some(Saved::Dem(b, filter)) => {
+                filter.check()?;
+                Some(Active { soil: Soil::Dem(Box::new(dem::DemSoil::from_bytes(&b)?)), filter })
+            }
         };
+        self.active = active;
         Ok(())
     }
 }

@@ -1,11 +1,11 @@
 //! The one variable table of the wheel–soil FMU. `modelDescription.xml` is
-//! generated from it ([`crate::model_description`]), the FMI layer checks
+//! generated from it ([`crate::fmi2::model_description`]), the FMI layer checks
 //! every access against it, and the model reads and writes it through the
 //! typed handles generated with it (`values.real(WHEEL_LOAD)`).
 
-use crate::model::{Causality, EnumType, EnumVar, IntVar, ModelInfo, RealType, RealVar, Start, StrVar, Unit, VarType, Variable};
+use crate::fmi2::model::{Causality, EnumType, EnumVar, IntVar, ModelInfo, RealType, RealVar, Start, StrVar, Unit, VarType, Variable};
 #[cfg(test)]
-use crate::model::HandleKind;
+use crate::fmi2::model::HandleKind;
 pub use crate::scene::kinematics::Drive;
 
 /// modelIdentifier: names the shared library inside the FMU.
@@ -305,5 +305,33 @@ mod tests {
         }
         assert_eq!(Drive::try_from(2), Ok(Drive::Towed));
         assert_eq!(VerticalMode::try_from(2), Ok(VerticalMode::Position));
+    }
+
+    #[test]
+    fn committed_model_description_matches_the_variable_table() {
+        let generated = crate::fmi2::model_description::generate(&INFO);
+        let committed = include_str!("../../modelDescription/modelDescription.xml");
+        assert!(
+            generated == committed,
+            "modelDescription/modelDescription.xml is stale: run `cargo run --release --bin package-fmu -- --write-model-description`"
+        );
+    }
+
+    #[test]
+    fn model_description_has_the_schema_order_of_top_level_elements() {
+        let x = crate::fmi2::model_description::generate(&INFO);
+        let order = ["<CoSimulation", "<UnitDefinitions", "<TypeDefinitions", "<LogCategories",
+                     "<DefaultExperiment", "<ModelVariables", "<ModelStructure"];
+        let pos: Vec<usize> = order.iter().map(|t| x.find(t).unwrap_or_else(|| panic!("{t} missing"))).collect();
+        assert!(pos.windows(2).all(|w| w[0] < w[1]), "{pos:?}");
+        assert!(!x.contains("<InitialUnknowns/>"));
+    }
+
+    #[test]
+    fn value_references_are_unique() {
+        let mut vrs: Vec<u32> = VARIABLES.iter().map(|v| v.vr).collect();
+        vrs.sort();
+        vrs.dedup();
+        assert_eq!(vrs.len(), VARIABLES.len());
     }
 }

@@ -16,8 +16,8 @@
 use std::ffi::{CStr, CString};
 use std::os::raw::{c_char, c_int, c_void};
 use std::sync::Mutex;
-use wheelsoil::model::{Causality, VarType, Variable};
-use wheelsoil::variables::VARIABLES;
+use wheelsoil::fmi2::model::{Causality, VarType, Variable};
+use wheelsoil::soil::variables::VARIABLES;
 
 pub type Comp = *mut c_void;
 pub type Status = c_int;
@@ -195,7 +195,7 @@ pub unsafe extern "C" fn null_logger(
 }
 
 pub fn guid() -> CString {
-    CString::new(wheelsoil::fmi2::guid_of(&wheelsoil::variables::INFO)).unwrap()
+    CString::new(wheelsoil::fmi2::guid_of(&wheelsoil::soil::variables::INFO)).unwrap()
 }
 
 pub fn var(name: &str) -> &'static Variable {

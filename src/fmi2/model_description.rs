@@ -3,7 +3,7 @@
 //! DefaultExperiment, ModelVariables, ModelStructure. Generic: knows no physics.
 
 use crate::fmi2::{guid_of, LOG_CATEGORIES};
-use crate::model::{Causality, ModelInfo, Start, VarType};
+use super::model::{Causality, ModelInfo, Start, VarType};
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
 
@@ -191,38 +191,4 @@ pub fn generate(info: &ModelInfo) -> String {
     let mut s = String::from_utf8(w.0.into_inner()).expect("UTF-8");
     s.push('\n');
     s
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn committed_model_description_matches_the_variable_table() {
-        let generated = generate(&crate::variables::INFO);
-        let committed = include_str!("../modelDescription/modelDescription.xml");
-        assert!(
-            generated == committed,
-            "modelDescription/modelDescription.xml is stale: run `cargo run --release --bin wheelsoil -- model-description`"
-        );
-    }
-
-    #[test]
-    fn schema_order_of_top_level_elements() {
-        let x = generate(&crate::variables::INFO);
-        let order = ["<CoSimulation", "<UnitDefinitions", "<TypeDefinitions", "<LogCategories",
-                     "<DefaultExperiment", "<ModelVariables", "<ModelStructure"];
-        let pos: Vec<usize> = order.iter().map(|t| x.find(t).unwrap_or_else(|| panic!("{t} missing"))).collect();
-        assert!(pos.windows(2).all(|w| w[0] < w[1]), "{pos:?}");
-        assert!(!x.contains("<InitialUnknowns/>"));
-    }
-
-    #[test]
-    fn value_references_are_unique() {
-        let vars = crate::variables::VARIABLES;
-        let mut vrs: Vec<u32> = vars.iter().map(|v| v.vr).collect();
-        vrs.sort();
-        vrs.dedup();
-        assert_eq!(vrs.len(), vars.len());
-    }
 }

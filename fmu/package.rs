@@ -93,7 +93,10 @@ fn run(args: Args) -> Result<(), String> {
     Ok(())
 }
 
-fn add_dir(add: &mut dyn FnMut(&str, &[u8]) -> Result<(), String>, dir: &Path, prefix: &str) -> Result<(), String> {
+/// Adds one file (name inside the FMU, bytes) to the archive.
+type AddFile<'a> = dyn FnMut(&str, &[u8]) -> Result<(), String> + 'a;
+
+fn add_dir(add: &mut AddFile, dir: &Path, prefix: &str) -> Result<(), String> {
     let mut entries: Vec<_> = std::fs::read_dir(dir)
         .map_err(|e| format!("{}: {e}", dir.display()))?
         .filter_map(|e| e.ok())

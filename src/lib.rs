@@ -1,4 +1,10 @@
 #![warn(missing_docs)]
+// `!(x > 0.0)` is how this crate rejects NaN together with the out-of-range
+// values, on purpose; `partial_cmp` would hide that.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// The lane kernels and rigid-body loops index several arrays in lockstep by
+// one lane or sphere index; iterator chains over four zips read worse.
+#![allow(clippy::needless_range_loop)]
 //! Wheel–soil interaction as an FMI 2.0 Co-Simulation FMU.
 //!
 //! Layers, from the C boundary inwards:

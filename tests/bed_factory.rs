@@ -102,7 +102,8 @@ fn surface_is_level_at_zero() {
 fn bad_specs_are_refused_naming_the_field() {
     let ok = tiny(1);
     assert!(ok.validate().is_ok());
-    let cases: Vec<(fn(&mut BedSpec), &str)> = vec![
+    type Case = (fn(&mut BedSpec), &'static str);
+    let cases: Vec<Case> = vec![
         (|s| s.length = -1.0, "length = -1"),
         (|s| s.width = 0.0, "width = 0"),
         (|s| s.depth = f64::NAN, "depth = NaN"),

@@ -117,7 +117,7 @@ fn mixed_bed(threads_seed: u64, reorder_every: u32) -> World {
             for i in 0..nx {
                 let p = Vector3::new((i as f64 + 0.5) * h, (j as f64 + 0.5) * h, r + k as f64 * h) + Vector3::new(rnd(), rnd(), rnd()) * 0.1 * r;
                 let v = Vector3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 0.2;
-                let tpl = ((i + j + k) % 2) as usize;
+                let tpl = (i + j + k) % 2;
                 let q = UnitQuaternion::from_euler_angles(rnd() * 3.0, rnd() * 3.0, rnd() * 3.0);
                 w.add_body(tpl, p, v, q, zero()).unwrap();
             }

@@ -297,7 +297,7 @@ fn sphere_around_wheel_rim_feels_smooth_surface() {
 }
 
 fn sorted(mut cs: Vec<SurfaceContact>) -> Vec<SurfaceContact> {
-    cs.sort_by(|a, b| a.feature.cmp(&b.feature));
+    cs.sort_by_key(|c| c.feature);
     cs
 }
 

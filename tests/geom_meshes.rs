@@ -101,7 +101,7 @@ fn bad_input_is_rejected_with_clear_errors() {
     assert!(matches!(e, StlError::Parse { line: 4, .. }), "{e}");
     let two = "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\nendfacet\nendsolid x\n";
     assert!(matches!(read_stl(two.as_bytes()), Err(StlError::Parse { .. })));
-    let mut truncated = vec![0u8; 84];
+    let mut truncated = [0u8; 84];
     truncated[80] = 5;
     assert!(matches!(read_stl(&truncated[..]), Err(StlError::Truncated { .. })));
 }

@@ -37,8 +37,11 @@ pub struct MakeOptions<'a> {
     /// Call `on_frame` every this many steps while settling and relaxing (0: never).
     pub frame_every: usize,
     /// Receives (stage name, world) for VTK frames.
-    pub on_frame: Option<Box<dyn FnMut(&str, &World) + 'a>>,
+    pub on_frame: Option<FrameSink<'a>>,
 }
+
+/// Receives (stage name, world) for VTK frames.
+pub type FrameSink<'a> = Box<dyn FnMut(&str, &World) + 'a>;
 
 /// A small deterministic generator (SplitMix64), so beds do not depend on the
 /// version of any random-number crate.

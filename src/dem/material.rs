@@ -252,7 +252,8 @@ mod tests {
     #[test]
     fn bad_fields_are_named() {
         let base = Material::resolve("1111").unwrap();
-        let cases: Vec<(fn(&mut Material), &str)> = vec![
+        type Case = (fn(&mut Material), &'static str);
+        let cases: Vec<Case> = vec![
             (|m| m.shear_modulus = -1.0, "shear_modulus = -1"),
             (|m| m.poisson = 0.5, "poisson = 0.5"),
             (|m| m.poisson = -1.2, "poisson = -1.2"),

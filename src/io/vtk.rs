@@ -49,7 +49,7 @@ pub fn points(points: &[Vector3<f64>], fields: &[Field], title: &str) -> Result<
             }
             Field::Vector(name, v) => {
                 check(name, v.len(), n)?;
-                write!(out, "VECTORS {name} float\n").unwrap();
+                writeln!(out, "VECTORS {name} float").unwrap();
                 for p in v.iter() {
                     for k in 0..3 {
                         be_f32(&mut out, p[k]);

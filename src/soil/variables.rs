@@ -16,6 +16,8 @@ const OMEGA0: f64 = 0.0976 / 0.26745;
 /// Travel speed at the paper's 21.6 % slip with v_c = 0.0976 m/s.
 const V0: f64 = 0.0976 * (1.0 - 0.216);
 
+// One argument per field of `Variable`: the table reads as rows.
+#[allow(clippy::too_many_arguments)]
 const fn v(
     name: &'static str,
     vr: u32,

@@ -31,7 +31,12 @@ fn run() -> Result<(), String> {
     let line = TemplateSpec::default();
     let target = line.template(1.0)?.volume;
     let sphere = 4.0 / 3.0 * std::f64::consts::PI * line.radius.powi(3);
-    println!("default template: {} spheres, distance {} r, union volume {target:.5e} m3 = {:.4} sphere volumes", line.spheres, line.distance, target / sphere);
+    println!(
+        "default template: {} spheres, distance {} r, union volume {target:.5e} m3 = {:.4} sphere volumes",
+        line.spheres,
+        line.distance,
+        target / sphere
+    );
     for shape in Shape::ALL {
         let t = if shape == Shape::Line { line.clone() } else { line.with_volume(shape, target)? };
         let c = t.template_shaped(shape, 1.0)?;

@@ -49,13 +49,24 @@ const R: f64 = 0.0095;
 fn templates(mat: &Material) -> Vec<ClumpTemplate> {
     vec![
         ClumpTemplate::sphere(R, mat.density).unwrap(),
-        ClumpTemplate::new(&[(Vector3::new(-0.35 * R, 0.0, 0.0), R), (Vector3::new(0.35 * R, 0.0, 0.0), R)], mat.density).unwrap(),
+        ClumpTemplate::new(
+            &[(Vector3::new(-0.35 * R, 0.0, 0.0), R), (Vector3::new(0.35 * R, 0.0, 0.0), R)],
+            mat.density,
+        )
+        .unwrap(),
     ]
 }
 
 /// `n` lattice sites in the box with spacing ≥ `min_gap` (the largest spacing
 /// that still gives n sites), jittered by the free space; returns the sites.
-fn lattice(n: usize, lo: Vector3<f64>, hi: Vector3<f64>, body_r: f64, min_gap: f64, rng: &mut Lcg) -> Vec<Vector3<f64>> {
+fn lattice(
+    n: usize,
+    lo: Vector3<f64>,
+    hi: Vector3<f64>,
+    body_r: f64,
+    min_gap: f64,
+    rng: &mut Lcg,
+) -> Vec<Vector3<f64>> {
     let ext = hi - lo - Vector3::repeat(2.0 * body_r);
     let count = |s: f64| {
         let c = |l: f64| (l / s).floor() as usize + 1;
@@ -89,7 +100,8 @@ fn scene(n: usize, clumps: bool, xscale: f64, fill_z: f64, gap: f64) -> World {
     // LIGGGHTS' neighbor skin in the peer input.
     cfg.skin = Some(0.004);
     let lx = 1.2 * xscale;
-    cfg.domain = Domain { lo: Vector3::new(0.0, -0.24, 0.0), hi: Vector3::new(lx, 0.24, 0.6), periodic: [false, false] };
+    cfg.domain =
+        Domain { lo: Vector3::new(0.0, -0.24, 0.0), hi: Vector3::new(lx, 0.24, 0.6), periodic: [false, false] };
     let mut w = World::new(cfg).unwrap();
     for (p, nrm) in [
         (Vector3::new(0.0, 0.0, 0.0), Vector3::x()),
@@ -102,7 +114,8 @@ fn scene(n: usize, clumps: bool, xscale: f64, fill_z: f64, gap: f64) -> World {
     }
     let mut rng = Lcg(32452867);
     let body_r = if clumps { 1.35 * R } else { R };
-    let sites = lattice(n, Vector3::new(0.0, -0.24, 0.0), Vector3::new(lx, 0.24, fill_z), body_r, 2.0 * body_r * gap, &mut rng);
+    let sites =
+        lattice(n, Vector3::new(0.0, -0.24, 0.0), Vector3::new(lx, 0.24, fill_z), body_r, 2.0 * body_r * gap, &mut rng);
     for p in sites {
         let q = if clumps {
             UnitQuaternion::from_euler_angles(rng.next() * 6.3, rng.next() * 6.3, rng.next() * 6.3)
@@ -183,7 +196,11 @@ fn main() {
         let us = 1e6 * wall / (args.steps as f64 * ns as f64);
         let zmax = w.particles().s_pos.iter().map(|p| p.z).fold(0.0, f64::max);
         let zmean = w.particles().s_pos.iter().map(|p| p.z).sum::<f64>() / ns as f64;
-        println!("fill-and-settle: {} bodies, {ns} spheres, {} steps, {wall:.2} s", w.particles().n_bodies(), args.steps);
+        println!(
+            "fill-and-settle: {} bodies, {ns} spheres, {} steps, {wall:.2} s",
+            w.particles().n_bodies(),
+            args.steps
+        );
         println!("  {ms:.3} ms/step, {us:.4} us per sphere-step; z_max {zmax:.3} m, mean z {zmean:.3} m");
         println!("  stages: {}", split(&total));
         println!(
@@ -218,7 +235,10 @@ fn main() {
                     1e3 * wall / args.sweep_steps as f64,
                     split(w.timers())
                 );
-                println!("RESULT kind=sweep_{} threads={threads} spheres={ns} us_per_particle_step={us:.5}", if clumps { "clumps" } else { "spheres" });
+                println!(
+                    "RESULT kind=sweep_{} threads={threads} spheres={ns} us_per_particle_step={us:.5}",
+                    if clumps { "clumps" } else { "spheres" }
+                );
             }
         }
     }

@@ -86,7 +86,13 @@ fn main() -> Result<(), String> {
                 }
                 pb.inc(1);
                 if !std::io::stderr().is_terminal() && k % 100 == 99 {
-                    eprintln!("{mat} beta {beta_deg}: t = {:.2} s, wall {:.0} s, Fz {:.0} N, DBP {:.0} N", (k + 1) as f64 * h, t1.elapsed().as_secs_f64(), o.force[2], o.drawbar_pull);
+                    eprintln!(
+                        "{mat} beta {beta_deg}: t = {:.2} s, wall {:.0} s, Fz {:.0} N, DBP {:.0} N",
+                        (k + 1) as f64 * h,
+                        t1.elapsed().as_secs_f64(),
+                        o.force[2],
+                        o.drawbar_pull
+                    );
                 }
             }
             pb.finish_and_clear();
@@ -94,10 +100,17 @@ fn main() -> Result<(), String> {
             let m = win.len() as f64;
             let mean = |f: &dyn Fn(&Outputs) -> f64| win.iter().map(f).sum::<f64>() / m;
             let row = [
-                mean(&|o| o.force[0]), mean(&|o| o.force[1]), mean(&|o| o.force[2]),
-                mean(&|o| o.moment[0]), mean(&|o| o.moment[1]), mean(&|o| o.moment[2]),
-                mean(&|o| o.drawbar_pull), mean(&|o| o.side_force), mean(&|o| o.sinkage),
-                mean(&|o| o.gross_traction), mean(&|o| o.active as f64),
+                mean(&|o| o.force[0]),
+                mean(&|o| o.force[1]),
+                mean(&|o| o.force[2]),
+                mean(&|o| o.moment[0]),
+                mean(&|o| o.moment[1]),
+                mean(&|o| o.moment[2]),
+                mean(&|o| o.drawbar_pull),
+                mean(&|o| o.side_force),
+                mean(&|o| o.sinkage),
+                mean(&|o| o.gross_traction),
+                mean(&|o| o.active as f64),
             ];
             let p = BekkerParams::preset(mat)?;
             let bj = evaluate_load(&p, &Wheel { radius: r, width: cfg.width }, cfg.load, a.slip, beta)?;
@@ -105,15 +118,25 @@ fn main() -> Result<(), String> {
         }
     }
     println!("paper scene: slip {}, rim speed {} m/s, {} s simulated, mean over the last {} s, spheres {} mm, active zone {}", a.slip, a.vc, a.time, a.window, 1000.0 * a.radius, if a.zone > 0.0 { format!("{} r", a.zone) } else { "off".into() });
-    println!("{:>5} {:>5} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}",
-             "mat", "beta", "Fx", "Fy", "Fz", "Mx", "My", "Mz", "DBP", "Fside", "sink[mm]", "GTE", "active", "wall[s]");
+    println!(
+        "{:>5} {:>5} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}",
+        "mat", "beta", "Fx", "Fy", "Fz", "Mx", "My", "Mz", "DBP", "Fside", "sink[mm]", "GTE", "active", "wall[s]"
+    );
     for (mat, beta, r, wall, _dt, _n, _) in &rows {
         println!("{:>5} {:>5} {:>8.1} {:>8.1} {:>8.1} {:>8.2} {:>8.2} {:>8.2} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.0} {:>9.0}",
                  mat, beta, r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], 1000.0 * r[8], r[9], r[10], wall);
     }
     println!("Bekker/Janosi (Table 4) at the same slip and side slip:");
     for (mat, beta, _, _, _, _, bj) in &rows {
-        println!("{:>5} {:>5} DBP {:>8.1} side {:>8.1} sink[mm] {:>6.1} GTE {:>8.1}", mat, beta, bj.drawbar_pull, bj.side_force, 1000.0 * bj.sinkage, bj.gross_traction);
+        println!(
+            "{:>5} {:>5} DBP {:>8.1} side {:>8.1} sink[mm] {:>6.1} GTE {:>8.1}",
+            mat,
+            beta,
+            bj.drawbar_pull,
+            bj.side_force,
+            1000.0 * bj.sinkage,
+            bj.gross_traction
+        );
     }
     println!("Sanity (Wong–Reece estimates, docs/modelling.md): sinkage 40–50 mm, DBP/W ≈ 0.07 at 0 % slip to 0.35 at 55 %, |lateral|/W ≈ 0.1–0.4 at 3–12°");
     for (mat, beta, r, _, _, _, _) in &rows {

@@ -60,25 +60,40 @@ fn main() -> Result<(), String> {
     let beta = if a.lateral { 12f64.to_radians() } else { 0.0 };
     let inp = Inputs { v_travel: inp.v_travel / beta.cos(), beta, ..inp };
     let variants: Vec<Variant> = if a.lateral {
+        vec![("width 0.30 m, 12°", Box::new(|_, _| {})), ("width 0.48 m, 12°", Box::new(|s, _| s.width = 0.48))]
+    } else {
         vec![
-            ("width 0.30 m, 12°", Box::new(|_, _| {})),
-            ("width 0.48 m, 12°", Box::new(|s, _| s.width = 0.48)),
+            ("base", Box::new(|_, _| {})),
+            ("zone off (whole bed)", Box::new(|_, c| c.active_zone = f64::INFINITY)),
+            ("zone 1.25 r", Box::new(|_, c| c.active_zone = 1.25)),
+            ("zone 3.5 r", Box::new(|_, c| c.active_zone = 3.5)),
+            ("dt 0.1 dt_R", Box::new(|_, c| c.dt_fraction = 0.1)),
+            ("dt 0.3 dt_R", Box::new(|_, c| c.dt_fraction = 0.3)),
+            ("spheres 20 mm", Box::new(|s, _| s.template.radius = 0.020)),
+            ("spheres 12 mm", Box::new(|s, _| s.template.radius = 0.012)),
+            ("depth 0.10 m", Box::new(|s, _| s.depth = 0.10)),
+            ("depth 0.20 m", Box::new(|s, _| s.depth = 0.20)),
         ]
-    } else { vec![
-        ("base", Box::new(|_, _| {})),
-        ("zone off (whole bed)", Box::new(|_, c| c.active_zone = f64::INFINITY)),
-        ("zone 1.25 r", Box::new(|_, c| c.active_zone = 1.25)),
-        ("zone 3.5 r", Box::new(|_, c| c.active_zone = 3.5)),
-        ("dt 0.1 dt_R", Box::new(|_, c| c.dt_fraction = 0.1)),
-        ("dt 0.3 dt_R", Box::new(|_, c| c.dt_fraction = 0.3)),
-        ("spheres 20 mm", Box::new(|s, _| s.template.radius = 0.020)),
-        ("spheres 12 mm", Box::new(|s, _| s.template.radius = 0.012)),
-        ("depth 0.10 m", Box::new(|s, _| s.depth = 0.10)),
-        ("depth 0.20 m", Box::new(|s, _| s.depth = 0.20)),
-    ] };
+    };
     println!("scene: wheel D = {} m, W = {} N, slip {slip}, rim speed {vc} m/s, material {}, {t_end} s run, mean over the last {window} s", base_cfg.diameter, base_cfg.load, a.material);
-    println!("{:<22} {:>7} {:>8} {:>9} {:>7} {:>8} {:>8} {:>7} {:>8} {:>7} {:>8} {:>8} {:>8} {:>8} {:>8}",
-             "variant", "parts", "active", "DBP[N]", "±sem", "GTE[N]", "Fz[N]", "sink[mm]", "wall[s]", "dDBP%", "dsink%", "speedup", "Fside[N]", "Mx[Nm]", "Mz[Nm]");
+    println!(
+        "{:<22} {:>7} {:>8} {:>9} {:>7} {:>8} {:>8} {:>7} {:>8} {:>7} {:>8} {:>8} {:>8} {:>8} {:>8}",
+        "variant",
+        "parts",
+        "active",
+        "DBP[N]",
+        "±sem",
+        "GTE[N]",
+        "Fz[N]",
+        "sink[mm]",
+        "wall[s]",
+        "dDBP%",
+        "dsink%",
+        "speedup",
+        "Fside[N]",
+        "Mx[Nm]",
+        "Mz[Nm]"
+    );
     let mut base: Option<SteadyResult> = None;
     for (name, f) in &variants {
         let mut spec = base_spec.clone();
@@ -104,6 +119,21 @@ fn main() -> Result<(), String> {
     }
     let p = BekkerParams::preset(&a.material)?;
     let o = evaluate_load(&p, &Wheel { radius: r, width: base_cfg.width }, base_cfg.load, slip, beta)?;
-    println!("{:<22} {:>7} {:>8} {:>9.1} {:>7} {:>8.1} {:>8.1} {:>7.1} {:>8} {:>7} {:>8} {:>8} {:>8.1}", "bekker_janosi (Tab. 4)", "-", "-", o.drawbar_pull, "-", o.gross_traction, o.fz, 1000.0 * o.sinkage, "", "", "", "", o.side_force);
+    println!(
+        "{:<22} {:>7} {:>8} {:>9.1} {:>7} {:>8.1} {:>8.1} {:>7.1} {:>8} {:>7} {:>8} {:>8} {:>8.1}",
+        "bekker_janosi (Tab. 4)",
+        "-",
+        "-",
+        o.drawbar_pull,
+        "-",
+        o.gross_traction,
+        o.fz,
+        1000.0 * o.sinkage,
+        "",
+        "",
+        "",
+        "",
+        o.side_force
+    );
     Ok(())
 }

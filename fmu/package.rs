@@ -80,7 +80,12 @@ fn run(args: Args) -> Result<(), String> {
     let cache = wheelsoil::bed::default_cache_dir();
     let (bed, _) = wheelsoil::bed::load_or_make(&spec, &cache, &mut |_, _| {})?;
     let name = wheelsoil::soil::dem::prebuilt_bed_name(&spec);
-    let bytes = wheelsoil::io::container::encode(wheelsoil::bed::BED_KIND, wheelsoil::bed::BED_FORMAT_VERSION, &spec.key(), &bed)?;
+    let bytes = wheelsoil::io::container::encode(
+        wheelsoil::bed::BED_KIND,
+        wheelsoil::bed::BED_FORMAT_VERSION,
+        &spec.key(),
+        &bed,
+    )?;
     add(&format!("resources/beds/{}", name.display()), &bytes)?;
     let readme = std::fs::read_to_string(root.join("README.md")).unwrap_or_default();
     let html = format!(
@@ -97,10 +102,8 @@ fn run(args: Args) -> Result<(), String> {
 type AddFile<'a> = dyn FnMut(&str, &[u8]) -> Result<(), String> + 'a;
 
 fn add_dir(add: &mut AddFile, dir: &Path, prefix: &str) -> Result<(), String> {
-    let mut entries: Vec<_> = std::fs::read_dir(dir)
-        .map_err(|e| format!("{}: {e}", dir.display()))?
-        .filter_map(|e| e.ok())
-        .collect();
+    let mut entries: Vec<_> =
+        std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?.filter_map(|e| e.ok()).collect();
     entries.sort_by_key(|e| e.file_name());
     for e in entries {
         let p = e.path();

@@ -190,7 +190,11 @@ impl Progress {
     fn new(quiet: bool) -> Self {
         let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
             let b = ProgressBar::new(1000);
-            b.set_style(ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {percent:>3}% {msg}").unwrap().progress_chars("=> "));
+            b.set_style(
+                ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {percent:>3}% {msg}")
+                    .unwrap()
+                    .progress_chars("=> "),
+            );
             b
         });
         Progress { bar, quiet, stage: String::new() }
@@ -297,7 +301,10 @@ fn run(cli: Cli) -> Result<(), String> {
                     let r = bed::repose::run(&spec, &mut |m, f| p.update(m, f))?;
                     p.finish();
                     println!("repose material = {m}");
-                    println!("  test             = lifted cylinder, D = {} m, fill {} m, lift {} m/s", spec.diameter, spec.fill_height, spec.lift_speed);
+                    println!(
+                        "  test             = lifted cylinder, D = {} m, fill {} m, lift {} m/s",
+                        spec.diameter, spec.fill_height, spec.lift_speed
+                    );
                     println!(
                         "  template         = {} {} spheres, r = {} m, distance {} r, volume {:.4e} m3",
                         spec.shape.name(),
@@ -344,7 +351,11 @@ fn run(cli: Cli) -> Result<(), String> {
 
 fn with_threads(threads: Option<usize>, f: impl FnOnce() -> Result<(), String> + Send) -> Result<(), String> {
     match threads {
-        Some(n) => rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(|e| format!("threads = {n}: {e}"))?.install(f),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| format!("threads = {n}: {e}"))?
+            .install(f),
         None => f(),
     }
 }
@@ -384,7 +395,8 @@ fn bed_cmd(
                     let path = d.join(format!("frame-{frame:05}.vtk"));
                     frame += 1;
                     let title = format!("{stage} t = {:.4} s", w.time());
-                    if let Err(e) = bed::vtk::world_points(w, &title).and_then(|b| wheelsoil::io::vtk::write(&path, &b)) {
+                    if let Err(e) = bed::vtk::world_points(w, &title).and_then(|b| wheelsoil::io::vtk::write(&path, &b))
+                    {
                         eprintln!("warning: {e}");
                     }
                 }) as Box<dyn FnMut(&str, &wheelsoil::dem::World)>
@@ -404,7 +416,9 @@ fn bed_cmd(
         let how = match outcome {
             CacheOutcome::Loaded(path) => format!("loaded from cache {}", path.display()),
             CacheOutcome::Made(path, None) => format!("made and cached in {}", path.display()),
-            CacheOutcome::Made(path, Some(why)) => format!("made and cached in {} (cached file refused: {why})", path.display()),
+            CacheOutcome::Made(path, Some(why)) => {
+                format!("made and cached in {} (cached file refused: {why})", path.display())
+            }
         };
         (bed, how)
     };
@@ -413,7 +427,10 @@ fn bed_cmd(
     let s = &bed.stats;
     let t = &bed.spec.template;
     println!("bed {how}");
-    println!("  box              = {} x {} m, soil depth {} m, {} blocks, side walls {}", spec.length, spec.width, spec.depth, spec.blocks, spec.side_walls);
+    println!(
+        "  box              = {} x {} m, soil depth {} m, {} blocks, side walls {}",
+        spec.length, spec.width, spec.depth, spec.blocks, spec.side_walls
+    );
     println!(
         "  template         = {} {} spheres, r = {} m, distance {} r, volume {:.4e} m3",
         shape.name(),
@@ -447,7 +464,9 @@ fn bed_cmd(
 
 fn print_log(log: &bed::FactoryLog) {
     println!("factory: inserted {} in the block", log.inserted);
-    for (name, r) in [("block settle", &log.block), ("relax bin", &log.relax_bin), ("relax trimmed", &log.relax_trimmed)] {
+    for (name, r) in
+        [("block settle", &log.block), ("relax bin", &log.relax_bin), ("relax trimmed", &log.relax_trimmed)]
+    {
         if let Some(r) = r {
             println!(
                 "  {name:<14}: {:.3} s simulated, {} steps, KE/particle {:.2e} J, {}, {:.1} s wall",

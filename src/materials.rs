@@ -44,20 +44,14 @@ impl MaterialFile {
                 current = Some(name.to_string());
                 continue;
             }
-            let (k, v) = line
-                .split_once('=')
-                .ok_or_else(|| format!("line {}: expected `key = value`, got `{line}`", no + 1))?;
+            let (k, v) =
+                line.split_once('=').ok_or_else(|| format!("line {}: expected `key = value`, got `{line}`", no + 1))?;
             let k = k.trim();
-            let v: f64 = v
-                .trim()
-                .parse()
-                .map_err(|_| format!("line {}: `{}` is not a number", no + 1, v.trim()))?;
+            let v: f64 = v.trim().parse().map_err(|_| format!("line {}: `{}` is not a number", no + 1, v.trim()))?;
             if !v.is_finite() {
                 return Err(format!("line {}: {k} = {v} is not finite", no + 1));
             }
-            let sec = current
-                .as_ref()
-                .ok_or_else(|| format!("line {}: `{k}` before any [section]", no + 1))?;
+            let sec = current.as_ref().ok_or_else(|| format!("line {}: `{k}` before any [section]", no + 1))?;
             let s = out.sections.get_mut(sec).expect("section exists");
             if s.insert(k.to_string(), v).is_some() {
                 return Err(format!("line {}: key `{k}` appears twice in [{sec}]", no + 1));
@@ -99,20 +93,16 @@ impl MaterialFile {
                 let (n, s) = file.sections.into_iter().next().expect("one section");
                 Ok((n, s))
             }
-            None => Err(format!(
-                "material file {path} has {} sections; name one as `{path}#name`",
-                file.sections.len()
-            )),
+            None => {
+                Err(format!("material file {path} has {} sections; name one as `{path}#name`", file.sections.len()))
+            }
         }
     }
 }
 
 /// Read a required key of a section, naming the material and key when missing.
 pub fn get(section: &Section, material: &str, key: &str) -> Result<f64, String> {
-    section
-        .get(key)
-        .copied()
-        .ok_or_else(|| format!("material `{material}` has no `{key}`"))
+    section.get(key).copied().ok_or_else(|| format!("material `{material}` has no `{key}`"))
 }
 
 #[cfg(test)]

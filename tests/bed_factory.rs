@@ -43,10 +43,8 @@ fn replicated_block_adds_no_overlap_at_the_seams() {
     // The block's own largest overlap, through its periodic boundary.
     assert!(rep.max_overlap > 0.0 && rep.max_overlap < 0.1, "block overlap {}", rep.max_overlap);
     // Bodies that straddle the periodic boundary: the seams are not trivially empty.
-    let straddling = block
-        .iter()
-        .filter(|b| b.spheres(&tpl).iter().any(|(c, r)| c.x - r < 0.0 || c.x + r > lb))
-        .count();
+    let straddling =
+        block.iter().filter(|b| b.spheres(&tpl).iter().any(|(c, r)| c.x - r < 0.0 || c.x + r > lb)).count();
     assert!(straddling > 5, "only {straddling} bodies cross the periodic boundary");
     let all = bed::replicate(&block, lb, spec.blocks);
     assert_eq!(all.len(), 3 * block.len());
@@ -83,13 +81,22 @@ fn surface_is_level_at_zero() {
     let r = b.spec.template.radius;
     let top = b.bodies.iter().map(|x| x.top(&b.templates)).fold(f64::NEG_INFINITY, f64::max);
     assert!(top <= 0.0, "a body reaches z = {top} > 0");
-    assert!(b.stats.surface_mean <= 0.0 && b.stats.surface_mean > -r, "mean column top {} m (radius {r})", b.stats.surface_mean);
+    assert!(
+        b.stats.surface_mean <= 0.0 && b.stats.surface_mean > -r,
+        "mean column top {} m (radius {r})",
+        b.stats.surface_mean
+    );
     // Level: the column tops scatter by less than a particle length.
     assert!(b.stats.surface_std < 2.0 * r, "surface std {}", b.stats.surface_std);
     // Everything inside the bin.
     for x in &b.bodies {
         for (c, rs) in x.spheres(&b.templates) {
-            assert!(c.z - rs > -b.spec.depth - 0.1 * rs && c.x > -rs && c.x < b.spec.length + rs && c.y.abs() < 0.5 * b.spec.width + 0.1 * rs);
+            assert!(
+                c.z - rs > -b.spec.depth - 0.1 * rs
+                    && c.x > -rs
+                    && c.x < b.spec.length + rs
+                    && c.y.abs() < 0.5 * b.spec.width + 0.1 * rs
+            );
         }
     }
     assert!(b.stats.max_overlap_ratio < 0.1, "overlap {}", b.stats.max_overlap_ratio);
@@ -159,7 +166,11 @@ fn bed_world_holds_the_bed_at_rest() {
     let t0: Vec<BedBody> = (0..b.bodies.len() as u32)
         .map(|t| {
             let k = w.body(t);
-            BedBody { template: 0, pos: [k.pos.x, k.pos.y, k.pos.z], orient: [k.orient.w, k.orient.i, k.orient.j, k.orient.k] }
+            BedBody {
+                template: 0,
+                pos: [k.pos.x, k.pos.y, k.pos.z],
+                orient: [k.orient.w, k.orient.i, k.orient.j, k.orient.k],
+            }
         })
         .collect();
     assert!(t0 == b.bodies, "the world does not hold the bed's bodies bitwise");

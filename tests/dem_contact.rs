@@ -38,8 +38,24 @@ fn sphere_pair(mat: Material, r: f64, v: f64, dt: f64) -> (f64, f64, f64, f64) {
     cfg.dt = Some(dt);
     let mut w = World::new(cfg).unwrap();
     let gap = 0.5 * v * dt * 10.0;
-    let a = w.add_body(0, Vector3::new(-r - gap, 0.0, 0.0), Vector3::new(0.5 * v, 0.0, 0.0), UnitQuaternion::identity(), zero()).unwrap();
-    let b = w.add_body(0, Vector3::new(r + gap, 0.0, 0.0), Vector3::new(-0.5 * v, 0.0, 0.0), UnitQuaternion::identity(), zero()).unwrap();
+    let a = w
+        .add_body(
+            0,
+            Vector3::new(-r - gap, 0.0, 0.0),
+            Vector3::new(0.5 * v, 0.0, 0.0),
+            UnitQuaternion::identity(),
+            zero(),
+        )
+        .unwrap();
+    let b = w
+        .add_body(
+            0,
+            Vector3::new(r + gap, 0.0, 0.0),
+            Vector3::new(-0.5 * v, 0.0, 0.0),
+            UnitQuaternion::identity(),
+            zero(),
+        )
+        .unwrap();
     let sep = |w: &World| w.body(b).pos.x - w.body(a).pos.x;
     let (mut dmax, mut fmax) = (0.0f64, 0.0f64);
     let (mut t_in, mut t_out) = (None, None);
@@ -194,7 +210,15 @@ fn rolling_friction_decelerates_as_type_a_predicts() {
     let d_eq = (m * 9.81 / (4.0 / 3.0 * e_star * r.sqrt())).powf(2.0 / 3.0);
     let a = r - d_eq;
     let v0 = 1.0;
-    let s = w.add_body(0, Vector3::new(0.0, 0.0, a), Vector3::new(v0, 0.0, 0.0), UnitQuaternion::identity(), Vector3::new(0.0, v0 / a, 0.0)).unwrap();
+    let s = w
+        .add_body(
+            0,
+            Vector3::new(0.0, 0.0, a),
+            Vector3::new(v0, 0.0, 0.0),
+            UnitQuaternion::identity(),
+            Vector3::new(0.0, v0 / a, 0.0),
+        )
+        .unwrap();
     let dt = w.dt();
     let vel_at = |w: &mut World, t: f64| {
         while w.time() < t - 0.5 * dt {

@@ -13,7 +13,15 @@ fn impact(floor: Box<dyn GeometryBody>) -> (Vector3<f64>, Vector3<f64>, Vector3<
     cfg.gravity = Vector3::zeros();
     let mut w = World::new(cfg).unwrap();
     let g = w.add_geometry(floor);
-    let s = w.add_body(0, Vector3::new(0.31, 0.02, r + 1e-4), Vector3::new(0.8, 0.1, -0.5), UnitQuaternion::identity(), Vector3::zeros()).unwrap();
+    let s = w
+        .add_body(
+            0,
+            Vector3::new(0.31, 0.02, r + 1e-4),
+            Vector3::new(0.8, 0.1, -0.5),
+            UnitQuaternion::identity(),
+            Vector3::zeros(),
+        )
+        .unwrap();
     let mut peak = Vector3::zeros();
     for _ in 0..400 {
         w.step();

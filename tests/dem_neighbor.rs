@@ -27,7 +27,13 @@ fn check(extent: Vector3<f64>, periodic: [bool; 2], n: usize, seed: u64) {
     let lo = Vector3::new(-0.1, 0.2, 0.0);
     for _ in 0..n {
         let x = lo + Vector3::new(g.next() * extent.x, g.next() * extent.y, g.next() * extent.z);
-        let kin = BodyKin { pos: x, vel: Vector3::zeros(), angmom: Vector3::zeros(), omega: Vector3::zeros(), orient: UnitQuaternion::identity() };
+        let kin = BodyKin {
+            pos: x,
+            vel: Vector3::zeros(),
+            angmom: Vector3::zeros(),
+            omega: Vector3::zeros(),
+            orient: UnitQuaternion::identity(),
+        };
         p.push(&templates, (g.next() < 0.3) as u32, kin);
     }
     let dom = Domain { lo, hi: lo + extent, periodic };
@@ -49,15 +55,23 @@ fn check(extent: Vector3<f64>, periodic: [bool; 2], n: usize, seed: u64) {
     assert!(want.len() > n, "the test needs a dense set: {} pairs for {n} spheres", want.len());
     let missing: Vec<_> = want.difference(&got).take(5).collect();
     let extra: Vec<_> = got.difference(&want).take(5).collect();
-    assert!(missing.is_empty() && extra.is_empty(), "box {extent:?} periodic {periodic:?}: missing {missing:?}, extra {extra:?}");
+    assert!(
+        missing.is_empty() && extra.is_empty(),
+        "box {extent:?} periodic {periodic:?}: missing {missing:?}, extra {extra:?}"
+    );
 }
 
 #[test]
 fn verlet_list_equals_brute_force_in_boxes_of_every_shape() {
     // Longest along x, along y, along z, and a cube; closed and periodic.
-    for (k, ext) in [Vector3::new(0.6, 0.08, 0.05), Vector3::new(0.07, 0.5, 0.06), Vector3::new(0.06, 0.08, 0.45), Vector3::new(0.12, 0.12, 0.12)]
-        .into_iter()
-        .enumerate()
+    for (k, ext) in [
+        Vector3::new(0.6, 0.08, 0.05),
+        Vector3::new(0.07, 0.5, 0.06),
+        Vector3::new(0.06, 0.08, 0.45),
+        Vector3::new(0.12, 0.12, 0.12),
+    ]
+    .into_iter()
+    .enumerate()
     {
         for periodic in [[false, false], [true, false], [true, true]] {
             check(ext, periodic, 1500, 11 + k as u64);

@@ -33,7 +33,15 @@ fn asymmetric_clump_spinning_freely_conserves_energy_and_momentum() {
     let mut cfg = WorldConfig::new(mat, vec![t]);
     cfg.gravity = zero();
     let mut w = World::new(cfg).unwrap();
-    let b = w.add_body(0, zero(), Vector3::new(0.01, 0.0, 0.0), UnitQuaternion::from_euler_angles(0.3, -0.2, 0.9), Vector3::new(8.0, -5.0, 12.0)).unwrap();
+    let b = w
+        .add_body(
+            0,
+            zero(),
+            Vector3::new(0.01, 0.0, 0.0),
+            UnitQuaternion::from_euler_angles(0.3, -0.2, 0.9),
+            Vector3::new(8.0, -5.0, 12.0),
+        )
+        .unwrap();
     let l0 = w.body(b).angmom;
     let e0 = w.kinetic_energy();
     let mut emax = 0.0f64;
@@ -115,7 +123,8 @@ fn mixed_bed(threads_seed: u64, reorder_every: u32) -> World {
     for k in 0..14 {
         for j in 0..ny {
             for i in 0..nx {
-                let p = Vector3::new((i as f64 + 0.5) * h, (j as f64 + 0.5) * h, r + k as f64 * h) + Vector3::new(rnd(), rnd(), rnd()) * 0.1 * r;
+                let p = Vector3::new((i as f64 + 0.5) * h, (j as f64 + 0.5) * h, r + k as f64 * h)
+                    + Vector3::new(rnd(), rnd(), rnd()) * 0.1 * r;
                 let v = Vector3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 0.2;
                 let tpl = (i + j + k) % 2;
                 let q = UnitQuaternion::from_euler_angles(rnd() * 3.0, rnd() * 3.0, rnd() * 3.0);
@@ -187,7 +196,15 @@ fn sliding_pair(force_events: bool) -> Vec<Vector3<f64>> {
         w.add_body(0, Vector3::new(1.0, 0.1 * k as f64, 0.0), zero(), UnitQuaternion::identity(), zero()).unwrap();
     }
     let a = w.add_body(0, zero(), zero(), UnitQuaternion::identity(), zero()).unwrap();
-    let b = w.add_body(0, Vector3::new(2.0 * r - 1e-5, 0.0, 0.0), Vector3::new(0.0, 0.3, 0.0), UnitQuaternion::identity(), zero()).unwrap();
+    let b = w
+        .add_body(
+            0,
+            Vector3::new(2.0 * r - 1e-5, 0.0, 0.0),
+            Vector3::new(0.0, 0.3, 0.0),
+            UnitQuaternion::identity(),
+            zero(),
+        )
+        .unwrap();
     for k in 0..6 {
         w.set_active(k, false);
     }
@@ -236,7 +253,8 @@ fn frozen_particles_are_not_integrated_but_push() {
     cfg.gravity = Vector3::new(0.0, 0.0, -9.81);
     let mut w = World::new(cfg).unwrap();
     let base = w.add_body(0, zero(), zero(), UnitQuaternion::identity(), zero()).unwrap();
-    let top = w.add_body(0, Vector3::new(0.0, 0.0, 2.0 * r + 1e-3), zero(), UnitQuaternion::identity(), zero()).unwrap();
+    let top =
+        w.add_body(0, Vector3::new(0.0, 0.0, 2.0 * r + 1e-3), zero(), UnitQuaternion::identity(), zero()).unwrap();
     w.set_active(base, false);
     while w.time() < 0.5 {
         w.step();
@@ -266,7 +284,9 @@ fn bad_inputs_are_refused_with_field_and_value() {
         ("friction_pg", "-0.2", "friction_pg = -0.2"),
         ("density", "-5", "density = -5"),
     ] {
-        let t = text.replace("shear_modulus = -1e7", "shear_modulus = 1e7").replace(&format!("{k} = "), &format!("{k} = {v} #"));
+        let t = text
+            .replace("shear_modulus = -1e7", "shear_modulus = 1e7")
+            .replace(&format!("{k} = "), &format!("{k} = {v} #"));
         let f = MaterialFile::parse(&t).unwrap();
         let e = Material::from_section("bad", &f.sections["bad"]).unwrap_err();
         assert!(e.contains(want), "{e} should name {want}");
@@ -295,7 +315,8 @@ fn row_on_floor() -> (World, usize) {
     w.add_geometry(Box::new(PlaneWall::new(zero(), Vector3::z())));
     let side = w.add_geometry(Box::new(PlaneWall::new(Vector3::new(1.0, 0.0, 0.0), -Vector3::x())));
     for k in 0..20 {
-        w.add_body(0, Vector3::new(0.03 * k as f64, 0.0, r - 1e-6), zero(), UnitQuaternion::identity(), zero()).unwrap();
+        w.add_body(0, Vector3::new(0.03 * k as f64, 0.0, r - 1e-6), zero(), UnitQuaternion::identity(), zero())
+            .unwrap();
     }
     (w, side)
 }
@@ -357,22 +378,48 @@ fn bodies_that_start_far_apart_still_collide() {
     // them. A missed build lets them pass through each other.
     let mat = Material::resolve("1311").unwrap();
     let r = 0.005;
-    let mut cfg = WorldConfig::new(mat.clone(), vec![ClumpTemplate::sphere(r, mat.density).unwrap(), clump2(r, mat.density)]);
+    let mut cfg =
+        WorldConfig::new(mat.clone(), vec![ClumpTemplate::sphere(r, mat.density).unwrap(), clump2(r, mat.density)]);
     cfg.gravity = zero();
     cfg.dt = Some(2e-5);
     let mut w = World::new(cfg).unwrap();
     let gap = 10.0 * 0.4 * r;
-    let a = w.add_body(0, Vector3::new(-r - gap, 0.0, 0.0), Vector3::new(2.0, 0.0, 0.0), UnitQuaternion::identity(), zero()).unwrap();
-    let b = w.add_body(0, Vector3::new(r + gap, 0.0, 0.0), Vector3::new(-2.0, 0.0, 0.0), UnitQuaternion::identity(), zero()).unwrap();
-    let c = w.add_body(1, Vector3::new(-2.0 * r - gap, 0.1, 0.0), Vector3::new(2.0, 0.0, 0.0), UnitQuaternion::identity(), zero()).unwrap();
-    let d = w.add_body(1, Vector3::new(2.0 * r + gap, 0.1, 0.0), Vector3::new(-2.0, 0.0, 0.0), UnitQuaternion::identity(), zero()).unwrap();
+    let a = w
+        .add_body(0, Vector3::new(-r - gap, 0.0, 0.0), Vector3::new(2.0, 0.0, 0.0), UnitQuaternion::identity(), zero())
+        .unwrap();
+    let b = w
+        .add_body(0, Vector3::new(r + gap, 0.0, 0.0), Vector3::new(-2.0, 0.0, 0.0), UnitQuaternion::identity(), zero())
+        .unwrap();
+    let c = w
+        .add_body(
+            1,
+            Vector3::new(-2.0 * r - gap, 0.1, 0.0),
+            Vector3::new(2.0, 0.0, 0.0),
+            UnitQuaternion::identity(),
+            zero(),
+        )
+        .unwrap();
+    let d = w
+        .add_body(
+            1,
+            Vector3::new(2.0 * r + gap, 0.1, 0.0),
+            Vector3::new(-2.0, 0.0, 0.0),
+            UnitQuaternion::identity(),
+            zero(),
+        )
+        .unwrap();
     w.step();
     let builds0 = w.neighbor_list().builds;
     // Closing at 4 m/s over two gaps (40 mm): 500 steps to touch, then rebound.
     w.step_n(1000);
     assert!(w.neighbor_list().builds > builds0, "the drift triggered rebuilds");
     for (l, rgt) in [(a, b), (c, d)] {
-        assert!(w.body(l).vel.x < -0.5 && w.body(rgt).vel.x > 0.5, "bodies {l} and {rgt} rebounded: {} {}", w.body(l).vel.x, w.body(rgt).vel.x);
+        assert!(
+            w.body(l).vel.x < -0.5 && w.body(rgt).vel.x > 0.5,
+            "bodies {l} and {rgt} rebounded: {} {}",
+            w.body(l).vel.x,
+            w.body(rgt).vel.x
+        );
         assert!(w.body(l).pos.x < w.body(rgt).pos.x, "and did not pass through each other");
     }
 }

@@ -40,7 +40,8 @@ fn square() -> TriMesh {
 
 #[test]
 fn sphere_on_large_triangle_equals_plane() {
-    let tri = TriMesh::new(vec![v(-10.0, -10.0, 0.2), v(10.0, -10.0, 0.2), v(0.0, 10.0, 0.2)], vec![[0, 1, 2]]).unwrap();
+    let tri =
+        TriMesh::new(vec![v(-10.0, -10.0, 0.2), v(10.0, -10.0, 0.2), v(0.0, 10.0, 0.2)], vec![[0, 1, 2]]).unwrap();
     // The engine's own wall is the reference (no cohesion margin).
     let plane = PlaneWall::new(v(0.0, 0.0, 0.2), v(0.0, 0.0, 1.0));
     let mut rng = Lcg(7);
@@ -177,7 +178,12 @@ fn sphere_resting_in_shallow_valley_gets_one_merged_contact() {
             // Over a face the overlap changes at dx·sin(alpha) per step; a jump
             // would be of the order of the overlap itself (0.002).
             let dx = 0.1 / steps as f64;
-            assert!((p.overlap - k.overlap).abs() < 2.0 * dx * alpha.tan(), "overlap jump at {c:?}: {} -> {}", p.overlap, k.overlap);
+            assert!(
+                (p.overlap - k.overlap).abs() < 2.0 * dx * alpha.tan(),
+                "overlap jump at {c:?}: {} -> {}",
+                p.overlap,
+                k.overlap
+            );
             // The merged normal turns through the 20° between the faces over
             // ~0.7 mm of travel (~0.006 rad per step); a jump would be >= 10°.
             assert!(p.normal.angle(&k.normal) < 0.02, "normal jump at {c:?}");
@@ -348,10 +354,7 @@ fn grid_query_equals_brute_force() {
 #[test]
 fn posed_query_matches_transformed_mesh() {
     let wheel = wheel_mesh(0.5349, 0.1699, 72).unwrap();
-    let pose = Pose::new(
-        UnitQuaternion::from_euler_angles(0.1, 0.7, -0.3),
-        v(1.2, -0.05, 0.22),
-    );
+    let pose = Pose::new(UnitQuaternion::from_euler_angles(0.1, 0.7, -0.3), v(1.2, -0.05, 0.22));
     let moved = wheel.transformed(&pose);
     let body = MeshBody::new(wheel.clone(), pose);
     let mut rng = Lcg(99);
@@ -432,7 +435,8 @@ fn convex_wheel_gives_exactly_the_true_nearest_contact() {
     for _ in 0..60_000 {
         let c = v(rng.range(-0.29, 0.29), rng.range(-0.1, 0.1), rng.range(-0.29, 0.29));
         // Inside test for the convex polyhedron: behind every face plane.
-        let inside = w.triangles().iter().zip(w.face_normals()).all(|(t, n)| (c - w.vertices()[t[0] as usize]).dot(n) < 0.0);
+        let inside =
+            w.triangles().iter().zip(w.face_normals()).all(|(t, n)| (c - w.vertices()[t[0] as usize]).dot(n) < 0.0);
         if inside {
             continue;
         }
@@ -470,11 +474,11 @@ fn inside_the_box_each_wall_within_reach_is_one_contact() {
     let r = 0.03;
     let mut rng = Lcg(77);
     let planes = [
-        (Vector3::z(), zf),          // floor: n·x >= zf
-        (Vector3::x(), 0.0),         // x = 0
-        (-Vector3::x(), -l),         // x = l
-        (Vector3::y(), -wd / 2.0),   // y = -w/2
-        (-Vector3::y(), -wd / 2.0),  // y = +w/2
+        (Vector3::z(), zf),         // floor: n·x >= zf
+        (Vector3::x(), 0.0),        // x = 0
+        (-Vector3::x(), -l),        // x = l
+        (Vector3::y(), -wd / 2.0),  // y = -w/2
+        (-Vector3::y(), -wd / 2.0), // y = +w/2
     ];
     let mut multi = 0;
     for _ in 0..50_000 {

@@ -7,8 +7,8 @@ use wheelsoil::dem::contact::History;
 use wheelsoil::dem::{GeoContact, GeometryBody, GeometryLoad};
 use wheelsoil::geom::stl::{mesh_from_soup, parse_stl_soup};
 use wheelsoil::geom::{
-    box_mesh, faceting_error, paper, paper_box, read_stl, read_stl_with, wheel_mesh, write_stl_ascii,
-    write_stl_binary, MeshBody, MeshError, Pose, StlError, StlReadOptions, TriMesh,
+    box_mesh, faceting_error, paper, paper_box, read_stl, read_stl_with, wheel_mesh, write_stl_ascii, write_stl_binary,
+    MeshBody, MeshError, Pose, StlError, StlReadOptions, TriMesh,
 };
 
 fn v(x: f64, y: f64, z: f64) -> Vector3<f64> {
@@ -85,10 +85,7 @@ fn bad_input_is_rejected_with_clear_errors() {
     let e = TriMesh::new(sq.clone(), vec![[0, 1, 2], [0, 3, 2]]).unwrap_err();
     assert!(matches!(e, MeshError::InconsistentOrientation { .. }), "{e}");
     assert!(e.to_string().contains("orientation"));
-    assert!(matches!(
-        TriMesh::new(sq.clone(), vec![[0, 1, 2], [1, 2, 0]]),
-        Err(MeshError::DuplicateTriangle { .. })
-    ));
+    assert!(matches!(TriMesh::new(sq.clone(), vec![[0, 1, 2], [1, 2, 0]]), Err(MeshError::DuplicateTriangle { .. })));
     assert!(matches!(TriMesh::from_flat(&[0.0; 8], &[0, 1, 2]), Err(MeshError::BadArrayLength { .. })));
     assert!(TriMesh::from_flat(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0], &[0, 1, 2]).is_ok());
     assert!(matches!(wheel_mesh(0.5, 0.1, 2), Err(MeshError::InvalidParameter(_))));

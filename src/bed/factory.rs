@@ -67,7 +67,12 @@ impl Rng {
         let (u1, u2, u3) = (self.uniform(), self.uniform(), self.uniform());
         let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
         let t = std::f64::consts::TAU;
-        UnitQuaternion::from_quaternion(Quaternion::new(b * (t * u3).cos(), a * (t * u2).sin(), a * (t * u2).cos(), b * (t * u3).sin()))
+        UnitQuaternion::from_quaternion(Quaternion::new(
+            b * (t * u3).cos(),
+            a * (t * u2).sin(),
+            a * (t * u2).cos(),
+            b * (t * u3).sin(),
+        ))
     }
 }
 
@@ -110,7 +115,8 @@ impl Lattice {
         let extent = 2.0 * rb;
         // In f64 first: a tiny particle in a large bin must give a large count
         // for the budget check, not an overflowed one.
-        let want = (lb * spec.width * (spec.depth + EXTRA_LENGTHS * extent) * INSERT_SOLID_FRACTION / tpl.volume).ceil();
+        let want =
+            (lb * spec.width * (spec.depth + EXTRA_LENGTHS * extent) * INSERT_SOLID_FRACTION / tpl.volume).ceil();
         let nz = (want / (nx * ny) as f64).ceil().min(usize::MAX as f64 / 16.0) as usize;
         Lattice { nx, ny, nz, hx: lb / nx as f64, hy: spec.width / ny as f64, h }
     }
@@ -144,7 +150,8 @@ pub(crate) fn insertion_lattice(spec: &BedSpec, tpl: &ClumpTemplate, rng: &mut R
     // last line).
     let n = nx.saturating_mul(ny).saturating_mul(nz);
     let mut out = Vec::new();
-    out.try_reserve_exact(n).map_err(|e| format!("bed: cannot allocate the insertion lattice of {n} particles ({e})"))?;
+    out.try_reserve_exact(n)
+        .map_err(|e| format!("bed: cannot allocate the insertion lattice of {n} particles ({e})"))?;
     for k in 0..nz {
         for j in 0..ny {
             for i in 0..nx {
@@ -419,12 +426,21 @@ pub fn make_bed_shaped(
             kept.push(b);
         }
     }
-    progress(&format!("bin: {} blocks, {} particles ({} cut by the end walls removed)", spec.blocks, kept.len(), log.removed_at_ends), 0.6);
+    progress(
+        &format!(
+            "bin: {} blocks, {} particles ({} cut by the end walls removed)",
+            spec.blocks,
+            kept.len(),
+            log.removed_at_ends
+        ),
+        0.6,
+    );
 
     // 3. Relax in the full bin (end walls, not periodic).
     let mut w = world_for(spec, &templates, &kept, None)?;
     let to = span(0.6, 0.8);
-    log.relax_bin = Some(settle(&mut w, "relax bin", RELAX_TIME_MIN, RELAX_TIME_CAP, opts, &mut |m, f| progress(m, to(f))));
+    log.relax_bin =
+        Some(settle(&mut w, "relax bin", RELAX_TIME_MIN, RELAX_TIME_CAP, opts, &mut |m, f| progress(m, to(f))));
     let relaxed = bodies_of(&w);
     drop(w);
 
@@ -434,7 +450,8 @@ pub fn make_bed_shaped(
     progress(&format!("trim: {gone} particles above z = 0 removed, {} left", kept.len()), 0.8);
     let mut w = world_for(spec, &templates, &kept, None)?;
     let to = span(0.8, 1.0);
-    log.relax_trimmed = Some(settle(&mut w, "relax trimmed", RELAX_TIME_MIN, RELAX_TIME_CAP, opts, &mut |m, f| progress(m, to(f))));
+    log.relax_trimmed =
+        Some(settle(&mut w, "relax trimmed", RELAX_TIME_MIN, RELAX_TIME_CAP, opts, &mut |m, f| progress(m, to(f))));
     if w.stability().non_finite {
         return Err("bed: the relaxation diverged (non-finite state); lower dt_fraction".into());
     }

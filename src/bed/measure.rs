@@ -190,7 +190,8 @@ pub fn stats(spec: &BedSpec, templates: &[ClumpTemplate], bodies: &[BedBody]) ->
     let (lo, hi) = density_box(spec, templates, &surf);
     let phi = solid_fraction(bodies, templates, &lo, &hi);
     let density = spec.material().map(|m| m.density).unwrap_or(f64::NAN);
-    let walls = Walls { floor: -spec.depth, side: spec.side_walls.then_some(0.5 * spec.width), ends: Some(spec.length) };
+    let walls =
+        Walls { floor: -spec.depth, side: spec.side_walls.then_some(0.5 * spec.width), ends: Some(spec.length) };
     let per = [None, (!spec.side_walls).then_some(spec.width)];
     BedStats {
         particles: bodies.len(),

@@ -58,7 +58,12 @@ impl GeometryBody for LiftedCylinder {
         let overlap = rho + r - self.radius;
         if overlap > -margin {
             let u = Vector3::new(c.x / rho, c.y / rho, 0.0);
-            out.push(SurfaceContact { point: Vector3::new(u.x * self.radius, u.y * self.radius, c.z), normal: -u, overlap, feature: 0 });
+            out.push(SurfaceContact {
+                point: Vector3::new(u.x * self.radius, u.y * self.radius, c.z),
+                normal: -u,
+                overlap,
+                feature: 0,
+            });
         }
     }
     fn motion(&self) -> BodyMotion {
@@ -126,7 +131,8 @@ impl ReposeSpec {
     /// Check the fields; the error names the field.
     pub fn validate(&self) -> Result<(), String> {
         self.template.validate_shaped(self.shape).map_err(|e| format!("repose: {e}"))?;
-        for (f, v) in [("diameter", self.diameter), ("fill_height", self.fill_height), ("lift_speed", self.lift_speed)] {
+        for (f, v) in [("diameter", self.diameter), ("fill_height", self.fill_height), ("lift_speed", self.lift_speed)]
+        {
             if !(v > 0.0 && v.is_finite()) {
                 return Err(format!("repose: {f} = {v} must be positive and finite"));
             }
@@ -225,7 +231,8 @@ pub fn run(spec: &ReposeSpec, progress: &mut dyn FnMut(&str, f64)) -> Result<Rep
             }
             let psi = std::f64::consts::TAU * rng.uniform();
             let dir = Vector3::new(psi.cos(), psi.sin(), 0.0);
-            let q = UnitQuaternion::rotation_between(&axis, &dir).unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI));
+            let q = UnitQuaternion::rotation_between(&axis, &dir)
+                .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI));
             bodies.push(bed_body(0, Vector3::new(x, y, r), &q));
         }
     }
@@ -264,7 +271,10 @@ pub fn run(spec: &ReposeSpec, progress: &mut dyn FnMut(&str, f64)) -> Result<Rep
     let t0 = w.time();
     while w.time() - t0 < lift_time {
         w.step_n(chunk);
-        progress(&format!("lift: rim at z = {:.3} m", w.geometry_as::<LiftedCylinder>(cyl).unwrap().bottom), (w.time() - t0) / lift_time);
+        progress(
+            &format!("lift: rim at z = {:.3} m", w.geometry_as::<LiftedCylinder>(cyl).unwrap().bottom),
+            (w.time() - t0) / lift_time,
+        );
     }
     w.geometry_as::<LiftedCylinder>(cyl).unwrap().speed = 0.0;
     settle(&mut w, 0.2, 5.0, "heap", progress);
@@ -291,7 +301,12 @@ pub fn run(spec: &ReposeSpec, progress: &mut dyn FnMut(&str, f64)) -> Result<Rep
 
 /// Angle [deg], profile, rings fitted, heap height (above `base`) and radius
 /// of a heap about the z axis on a base at height `base`, from rings of width `ring`.
-pub fn heap_angle(bodies: &[BedBody], templates: &[ClumpTemplate], ring: f64, base: f64) -> (f64, Vec<(f64, f64)>, usize, f64, f64) {
+pub fn heap_angle(
+    bodies: &[BedBody],
+    templates: &[ClumpTemplate],
+    ring: f64,
+    base: f64,
+) -> (f64, Vec<(f64, f64)>, usize, f64, f64) {
     const SECTORS: usize = 8;
     let mut tops: Vec<[f64; SECTORS]> = Vec::new();
     for b in bodies {

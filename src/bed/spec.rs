@@ -303,10 +303,18 @@ impl BedSpec {
             ));
         }
         if self.width < 3.0 * extent {
-            return Err(format!("bed: width = {} m must be at least 3 particle lengths ({:.4} m)", self.width, 3.0 * extent));
+            return Err(format!(
+                "bed: width = {} m must be at least 3 particle lengths ({:.4} m)",
+                self.width,
+                3.0 * extent
+            ));
         }
         if self.depth < 2.0 * extent {
-            return Err(format!("bed: depth = {} m must be at least 2 particle lengths ({:.4} m)", self.depth, 2.0 * extent));
+            return Err(format!(
+                "bed: depth = {} m must be at least 2 particle lengths ({:.4} m)",
+                self.depth,
+                2.0 * extent
+            ));
         }
         self.material()?;
         Ok(())

@@ -47,7 +47,12 @@ pub fn bed_points(bed: &Bed, title: &str) -> Result<Vec<u8>, String> {
     let zero = vec![Vector3::zeros(); pos.len()];
     vtk::points(
         &pos,
-        &[Field::Scalar("radius", &rad), Field::Vector("velocity", &zero), Field::Vector("force", &zero), Field::Int("clump_id", &clump)],
+        &[
+            Field::Scalar("radius", &rad),
+            Field::Vector("velocity", &zero),
+            Field::Vector("force", &zero),
+            Field::Int("clump_id", &clump),
+        ],
         title,
     )
 }
@@ -55,7 +60,8 @@ pub fn bed_points(bed: &Bed, title: &str) -> Result<Vec<u8>, String> {
 /// The bin (floor and four walls up to 5 mm above the surface, as the paper's
 /// 0.605 m box over 0.60 m of soil) as VTK polygons.
 pub fn box_mesh(spec: &BedSpec) -> Result<Vec<u8>, String> {
-    let m = crate::geom::box_mesh(spec.length, spec.width, -spec.depth, spec.depth + 0.005).map_err(|e| format!("box mesh: {e:?}"))?;
+    let m = crate::geom::box_mesh(spec.length, spec.width, -spec.depth, spec.depth + 0.005)
+        .map_err(|e| format!("box mesh: {e:?}"))?;
     vtk::triangles(m.vertices(), m.triangles(), "bin")
 }
 

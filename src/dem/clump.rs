@@ -73,11 +73,7 @@ impl ClumpTemplate {
         let frame = UnitQuaternion::from_rotation_matrix(&rot);
         let offsets: Vec<_> = spheres.iter().map(|(c, _)| frame.inverse() * (c - com)).collect();
         let radii: Vec<f64> = spheres.iter().map(|s| s.1).collect();
-        let bounding_radius = offsets
-            .iter()
-            .zip(&radii)
-            .map(|(o, r)| o.norm() + r)
-            .fold(0.0, f64::max);
+        let bounding_radius = offsets.iter().zip(&radii).map(|(o, r)| o.norm() + r).fold(0.0, f64::max);
         Ok(ClumpTemplate {
             offsets,
             radii,

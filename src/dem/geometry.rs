@@ -99,7 +99,9 @@ impl GeometryBody for PlaneWall {
     }
     fn state(&self) -> Vec<f64> {
         let mut v = Vec::with_capacity(15);
-        for x in [&self.point, &self.normal, &self.motion.reference, &self.motion.velocity, &self.motion.angular_velocity] {
+        for x in
+            [&self.point, &self.normal, &self.motion.reference, &self.motion.velocity, &self.motion.angular_velocity]
+        {
             v.extend_from_slice(x.as_slice());
         }
         v

@@ -144,7 +144,14 @@ pub fn kick_drift(k: &mut BodyKin, t: &ClumpTemplate, f: &Vector3<f64>, tau: &Ve
 
 /// Second half: the closing half kick with the new forces.
 #[inline]
-pub fn second_half(k: &mut BodyKin, t: &ClumpTemplate, f: &Vector3<f64>, tau: &Vector3<f64>, g: &Vector3<f64>, dt: f64) {
+pub fn second_half(
+    k: &mut BodyKin,
+    t: &ClumpTemplate,
+    f: &Vector3<f64>,
+    tau: &Vector3<f64>,
+    g: &Vector3<f64>,
+    dt: f64,
+) {
     k.vel += (f / t.mass + g) * (0.5 * dt);
     k.angmom += tau * (0.5 * dt);
     k.omega = if t.is_single() { k.angmom / t.inertia.x } else { omega_of(&k.orient, &k.angmom, &t.inertia) };

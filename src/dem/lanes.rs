@@ -134,7 +134,16 @@ impl Batch {
     /// Copy every input of lane `from` to lane `to`.
     #[inline(always)]
     pub fn copy_lane(&mut self, from: usize, to: usize) {
-        for v in [&mut self.d, &mut self.vi, &mut self.vj, &mut self.wi, &mut self.wj, &mut self.xi, &mut self.arm_i, &mut self.arm_j] {
+        for v in [
+            &mut self.d,
+            &mut self.vi,
+            &mut self.vj,
+            &mut self.wi,
+            &mut self.wj,
+            &mut self.xi,
+            &mut self.arm_i,
+            &mut self.arm_j,
+        ] {
             v.x[to] = v.x[from];
             v.y[to] = v.y[from];
             v.z[to] = v.z[from];
@@ -244,7 +253,14 @@ pub fn pair_batch<const DAMP: bool, const ROLL: bool>(p: &PairCoeffs, b: &Batch,
         ti = ti.add(&roll.scale(&di));
         tj = tj.sub(&roll.scale(&dj));
     }
-    let mut out = BatchOut { delta, f: f.scale(&on), ti: ti.scale(&on), tj: tj.scale(&on), xi: xi.scale(&on), ..Default::default() };
+    let mut out = BatchOut {
+        delta,
+        f: f.scale(&on),
+        ti: ti.scale(&on),
+        tj: tj.scale(&on),
+        xi: xi.scale(&on),
+        ..Default::default()
+    };
     for l in 0..W {
         out.touching[l] = on[l] > 0.0;
     }
@@ -265,7 +281,13 @@ mod tests {
     use crate::test_rng::Lcg;
 
     /// The scalar law with the same kinematics as the pair stage builds them.
-    fn scalar<const D: bool, const R: bool>(pc: &PairCoeffs, b: &Batch, l: usize, h: &mut History, dt: f64) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
+    fn scalar<const D: bool, const R: bool>(
+        pc: &PairCoeffs,
+        b: &Batch,
+        l: usize,
+        h: &mut History,
+        dt: f64,
+    ) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
         let d = b.d.get(l);
         let (ri, rj) = (b.ri[l], b.rj[l]);
         let dist = d.norm();
@@ -303,7 +325,8 @@ mod tests {
                 b.d.set(l, &(g.centered_vec(1.0).normalize() * gap));
                 b.ri[l] = ri;
                 b.rj[l] = rj;
-                b.inv_m[l] = 1.0 / (1e-3 * (g.centered() + 0.6)) + if g.centered() > 0.0 { 0.0 } else { 1.0 / (1e-3 * (g.centered() + 0.6)) };
+                b.inv_m[l] = 1.0 / (1e-3 * (g.centered() + 0.6))
+                    + if g.centered() > 0.0 { 0.0 } else { 1.0 / (1e-3 * (g.centered() + 0.6)) };
                 b.vi.set(l, &g.centered_vec(0.2));
                 b.vj.set(l, &g.centered_vec(0.2));
                 b.wi.set(l, &g.centered_vec(30.0));

@@ -95,9 +95,7 @@ impl Material {
 
     /// Check every field's range; the error names the material, field and value.
     pub fn validate(&self) -> Result<(), String> {
-        let bad = |field: &str, v: f64, why: &str| {
-            Err(format!("material `{}`: {field} = {v} {why}", self.name))
-        };
+        let bad = |field: &str, v: f64, why: &str| Err(format!("material `{}`: {field} = {v} {why}", self.name));
         let pos = [
             ("shear_modulus", self.shear_modulus),
             ("density", self.density),
@@ -143,8 +141,7 @@ impl Material {
     /// Rayleigh time step for a sphere of `radius`:
     /// dt_R = π R sqrt(ρ/G) / (0.1631 ν + 0.8766).
     pub fn rayleigh_dt(&self, radius: f64) -> f64 {
-        std::f64::consts::PI * radius * (self.density / self.shear_modulus).sqrt()
-            / (0.1631 * self.poisson + 0.8766)
+        std::f64::consts::PI * radius * (self.density / self.shear_modulus).sqrt() / (0.1631 * self.poisson + 0.8766)
     }
 
     /// Coefficients of a particle–particle pair (same material on both sides).
@@ -152,7 +149,14 @@ impl Material {
         let e = self.youngs_modulus();
         let e_star = 1.0 / (2.0 * (1.0 - self.poisson * self.poisson) / e);
         let g_star = 1.0 / (2.0 * (2.0 - self.poisson) / self.shear_modulus);
-        PairCoeffs::new(e_star, g_star, self.restitution_pp, self.friction_pp, self.rolling_friction_pp, self.surface_energy_pp)
+        PairCoeffs::new(
+            e_star,
+            g_star,
+            self.restitution_pp,
+            self.friction_pp,
+            self.rolling_friction_pp,
+            self.surface_energy_pp,
+        )
     }
 
     /// Coefficients of a particle–geometry pair (eq. 3 with the wall's elastic
@@ -162,7 +166,14 @@ impl Material {
         let ew = 2.0 * self.wall_shear_modulus * (1.0 + self.wall_poisson);
         let inv_e = (1.0 - self.poisson * self.poisson) / e + (1.0 - self.wall_poisson * self.wall_poisson) / ew;
         let inv_g = (2.0 - self.poisson) / self.shear_modulus + (2.0 - self.wall_poisson) / self.wall_shear_modulus;
-        PairCoeffs::new(1.0 / inv_e, 1.0 / inv_g, self.restitution_pg, self.friction_pg, self.rolling_friction_pg, self.surface_energy_pg)
+        PairCoeffs::new(
+            1.0 / inv_e,
+            1.0 / inv_g,
+            self.restitution_pg,
+            self.friction_pg,
+            self.rolling_friction_pg,
+            self.surface_energy_pg,
+        )
     }
 }
 

@@ -57,7 +57,9 @@ pub fn check_dt_fraction(name: &str, f: f64) -> Result<(), String> {
     if f > 0.0 && f <= 1.0 {
         Ok(())
     } else {
-        Err(format!("{name} = {f} must lie in (0, 1] (a fraction of the Rayleigh time step; default {DT_FRACTION_DEFAULT})"))
+        Err(format!(
+            "{name} = {f} must lie in (0, 1] (a fraction of the Rayleigh time step; default {DT_FRACTION_DEFAULT})"
+        ))
     }
 }
 

@@ -362,7 +362,11 @@ impl NeighborList {
             let (a, b) = (old.0[lo] as usize, old.0[lo + 1] as usize);
             old.1[a..b].iter().position(|&x| x as usize == hi).map(|k| {
                 let h = old.2[a + k];
-                if flip { negate(h) } else { h }
+                if flip {
+                    negate(h)
+                } else {
+                    h
+                }
             })
         };
         hist.par_chunks_mut(CHUNK).enumerate().for_each(|(c, hs)| {

@@ -45,5 +45,8 @@ pub use body::MeshBody;
 pub use closest::{closest_point_on_triangle, ClosestPoint, TriRegion};
 pub use generators::{box_mesh, faceting_error, paper, paper_box, paper_wheel, wheel_mesh, FacetingError};
 pub use pose::Pose;
-pub use stl::{read_stl, read_stl_file, read_stl_with, write_stl_ascii, write_stl_binary, write_stl_file, StlError, StlFormat, StlReadOptions};
+pub use stl::{
+    read_stl, read_stl_file, read_stl_with, write_stl_ascii, write_stl_binary, write_stl_file, StlError, StlFormat,
+    StlReadOptions,
+};
 pub use trimesh::{Feature, MeshError, QueryScratch, TriMesh, DEFAULT_MERGE_ANGLE};

@@ -79,9 +79,7 @@ pub fn decode<T: DeserializeOwned>(
     key: Option<&str>,
 ) -> Result<(String, T), ContainerError> {
     let take = |at: usize, n: usize| {
-        bytes
-            .get(at..at + n)
-            .ok_or_else(|| ContainerError::Corrupt(format!("truncated at {} bytes", bytes.len())))
+        bytes.get(at..at + n).ok_or_else(|| ContainerError::Corrupt(format!("truncated at {} bytes", bytes.len())))
     };
     if take(0, 8)? != MAGIC {
         return Err(ContainerError::NotContainer("bad magic".into()));
@@ -110,7 +108,8 @@ pub fn decode<T: DeserializeOwned>(
     if h.finish() != u64::from_le_bytes(bytes[end..].try_into().unwrap()) {
         return Err(ContainerError::Corrupt("checksum mismatch".into()));
     }
-    let file_key = String::from_utf8(kbytes.to_vec()).map_err(|_| ContainerError::Corrupt("key is not UTF-8".into()))?;
+    let file_key =
+        String::from_utf8(kbytes.to_vec()).map_err(|_| ContainerError::Corrupt("key is not UTF-8".into()))?;
     if let Some(k) = key {
         if k != file_key {
             return Err(ContainerError::KeyMismatch { found: file_key, expected: k.to_string() });
@@ -178,7 +177,8 @@ impl Cache {
         };
         // Fail before the (possibly long) make, not after it, when the result
         // could not be stored.
-        probe_writable(&self.dir).map_err(|e| format!("cannot store in the cache folder {}: {e}", self.dir.display()))?;
+        probe_writable(&self.dir)
+            .map_err(|e| format!("cannot store in the cache folder {}: {e}", self.dir.display()))?;
         let t = make()?;
         write_atomic(&path, &encode(kind, version, key, &t)?)?;
         Ok((t, CacheOutcome::Made(path, reason)))

@@ -23,7 +23,12 @@ fn be_f32(out: &mut Vec<u8>, x: f64) {
 pub fn points(points: &[Vector3<f64>], fields: &[Field], title: &str) -> Result<Vec<u8>, String> {
     let n = points.len();
     let mut out = Vec::with_capacity(n * 64 + 256);
-    write!(out, "# vtk DataFile Version 3.0\n{}\nBINARY\nDATASET POLYDATA\nPOINTS {n} float\n", title.replace('\n', " ")).unwrap();
+    write!(
+        out,
+        "# vtk DataFile Version 3.0\n{}\nBINARY\nDATASET POLYDATA\nPOINTS {n} float\n",
+        title.replace('\n', " ")
+    )
+    .unwrap();
     for p in points {
         for k in 0..3 {
             be_f32(&mut out, p[k]);
@@ -77,7 +82,12 @@ pub fn triangles(vertices: &[Vector3<f64>], tris: &[[u32; 3]], title: &str) -> R
         return Err(format!("triangle {t:?} indexes past {nv} vertices"));
     }
     let mut out = Vec::new();
-    write!(out, "# vtk DataFile Version 3.0\n{}\nBINARY\nDATASET POLYDATA\nPOINTS {nv} float\n", title.replace('\n', " ")).unwrap();
+    write!(
+        out,
+        "# vtk DataFile Version 3.0\n{}\nBINARY\nDATASET POLYDATA\nPOINTS {nv} float\n",
+        title.replace('\n', " ")
+    )
+    .unwrap();
     for p in vertices {
         for k in 0..3 {
             be_f32(&mut out, p[k]);
@@ -111,7 +121,9 @@ mod tests {
         let p = vec![Vector3::new(1.0, 2.0, 3.0), Vector3::new(-1.0, 0.5, 0.25)];
         let r = [0.01, 0.02];
         let id = [7, 9];
-        let b = points(&p, &[Field::Scalar("radius", &r), Field::Int("clump", &id), Field::Vector("velocity", &p)], "t").unwrap();
+        let b =
+            points(&p, &[Field::Scalar("radius", &r), Field::Int("clump", &id), Field::Vector("velocity", &p)], "t")
+                .unwrap();
         let text = String::from_utf8_lossy(&b);
         assert!(text.starts_with("# vtk DataFile Version 3.0\nt\nBINARY\nDATASET POLYDATA\nPOINTS 2 float\n"));
         let at = text.find("POINTS 2 float\n").unwrap() + "POINTS 2 float\n".len();

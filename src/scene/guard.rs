@@ -67,7 +67,11 @@ mod tests {
         // the load with noise, and a spike of 30 loads one step in a thousand
         let p = peak(dt, 200_000, |k| {
             let noise = 0.4 * w * ((k as f64 * 0.37).sin());
-            if k % 1000 == 999 { 30.0 * w } else { w + noise }
+            if k % 1000 == 999 {
+                30.0 * w
+            } else {
+                w + noise
+            }
         });
         assert!(p < 2.0 * w, "peak {p}");
     }

@@ -32,7 +32,11 @@ pub fn slip_ratio(v: f64, omega: f64, beta: f64, r: f64) -> f64 {
     if along.abs() < 1e-12 {
         return if rim.abs() < 1e-12 { 0.0 } else { 1.0 };
     }
-    let q = if rim.abs() < 1e-12 { SLIP_SPEED_RATIO_CAP } else { (along / rim).clamp(-SLIP_SPEED_RATIO_CAP, SLIP_SPEED_RATIO_CAP) };
+    let q = if rim.abs() < 1e-12 {
+        SLIP_SPEED_RATIO_CAP
+    } else {
+        (along / rim).clamp(-SLIP_SPEED_RATIO_CAP, SLIP_SPEED_RATIO_CAP)
+    };
     1.0 - q
 }
 

@@ -67,14 +67,18 @@ mod tests {
 
     #[test]
     fn mesh_body_state_round_trips_bitwise() {
-        let mut b = MeshBody::new(wheel_mesh(0.5, 0.2, 36).unwrap(), Pose::from_translation(Vector3::new(0.1, 0.0, 0.3)));
+        let mut b =
+            MeshBody::new(wheel_mesh(0.5, 0.2, 36).unwrap(), Pose::from_translation(Vector3::new(0.1, 0.0, 0.3)));
         b.linear_velocity = Vector3::new(0.1, 0.0, -0.01);
         b.angular_velocity = Vector3::new(0.0, 0.37, 0.0);
         b.advance(0.013);
         let s = b.state();
         let mut c = MeshBody::new(wheel_mesh(0.5, 0.2, 36).unwrap(), Pose::identity());
         c.set_state(&s).unwrap();
-        assert_eq!(c.state().iter().map(|x| x.to_bits()).collect::<Vec<_>>(), s.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+        assert_eq!(
+            c.state().iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            s.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+        );
         assert!(c.set_state(&s[..5]).is_err());
     }
 

@@ -4,7 +4,7 @@
 pub mod guard;
 pub mod kinematics;
 pub mod mesh;
-pub mod wheel;
 pub mod run;
 pub mod stress;
+pub mod wheel;
 pub mod wheel_body;

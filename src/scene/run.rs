@@ -33,7 +33,14 @@ pub struct SteadyResult {
 
 /// Run `bed` with `cfg` at `inp` for `t_end` simulated seconds in communication
 /// steps of `h`, averaging over the last `window` seconds.
-pub fn steady_run(bed: &Bed, cfg: SceneConfig, inp: Inputs, t_end: f64, window: f64, h: f64) -> Result<SteadyResult, String> {
+pub fn steady_run(
+    bed: &Bed,
+    cfg: SceneConfig,
+    inp: Inputs,
+    t_end: f64,
+    window: f64,
+    h: f64,
+) -> Result<SteadyResult, String> {
     let material = Material::resolve(&bed.spec.material)?;
     let bodies: Vec<_> = bed.bodies.iter().map(|b| (b.template, b.position(), b.rotation())).collect();
     let bin = Bin { length: bed.spec.length, width: bed.spec.width, depth: bed.spec.depth };

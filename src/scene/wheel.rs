@@ -33,12 +33,12 @@
 //! - **Outputs** are averages over the DEM steps of the communication step.
 
 use super::guard::{ForceGuard, FORCE_GUARD_TAU, FORCE_LIMIT_LOAD, FORCE_LIMIT_POSITION};
+use super::kinematics::Drive;
 pub use super::stress::StressProfile;
 use super::wheel_body::wheel_of;
 pub use super::wheel_body::WheelBody;
 use crate::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig};
 use crate::geom::wheel_mesh;
-use super::kinematics::Drive;
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -96,14 +96,23 @@ impl SceneConfig {
     pub fn validate(&self, bin: &Bin) -> Result<(), String> {
         let cfg = self;
         let r = cfg.diameter / 2.0;
-        for (name, v) in [("wheel diameter", cfg.diameter), ("wheel width", cfg.width), ("load", cfg.load),
-                          ("settle time", cfg.settle_time + 1.0), ("ramp time", cfg.ramp_time + 1.0), ("active zone", cfg.active_zone)] {
+        for (name, v) in [
+            ("wheel diameter", cfg.diameter),
+            ("wheel width", cfg.width),
+            ("load", cfg.load),
+            ("settle time", cfg.settle_time + 1.0),
+            ("ramp time", cfg.ramp_time + 1.0),
+            ("active zone", cfg.active_zone),
+        ] {
             if !(v.is_finite() || (name == "active zone" && v == f64::INFINITY)) || v <= 0.0 {
                 return Err(format!("{name} = {v} must be finite and > 0"));
             }
         }
         if cfg.x0 - r < 0.0 || cfg.x0 + r > bin.length {
-            return Err(format!("wheel start x0 = {} m does not fit the {} m bin with radius {r} m", cfg.x0, bin.length));
+            return Err(format!(
+                "wheel start x0 = {} m does not fit the {} m bin with radius {r} m",
+                cfg.x0, bin.length
+            ));
         }
         if cfg.width >= bin.width {
             return Err(format!("wheel width {} m does not fit the {} m wide bin", cfg.width, bin.width));
@@ -260,7 +269,14 @@ impl WheelScene {
         world.add_geometry(Box::new(PlaneWall::new(Vector3::new(l, 0.0, 0.0), -Vector3::x())));
         let mesh = wheel_mesh(cfg.diameter, cfg.width, cfg.facets).map_err(|e| e.to_string())?;
         let extent = mesh.vertices().iter().map(|v| v.norm()).fold(0.0, f64::max);
-        let mut body = WheelBody { mesh, centre: Vector3::new(cfg.x0, 0.0, r), heading: 0.0, velocity: Vector3::zeros(), spin: 0.0, extent };
+        let mut body = WheelBody {
+            mesh,
+            centre: Vector3::new(cfg.x0, 0.0, r),
+            heading: 0.0,
+            velocity: Vector3::zeros(),
+            spin: 0.0,
+            extent,
+        };
         let low = body.lowest_z();
         body.centre.z += START_GAP - low;
         let wheel = world.add_geometry(Box::new(body));
@@ -275,7 +291,19 @@ impl WheelScene {
             stress: StressProfile { normal: vec![0.0; cfg.stress_bins], shear: vec![0.0; cfg.stress_bins], steps: 0 },
             last: Outputs::default(),
         };
-        let mut s = WheelScene { world, material, templates, wheel, bin, tags, st, mass, inertia: 0.5 * mass * r * r, radius: r, cfg };
+        let mut s = WheelScene {
+            world,
+            material,
+            templates,
+            wheel,
+            bin,
+            tags,
+            st,
+            mass,
+            inertia: 0.5 * mass * r * r,
+            radius: r,
+            cfg,
+        };
         s.update_zone(true);
         Ok(s)
     }
@@ -360,7 +388,11 @@ impl WheelScene {
         let vz = if self.cfg.position_mode {
             let target = inp.z;
             let v = (target - z_now) / if settling { dt } else { h_comm.max(dt) };
-            if settling { v.clamp(-SETTLE_SPEED, SETTLE_SPEED) } else { v }
+            if settling {
+                v.clamp(-SETTLE_SPEED, SETTLE_SPEED)
+            } else {
+                v
+            }
         } else if settling {
             let ramp = (self.st.t / (0.5 * self.cfg.settle_time).max(1e-12)).min(1.0);
             let v = (force.z - ramp * w) / w * SETTLE_SPEED;
@@ -516,7 +548,9 @@ impl WheelScene {
 
     fn check(&self, o: &Outputs, non_finite: bool, guard_peak: f64) -> Result<(), SceneError> {
         let finite = o.force.iter().chain(o.moment.iter()).all(|x| x.is_finite())
-            && [o.sinkage, o.gross_traction, o.gross_traction_eq16, o.kinetic_energy, o.z].iter().all(|x| x.is_finite());
+            && [o.sinkage, o.gross_traction, o.gross_traction_eq16, o.kinetic_energy, o.z]
+                .iter()
+                .all(|x| x.is_finite());
         if non_finite || !finite {
             return Err(SceneError {
                 message: "the DEM went unstable: non-finite positions or forces. Remedy: a smaller dem.dt_fraction (e.g. half), then restore an earlier FMU state or reset".into(),
@@ -542,11 +576,8 @@ impl WheelScene {
                 fatal: true,
             });
         }
-        let (limit, mode) = if self.cfg.position_mode {
-            (FORCE_LIMIT_POSITION, "position")
-        } else {
-            (FORCE_LIMIT_LOAD, "load")
-        };
+        let (limit, mode) =
+            if self.cfg.position_mode { (FORCE_LIMIT_POSITION, "position") } else { (FORCE_LIMIT_LOAD, "load") };
         if guard_peak > limit * self.cfg.load {
             return Err(SceneError {
                 message: format!(

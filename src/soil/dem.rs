@@ -2,13 +2,13 @@
 //! with the FMU's names first), the scene's outputs in the FMU's shape,
 //! stress-profile CSV output.
 
-use crate::bed::{self, BedSpec, TemplateSpec};
-use crate::dem::Material;
-use crate::io::container::CacheOutcome;
-use crate::fmi2::model::{Log, LogCategory, StepError, Values};
-use crate::scene::wheel::{Bin, Inputs, SceneConfig, WheelScene};
 use super::variables::*;
 use super::StepOutputs;
+use crate::bed::{self, BedSpec, TemplateSpec};
+use crate::dem::Material;
+use crate::fmi2::model::{Log, LogCategory, StepError, Values};
+use crate::io::container::CacheOutcome;
+use crate::scene::wheel::{Bin, Inputs, SceneConfig, WheelScene};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -64,13 +64,21 @@ pub fn prebuilt_bed_name(spec: &BedSpec) -> PathBuf {
     crate::io::container::Cache { dir: PathBuf::new() }.path_for("bed", &spec.key())
 }
 
-fn find_bed(spec: &BedSpec, values: &Values, resources: Option<&Path>, log: &mut dyn FnMut(LogCategory, &str)) -> Result<bed::Bed, String> {
+fn find_bed(
+    spec: &BedSpec,
+    values: &Values,
+    resources: Option<&Path>,
+    log: &mut dyn FnMut(LogCategory, &str),
+) -> Result<bed::Bed, String> {
     if let Some(res) = resources {
         let p = res.join("beds").join(prebuilt_bed_name(spec));
         if p.exists() {
             match bed::load(&p, Some(spec)) {
                 Ok(b) => {
-                    log(LogCategory::Event, &format!("bed loaded from the FMU's resources ({} particles)", b.bodies.len()));
+                    log(
+                        LogCategory::Event,
+                        &format!("bed loaded from the FMU's resources ({} particles)", b.bodies.len()),
+                    );
                     return Ok(b);
                 }
                 Err(e) => log(LogCategory::Warning, &format!("prebuilt bed not used: {e}")),
@@ -93,7 +101,10 @@ fn find_bed(spec: &BedSpec, values: &Values, resources: Option<&Path>, log: &mut
         if values.string(DEM_BED_CACHE).is_empty() {
             format!("{e}. Remedy: set dem.bed_cache to a folder you can write to")
         } else {
-            format!("dem.bed_cache = {:?}: {e}. Remedy: a folder you can write to, or \"\" for the default cache", values.string(DEM_BED_CACHE))
+            format!(
+                "dem.bed_cache = {:?}: {e}. Remedy: a folder you can write to, or \"\" for the default cache",
+                values.string(DEM_BED_CACHE)
+            )
         }
     })?;
     match outcome {
@@ -138,7 +149,18 @@ impl Throttle {
 fn outputs_of(o: &crate::scene::wheel::Outputs) -> StepOutputs {
     let (f, m) = (o.force, o.moment);
     StepOutputs {
-        forces: [f[0], f[1], f[2], m[0], m[1], m[2], o.drawbar_pull, o.side_force, o.gross_traction, o.gross_traction_eq16],
+        forces: [
+            f[0],
+            f[1],
+            f[2],
+            m[0],
+            m[1],
+            m[2],
+            o.drawbar_pull,
+            o.side_force,
+            o.gross_traction,
+            o.gross_traction_eq16,
+        ],
         sinkage: o.sinkage,
         slip: o.slip,
         omega: o.omega,
@@ -160,7 +182,11 @@ const END_MARGIN: f64 = 0.01;
 /// reversing (`v_travel` < 0), so both directions get the same travel.
 fn auto_x0(length: f64, r: f64, reversing: bool) -> f64 {
     let d = (length / 3.0).min(0.5).max(r + 0.05);
-    if reversing { length - d } else { d }
+    if reversing {
+        length - d
+    } else {
+        d
+    }
 }
 
 /// Memory the system reports as available [bytes], where it says (Linux).
@@ -187,7 +213,10 @@ struct Checked {
 fn check(values: &Values, log: &mut dyn FnMut(LogCategory, &str)) -> Result<Checked, String> {
     let spec = bed_spec(values);
     let material = Material::resolve(values.string(MATERIAL)).map_err(|e| {
-        format!("material = {:?}: {e}. Remedy: 1311, 1111, or path/to/file.txt#name of a material file", values.string(MATERIAL))
+        format!(
+            "material = {:?}: {e}. Remedy: 1311, 1111, or path/to/file.txt#name of a material file",
+            values.string(MATERIAL)
+        )
     })?;
     let t = &spec.template;
     let (r, n, d) = (t.radius, t.spheres, t.distance);
@@ -377,7 +406,12 @@ impl DemSoil {
         );
         let stress = match values.string(DEM_STRESS_CSV) {
             "" => None,
-            p => Some(StressOut { path: PathBuf::from(p), interval: values.real(DEM_STRESS_INTERVAL), next: values.real(DEM_STRESS_INTERVAL), header_written: false }),
+            p => Some(StressOut {
+                path: PathBuf::from(p),
+                interval: values.real(DEM_STRESS_INTERVAL),
+                next: values.real(DEM_STRESS_INTERVAL),
+                header_written: false,
+            }),
         };
         Ok(DemSoil { scene, stress })
     }
@@ -411,7 +445,10 @@ impl DemSoil {
                     }
                     Ok(())
                 })();
-                res.map_err(|e| StepError { message: format!("cannot write dem.stress_csv {}: {e}", s.path.display()), fatal: false })?;
+                res.map_err(|e| StepError {
+                    message: format!("cannot write dem.stress_csv {}: {e}", s.path.display()),
+                    fatal: false,
+                })?;
                 s.header_written = true;
                 s.next += s.interval;
             }

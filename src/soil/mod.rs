@@ -12,19 +12,18 @@ pub mod bekker;
 pub mod dem;
 pub mod variables;
 
-use crate::materials::MaterialFile;
 use crate::fmi2::model::{Log, LogCategory, Model, ModelInfo, RealVar, StepError, Values};
-use variables::*;
+use crate::materials::MaterialFile;
 use crate::scene::kinematics::{is_locked, slip_ratio, Drive};
 use bekker::{BekkerOutput, BekkerParams, Wheel};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::path::PathBuf;
+use variables::*;
 
 /// The force and moment outputs, in the order of [`StepOutputs::forces`]; the
 /// moving-average filter acts on these.
-const FILTERED: [RealVar; 10] =
-    [FX, FY, FZ, MX, MY, MZ, DRAWBAR_PULL, SIDE_FORCE, GROSS_TRACTION, GROSS_TRACTION_EQ16];
+const FILTERED: [RealVar; 10] = [FX, FY, FZ, MX, MY, MZ, DRAWBAR_PULL, SIDE_FORCE, GROSS_TRACTION, GROSS_TRACTION_EQ16];
 
 /// What either soil model gives for a step: the one shape in which both hand
 /// their outputs to [`write_outputs`], the one place that writes them.
@@ -115,7 +114,10 @@ impl Filter {
     fn check(&self) -> Result<(), String> {
         let ok = self.window.is_finite()
             && self.window >= 0.0
-            && self.history.iter().all(|(te, h, v)| te.is_finite() && *h > 0.0 && h.is_finite() && v.iter().all(|x| x.is_finite()));
+            && self
+                .history
+                .iter()
+                .all(|(te, h, v)| te.is_finite() && *h > 0.0 && h.is_finite() && v.iter().all(|x| x.is_finite()));
         if ok {
             Ok(())
         } else {
@@ -178,8 +180,19 @@ pub struct WheelSoil {
 }
 
 /// The Bekker parameters in the table, in [`BekkerRecord`] order.
-const BEKKER_VARS: [RealVar; 11] =
-    [BEKKER_KC, BEKKER_KPHI, BEKKER_N, BEKKER_C, BEKKER_PHI, BEKKER_KX, BEKKER_KY, BEKKER_D, BEKKER_E, BEKKER_MU_RR, BEKKER_ALPHA];
+const BEKKER_VARS: [RealVar; 11] = [
+    BEKKER_KC,
+    BEKKER_KPHI,
+    BEKKER_N,
+    BEKKER_C,
+    BEKKER_PHI,
+    BEKKER_KX,
+    BEKKER_KY,
+    BEKKER_D,
+    BEKKER_E,
+    BEKKER_MU_RR,
+    BEKKER_ALPHA,
+];
 
 fn resolve_bekker(values: &Values) -> Result<BekkerParams, String> {
     let material = values.string(MATERIAL);
@@ -329,10 +342,10 @@ impl Model for WheelSoil {
 
     fn do_step(&mut self, values: &mut Values, t: f64, h: f64, _log: Log) -> Result<(), StepError> {
         let wall = std::time::Instant::now();
-        let active = self.active.as_mut().ok_or_else(|| StepError {
-            message: "model is not initialized".into(),
-            fatal: true,
-        })?;
+        let active = self
+            .active
+            .as_mut()
+            .ok_or_else(|| StepError { message: "model is not initialized".into(), fatal: true })?;
         let o = match &mut active.soil {
             Soil::Bekker(scene) => scene.evaluate(values).map_err(|e| StepError { message: e, fatal: false })?,
             Soil::Dem(d) => d.step(values, t, h)?,
@@ -353,8 +366,7 @@ impl Model for WheelSoil {
     }
 
     fn restore_state(&mut self, bytes: &[u8]) -> Result<(), String> {
-        let saved: Option<Saved> =
-            bincode::deserialize(bytes).map_err(|e| format!("model state is corrupt: {e}"))?;
+        let saved: Option<Saved> = bincode::deserialize(bytes).map_err(|e| format!("model state is corrupt: {e}"))?;
         // A blob can decode and still hold what this model never makes (a
         // rewritten payload behind a valid checksum): check before use, so
         // the outputs after a restore stay finite.

@@ -3,9 +3,11 @@
 //! every access against it, and the model reads and writes it through the
 //! typed handles generated with it (`values.real(WHEEL_LOAD)`).
 
-use crate::fmi2::model::{Causality, EnumType, EnumVar, IntVar, ModelInfo, RealType, RealVar, Start, StrVar, Unit, VarType, Variable};
 #[cfg(test)]
 use crate::fmi2::model::HandleKind;
+use crate::fmi2::model::{
+    Causality, EnumType, EnumVar, IntVar, ModelInfo, RealType, RealVar, Start, StrVar, Unit, VarType, Variable,
+};
 pub use crate::scene::kinematics::Drive;
 
 /// modelIdentifier: names the shared library inside the FMU.
@@ -32,11 +34,26 @@ const fn v(
     Variable { name, vr, ty, causality, start, declared_type, min, max, description }
 }
 
-const fn par(name: &'static str, vr: u32, start: f64, t: &'static str, min: Option<f64>, max: Option<f64>, d: &'static str) -> Variable {
+const fn par(
+    name: &'static str,
+    vr: u32,
+    start: f64,
+    t: &'static str,
+    min: Option<f64>,
+    max: Option<f64>,
+    d: &'static str,
+) -> Variable {
     v(name, vr, VarType::Real, Causality::Parameter, Start::Real(start), Some(t), min, max, d)
 }
 
-const fn ipar(name: &'static str, vr: u32, start: i32, min: Option<f64>, max: Option<f64>, d: &'static str) -> Variable {
+const fn ipar(
+    name: &'static str,
+    vr: u32,
+    start: i32,
+    min: Option<f64>,
+    max: Option<f64>,
+    d: &'static str,
+) -> Variable {
     v(name, vr, VarType::Integer, Causality::Parameter, Start::Integer(start), None, min, max, d)
 }
 
@@ -322,8 +339,15 @@ mod tests {
     #[test]
     fn model_description_has_the_schema_order_of_top_level_elements() {
         let x = crate::fmi2::model_description::generate(&INFO);
-        let order = ["<CoSimulation", "<UnitDefinitions", "<TypeDefinitions", "<LogCategories",
-                     "<DefaultExperiment", "<ModelVariables", "<ModelStructure"];
+        let order = [
+            "<CoSimulation",
+            "<UnitDefinitions",
+            "<TypeDefinitions",
+            "<LogCategories",
+            "<DefaultExperiment",
+            "<ModelVariables",
+            "<ModelStructure",
+        ];
         let pos: Vec<usize> = order.iter().map(|t| x.find(t).unwrap_or_else(|| panic!("{t} missing"))).collect();
         assert!(pos.windows(2).all(|w| w[0] < w[1]), "{pos:?}");
         assert!(!x.contains("<InitialUnknowns/>"));

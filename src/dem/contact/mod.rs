@@ -204,12 +204,12 @@ pub fn interact<const DAMP: bool, const ROLL: bool, const JKR: bool>(
     Some(ContactForce { f_n, f_t, roll })
 }
 
-/// Call `$body` with the const parameters `$d, $r, $j` matching `$parts`
+/// Call `f(args)` as `f::<D, R, J>(args)` with the const parameters matching `$parts`
 /// (a [`LawParts`](crate::dem::material::LawParts)); the body is monomorphised
 /// eight times and the branch is taken once.
 #[macro_export]
 macro_rules! dispatch_parts {
-    ($parts:expr, $f:ident :: <>($($arg:expr),*)) => {{
+    ($parts:expr, $f:ident($($arg:expr),* $(,)?)) => {{
         let p = $parts;
         match (p.damping, p.rolling, p.jkr) {
             (false, false, false) => $f::<false, false, false>($($arg),*),

@@ -130,7 +130,8 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
             }
             let (x, r) = (p.s_pos[s], p.s_radius[s]);
             let margin = if J { -pc.jkr_break_overlap(r) } else { 0.0 };
-            let prev = if s + 1 < old_start.len() { &old[old_start[s] as usize..old_start[s + 1] as usize] } else { &[][..] };
+            let prev =
+                if s + 1 < old_start.len() { &old[old_start[s] as usize..old_start[s + 1] as usize] } else { &[][..] };
             // Bodies to query: those not filtered, and the filtered ones near s.
             let query = !filtered | near[s];
             if query == 0 && bodies.len() <= 32 {
@@ -142,7 +143,9 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
                 }
                 if let Some((lo, hi)) = bounds[g] {
                     let e = Vector3::repeat(r + margin);
-                    if (x + e).zip_map(&lo, |a, b| (a < b) as u8).sum() > 0 || (x - e).zip_map(&hi, |a, b| (a > b) as u8).sum() > 0 {
+                    if (x + e).zip_map(&lo, |a, b| (a < b) as u8).sum() > 0
+                        || (x - e).zip_map(&hi, |a, b| (a > b) as u8).sum() > 0
+                    {
                         continue;
                     }
                 }

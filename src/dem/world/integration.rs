@@ -21,8 +21,12 @@ impl World {
         let dom = st.domain;
         let body = Disjoint::new(&mut p.body);
         let (tpl, act, f, tq, ss) = (&p.body_template, &p.body_active, &p.body_force, &p.body_torque, &p.sphere_start);
-        let (pos, vel, om, arm) =
-            (Disjoint::new(&mut p.s_pos), Disjoint::new(&mut p.s_vel), Disjoint::new(&mut p.s_omega), Disjoint::new(&mut p.s_arm));
+        let (pos, vel, om, arm) = (
+            Disjoint::new(&mut p.s_pos),
+            Disjoint::new(&mut p.s_vel),
+            Disjoint::new(&mut p.s_omega),
+            Disjoint::new(&mut p.s_arm),
+        );
         let loc = &p.s_local;
         let ref_pos = &st.list.ref_pos;
         let check = st.list.valid && ref_pos.len() == p.s_pos.len();
@@ -111,8 +115,12 @@ impl World {
     pub(super) fn update_spheres(&mut self) {
         let p = &mut self.st.particles;
         let n = p.n_spheres();
-        let (pos, vel, om, arm) =
-            (Disjoint::new(&mut p.s_pos), Disjoint::new(&mut p.s_vel), Disjoint::new(&mut p.s_omega), Disjoint::new(&mut p.s_arm));
+        let (pos, vel, om, arm) = (
+            Disjoint::new(&mut p.s_pos),
+            Disjoint::new(&mut p.s_vel),
+            Disjoint::new(&mut p.s_omega),
+            Disjoint::new(&mut p.s_arm),
+        );
         let (sb, loc, act, body) = (&p.s_body, &p.s_local, &p.s_active, &p.body);
         for_ranges(n, |a, b| {
             for s in a..b {

@@ -42,8 +42,8 @@ use crate::dem::particles::{BodyKin, Particles};
 use crate::dem::{check_dt_fraction, DT_FRACTION_DEFAULT};
 use crate::dispatch_parts;
 use geometry::{geometry_stage, rebuild_geo_start, GeomRef};
-use near_planes::NearPlanes;
 use nalgebra::{UnitQuaternion, Vector3};
+use near_planes::NearPlanes;
 use pairs::{pair_stage, PairOutJ, PairStats};
 use state::State;
 use std::sync::Arc;
@@ -193,7 +193,10 @@ impl World {
         }
         let pool = match cfg.threads {
             Some(n) => Some(Arc::new(
-                rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(|e| format!("world: threads = {n}: {e}"))?,
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map_err(|e| format!("world: threads = {n}: {e}"))?,
             )),
             None => None,
         };
@@ -456,9 +459,8 @@ impl World {
     /// Stability indicators of the current state.
     pub fn stability(&self) -> Stability {
         let p = &self.st.particles;
-        let non_finite = p.body.iter().any(|k| {
-            !(k.pos.iter().chain(k.vel.iter()).chain(k.angmom.iter()).all(|v| v.is_finite()))
-        });
+        let non_finite =
+            p.body.iter().any(|k| !(k.pos.iter().chain(k.vel.iter()).chain(k.angmom.iter()).all(|v| v.is_finite())));
         let mut m = self.stats.max_overlap_ratio;
         for g in &self.st.geo {
             m = m.max(g.overlap / p.s_radius[g.sphere as usize]);
@@ -535,7 +537,16 @@ impl World {
         self.s_torque.resize(n, Vector3::zeros());
         self.stats = dispatch_parts!(
             pp.parts,
-            pair_stage::<>(&pp, &self.st.particles, &self.st.domain, &mut self.st.list, &mut self.s_force, &mut self.s_torque, &mut self.out_j, self.st.dt)
+            pair_stage(
+                &pp,
+                &self.st.particles,
+                &self.st.domain,
+                &mut self.st.list,
+                &mut self.s_force,
+                &mut self.s_torque,
+                &mut self.out_j,
+                self.st.dt
+            )
         );
         let t1 = Instant::now();
         self.timers.pair_forces += t1 - t0;
@@ -550,7 +561,7 @@ impl World {
             let st = &self.st;
             dispatch_parts!(
                 pg.parts,
-                geometry_stage::<>(&pg, &st.particles, &refs, near, &st.geo, &st.geo_start, &mut self.geo_chunks, st.dt)
+                geometry_stage(&pg, &st.particles, &refs, near, &st.geo, &st.geo_start, &mut self.geo_chunks, st.dt)
             );
             self.st.geo.clear();
             for c in &self.geo_chunks {

@@ -45,7 +45,13 @@ impl NearPlanes {
         self.build = u64::MAX;
     }
 
-    pub(super) fn update(&mut self, geometry: &[Box<dyn GeometryBody>], p: &Particles, list: &NeighborList, pg: &PairCoeffs) {
+    pub(super) fn update(
+        &mut self,
+        geometry: &[Box<dyn GeometryBody>],
+        p: &Particles,
+        list: &NeighborList,
+        pg: &PairCoeffs,
+    ) {
         if self.build == list.builds && self.mask.len() == p.n_spheres() {
             return;
         }

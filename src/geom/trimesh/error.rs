@@ -72,21 +72,18 @@ impl fmt::Display for MeshError {
             MeshError::NonFiniteVertex { vertex } => {
                 write!(f, "vertex {vertex} has a non-finite coordinate")
             }
-            MeshError::IndexOutOfRange { triangle, index, n_vertices } => write!(
-                f,
-                "triangle {triangle} refers to vertex {index}, but the mesh has {n_vertices} vertices"
-            ),
+            MeshError::IndexOutOfRange { triangle, index, n_vertices } => {
+                write!(f, "triangle {triangle} refers to vertex {index}, but the mesh has {n_vertices} vertices")
+            }
             MeshError::RepeatedIndex { triangle, indices } => {
                 write!(f, "triangle {triangle} repeats a vertex: {indices:?}")
             }
             MeshError::DegenerateTriangle { triangle, indices } => {
                 write!(f, "triangle {triangle} {indices:?} is degenerate (zero area)")
             }
-            MeshError::DuplicateTriangle { triangles } => write!(
-                f,
-                "triangles {} and {} have the same vertices",
-                triangles[0], triangles[1]
-            ),
+            MeshError::DuplicateTriangle { triangles } => {
+                write!(f, "triangles {} and {} have the same vertices", triangles[0], triangles[1])
+            }
             MeshError::InconsistentOrientation { edge, triangles } => write!(
                 f,
                 "triangles {} and {} run their shared edge {:?} in the same direction: \

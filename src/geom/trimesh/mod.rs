@@ -217,10 +217,7 @@ impl TriMesh {
                 let fu = &mut first_use[id as usize];
                 fu.2 += 1;
                 if fu.2 == 2 && fu.1 == forward {
-                    return Err(MeshError::InconsistentOrientation {
-                        edge: [key.0, key.1],
-                        triangles: [fu.0, ti],
-                    });
+                    return Err(MeshError::InconsistentOrientation { edge: [key.0, key.1], triangles: [fu.0, ti] });
                 }
                 te[k] = id;
                 edge_face_pairs.push((id, ti as u32));
@@ -228,8 +225,7 @@ impl TriMesh {
             tri_edges.push(te);
         }
         let (edge_face_start, edge_faces) = csr(edges.len(), &edge_face_pairs);
-        let vf: Vec<(u32, u32)> =
-            triangles.iter().enumerate().flat_map(|(ti, t)| t.map(|v| (v, ti as u32))).collect();
+        let vf: Vec<(u32, u32)> = triangles.iter().enumerate().flat_map(|(ti, t)| t.map(|v| (v, ti as u32))).collect();
         let (vertex_face_start, vertex_faces) = csr(nv, &vf);
         let ve: Vec<(u32, u32)> =
             edges.iter().enumerate().flat_map(|(ei, e)| [(e[0], ei as u32), (e[1], ei as u32)]).collect();
@@ -417,10 +413,9 @@ impl TriMesh {
             (Face(f), Face(g)) => {
                 self.tri_edges.get(f as usize).is_some_and(|te| te.iter().any(|&e| face_has_edge(g, e)))
             }
-            (Edge(e), Edge(g)) => self
-                .edges
-                .get(e as usize)
-                .is_some_and(|ev| ev.iter().any(|&v| edge_has_vertex(g, v))),
+            (Edge(e), Edge(g)) => {
+                self.edges.get(e as usize).is_some_and(|ev| ev.iter().any(|&v| edge_has_vertex(g, v)))
+            }
             (Vertex(_), Vertex(_)) => false,
         }
     }

@@ -7,7 +7,7 @@ use std::cell::RefCell;
 use nalgebra::Vector3;
 
 use super::{Feature, TriMesh};
-use crate::geom::closest::{classify, clamped_boundary, TriRegion};
+use crate::geom::closest::{clamped_boundary, classify, TriRegion};
 use crate::geom::merge::{min_clearing, MAX_MEMBERS};
 use crate::geom::pose::Pose;
 use crate::geom::SurfaceContact;
@@ -311,7 +311,13 @@ impl TriMesh {
         a.iter().any(|v| b.contains(v))
     }
 
-    fn emit_face_groups(&self, c: Vector3<f64>, radius: f64, scratch: &mut QueryScratch, out: &mut Vec<SurfaceContact>) {
+    fn emit_face_groups(
+        &self,
+        c: Vector3<f64>,
+        radius: f64,
+        scratch: &mut QueryScratch,
+        out: &mut Vec<SurfaceContact>,
+    ) {
         let faces = &scratch.faces;
         let nf = faces.len();
         let face_contact = |f: u32, d: f64| {
@@ -350,8 +356,7 @@ impl TriMesh {
             if root(parent, g) != g {
                 continue;
             }
-            let mut members: Vec<(u32, f64)> =
-                (0..nf).filter(|&i| root(parent, i) == g).map(|i| faces[i]).collect();
+            let mut members: Vec<(u32, f64)> = (0..nf).filter(|&i| root(parent, i) == g).map(|i| faces[i]).collect();
             if members.len() == 1 {
                 out.push(face_contact(members[0].0, members[0].1));
                 continue;
@@ -373,12 +378,8 @@ impl TriMesh {
             }
             let normal = cl.tau / overlap;
             let lmax = cl.lambda.iter().fold(0.0f64, |a, &b| a.max(b));
-            let active: Vec<u32> = members
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| cl.lambda[*i] > 1e-9 * lmax)
-                .map(|(_, m)| m.0)
-                .collect();
+            let active: Vec<u32> =
+                members.iter().enumerate().filter(|(i, _)| cl.lambda[*i] > 1e-9 * lmax).map(|(_, m)| m.0).collect();
             let feature = self.group_feature(&active, &members, &cl.lambda);
             out.push(SurfaceContact { point: c - normal * (radius - overlap), normal, overlap, feature: feature.id() });
         }

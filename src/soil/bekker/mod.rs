@@ -123,8 +123,7 @@ impl BekkerParams {
             mu_rr: g("mu_rr")?,
             alpha: g("alpha")?,
         };
-        p.validate()
-            .map_err(|e| format!("material `{material}`: {e}"))?;
+        p.validate().map_err(|e| format!("material `{material}`: {e}"))?;
         Ok(p)
     }
 
@@ -161,16 +160,10 @@ impl BekkerParams {
             }
         }
         if self.kphi < 0.0 {
-            return Err(format!(
-                "bekker.kphi = {} must be >= 0",
-                self.kphi
-            ));
+            return Err(format!("bekker.kphi = {} must be >= 0", self.kphi));
         }
         if !(self.kphi > 0.0 || self.kc > 0.0) {
-            return Err(format!(
-                "bekker.kc = {} and bekker.kphi = {}: one of them must be > 0",
-                self.kc, self.kphi
-            ));
+            return Err(format!("bekker.kc = {} and bekker.kphi = {}: one of them must be > 0", self.kc, self.kphi));
         }
         let positive = [("n", self.n), ("kx", self.kx), ("ky", self.ky)];
         for (k, v) in positive {
@@ -185,10 +178,7 @@ impl BekkerParams {
             }
         }
         if !(0.0..std::f64::consts::FRAC_PI_2).contains(&self.phi) {
-            return Err(format!(
-                "bekker.phi = {} rad must be in [0, pi/2)",
-                self.phi
-            ));
+            return Err(format!("bekker.phi = {} rad must be in [0, pi/2)", self.phi));
         }
         Ok(())
     }
@@ -211,16 +201,10 @@ pub struct Wheel {
 impl Wheel {
     fn validate(&self) -> Result<(), String> {
         if !(self.radius.is_finite() && self.radius > 0.0) {
-            return Err(format!(
-                "wheel radius = {} must be finite and > 0",
-                self.radius
-            ));
+            return Err(format!("wheel radius = {} must be finite and > 0", self.radius));
         }
         if !(self.width.is_finite() && self.width > 0.0) {
-            return Err(format!(
-                "wheel width = {} must be finite and > 0",
-                self.width
-            ));
+            return Err(format!("wheel width = {} must be finite and > 0", self.width));
         }
         Ok(())
     }
@@ -306,24 +290,17 @@ fn check(p: &BekkerParams, w: &Wheel, slip: f64, beta: f64) -> Result<f64, Strin
         return Err(format!("slip = {slip} is not finite"));
     }
     if !(-1.0..1.0).contains(&slip) {
-        return Err(format!(
-            "slip = {slip} outside [-1, 1): at i >= 1 the contact area (1 - i)^alpha vanishes"
-        ));
+        return Err(format!("slip = {slip} outside [-1, 1): at i >= 1 the contact area (1 - i)^alpha vanishes"));
     }
     if !beta.is_finite() {
         return Err(format!("side slip angle beta = {beta} is not finite"));
     }
     if beta.abs() >= std::f64::consts::FRAC_PI_2 {
-        return Err(format!(
-            "side slip angle beta = {beta} rad: |beta| must be < pi/2 (90 deg)"
-        ));
+        return Err(format!("side slip angle beta = {beta} rad: |beta| must be < pi/2 (90 deg)"));
     }
     let k = p.kc / w.width + p.kphi;
     if !(k > 0.0 && k.is_finite()) {
-        return Err(format!(
-            "kc/b + kphi = {k} must be > 0 (kc = {}, b = {}, kphi = {})",
-            p.kc, w.width, p.kphi
-        ));
+        return Err(format!("kc/b + kphi = {k} must be > 0 (kc = {}, b = {}, kphi = {})", p.kc, w.width, p.kphi));
     }
     Ok(k)
 }
@@ -347,8 +324,7 @@ fn forces(
     let ab = beta.abs();
     let sgn = if beta < 0.0 { -1.0 } else { 1.0 };
     let sigma = k * z.powf(p.n);
-    let area =
-        (z * (2.0 * r - z)).max(0.0).sqrt() * w.width * ab.cos() * (1.0 - slip).powf(p.alpha);
+    let area = (z * (2.0 * r - z)).max(0.0).sqrt() * w.width * ab.cos() * (1.0 - slip).powf(p.alpha);
     let shear = p.c + sigma * p.phi.tan();
     let tau_x = shear * (1.0 - (-r * slip / p.kx).exp());
     let tau_y = shear * (1.0 - (-(r * ab.tan()).abs() / p.ky).exp());
@@ -381,13 +357,7 @@ fn forces(
 
 /// Load mode: the wheel carries `load` \[N\] at slip ratio `slip` and side slip `beta` \[rad\];
 /// the sinkage solves `W + Q = sigma(z)·A(z)` on `[0, r]`.
-pub fn evaluate_load(
-    p: &BekkerParams,
-    w: &Wheel,
-    load: f64,
-    slip: f64,
-    beta: f64,
-) -> Result<BekkerOutput, String> {
+pub fn evaluate_load(p: &BekkerParams, w: &Wheel, load: f64, slip: f64, beta: f64) -> Result<BekkerOutput, String> {
     let k = check(p, w, slip, beta)?;
     if !(load.is_finite() && load > 0.0) {
         return Err(format!("wheel load = {load} N must be finite and > 0"));
@@ -395,9 +365,7 @@ pub fn evaluate_load(
     let q = p.bulldozing_factor(slip) * load;
     let target = load + q;
     if !target.is_finite() {
-        return Err(format!(
-            "bulldozing load Q = {q} N is not finite at slip {slip}"
-        ));
+        return Err(format!("bulldozing load Q = {q} N is not finite at slip {slip}"));
     }
     if target <= 0.0 {
         return Err(format!(
@@ -425,11 +393,7 @@ pub fn evaluate_load(
             hi = mid;
         }
     }
-    let z = if target - support(k, p.n, r, a0, lo) <= support(k, p.n, r, a0, hi) - target {
-        lo
-    } else {
-        hi
-    };
+    let z = if target - support(k, p.n, r, a0, lo) <= support(k, p.n, r, a0, hi) - target { lo } else { hi };
     forces(p, w, k, load, z, slip, beta)
 }
 
@@ -543,10 +507,7 @@ fn bisect_slip(
             break;
         }
         let o = eval(m).ok_or_else(|| {
-            format!(
-                "no {what}: the load solve fails at slip {m} inside the bracket [{}, {}]",
-                a.slip, b.slip
-            )
+            format!("no {what}: the load solve fails at slip {m} inside the bracket [{}, {}]", a.slip, b.slip)
         })?;
         let fm = f(&o);
         if fm == 0.0 {
@@ -562,32 +523,13 @@ fn bisect_slip(
 }
 
 /// Towed wheel (no driving torque): the slip where `GTE = 0`, so `DBP = −RR`.
-pub fn solve_towed(
-    p: &BekkerParams,
-    w: &Wheel,
-    load: f64,
-    beta: f64,
-) -> Result<BekkerOutput, String> {
-    solve_slip(p, w, load, beta, "towed equilibrium (GTE = 0)", |o| {
-        o.gross_traction
-    })
+pub fn solve_towed(p: &BekkerParams, w: &Wheel, load: f64, beta: f64) -> Result<BekkerOutput, String> {
+    solve_slip(p, w, load, beta, "towed equilibrium (GTE = 0)", |o| o.gross_traction)
 }
 
 /// Self-propelled wheel (no drawbar load): the slip where `DBP = 0`.
-pub fn solve_self_propelled(
-    p: &BekkerParams,
-    w: &Wheel,
-    load: f64,
-    beta: f64,
-) -> Result<BekkerOutput, String> {
-    solve_slip(
-        p,
-        w,
-        load,
-        beta,
-        "self-propelled equilibrium (DBP = 0)",
-        |o| o.drawbar_pull,
-    )
+pub fn solve_self_propelled(p: &BekkerParams, w: &Wheel, load: f64, beta: f64) -> Result<BekkerOutput, String> {
+    solve_slip(p, w, load, beta, "self-propelled equilibrium (DBP = 0)", |o| o.drawbar_pull)
 }
 
 #[cfg(test)]

@@ -5,10 +5,7 @@ use super::*;
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 /// The paper's wheel (D = 0.5349 m, 165/60R13 width) and load.
-const WHEEL: Wheel = Wheel {
-    radius: 0.26745,
-    width: 0.1699,
-};
+const WHEEL: Wheel = Wheel { radius: 0.26745, width: 0.1699 };
 const LOAD: f64 = 980.33;
 
 fn p1311() -> BekkerParams {
@@ -29,16 +26,10 @@ fn presets_are_table4_with_kphi_in_newtons() {
     assert_eq!(a.kc, 1.40);
     assert_eq!(a.kphi, 9_920.0e3);
     assert_eq!(a.n, 1.48);
-    assert_eq!(
-        (a.kx, a.ky, a.d, a.e, a.mu_rr, a.alpha),
-        (0.164, 0.00124, 0.703, 1.0, 0.207, 0.684)
-    );
+    assert_eq!((a.kx, a.ky, a.d, a.e, a.mu_rr, a.alpha), (0.164, 0.00124, 0.703, 1.0, 0.207, 0.684));
     let b = BekkerParams::preset("1111").unwrap();
     assert_eq!(b.kphi, 31_500.0e3);
-    assert_eq!(
-        (b.n, b.kx, b.ky, b.d, b.mu_rr, b.alpha),
-        (2.0, 0.206, 0.00147, 0.240, 0.255, 0.869)
-    );
+    assert_eq!((b.n, b.kx, b.ky, b.d, b.mu_rr, b.alpha), (2.0, 0.206, 0.00147, 0.240, 0.255, 0.869));
     assert_eq!(a.c, 0.0);
     assert!((a.phi - 34.0 * DEG).abs() < 1e-15);
     let e = BekkerParams::preset("9999").unwrap_err();
@@ -74,22 +65,9 @@ fn validate_names_the_fmu_variable_and_value() {
         (BekkerParams { alpha: -0.5, ..ok }, "bekker.alpha = -0.5"),
         (BekkerParams { mu_rr: -0.2, ..ok }, "bekker.mu_rr = -0.2"),
         (BekkerParams { kphi: -3.0, ..ok }, "bekker.kphi = -3"),
-        (
-            BekkerParams {
-                kphi: 0.0,
-                kc: 0.0,
-                ..ok
-            },
-            "bekker.kc = 0 and bekker.kphi = 0",
-        ),
+        (BekkerParams { kphi: 0.0, kc: 0.0, ..ok }, "bekker.kc = 0 and bekker.kphi = 0"),
         (BekkerParams { d: f64::NAN, ..ok }, "bekker.d = NaN"),
-        (
-            BekkerParams {
-                e: f64::INFINITY,
-                ..ok
-            },
-            "bekker.e = inf",
-        ),
+        (BekkerParams { e: f64::INFINITY, ..ok }, "bekker.e = inf"),
     ];
     for (p, want) in cases {
         let e = p.validate().unwrap_err();
@@ -103,8 +81,7 @@ fn validate_names_the_fmu_variable_and_value() {
     ok.validate().unwrap();
     // negative kc allowed with kphi > 0, as long as kc/b + kphi > 0
     BekkerParams { kc: -10.0, ..ok }.validate().unwrap();
-    let e =
-        evaluate_load(&BekkerParams { kc: -1e7, ..ok }, &WHEEL, LOAD, 0.2, 0.0).unwrap_err();
+    let e = evaluate_load(&BekkerParams { kc: -1e7, ..ok }, &WHEEL, LOAD, 0.2, 0.0).unwrap_err();
     assert!(e.contains("kc/b + kphi"), "{e}");
 }
 
@@ -135,12 +112,7 @@ fn hand_computed_case_1311_12deg() {
     let (fxw, fyw) = (area * tx, area * ty);
     let dbp = fxw * beta.cos() - fyw * beta.sin();
     let side = fxw * beta.sin() + fyw * beta.cos();
-    assert!(
-        rel(o.drawbar_pull, dbp) < 1e-11,
-        "{} {}",
-        o.drawbar_pull,
-        dbp
-    );
+    assert!(rel(o.drawbar_pull, dbp) < 1e-11, "{} {}", o.drawbar_pull, dbp);
     assert!(rel(o.side_force, side) < 1e-11);
     assert!(rel(o.fx, fxw) < 1e-11 && rel(o.fy, fyw) < 1e-11);
     assert!(rel(o.rolling_resistance, 0.207 * LOAD) < 1e-15);
@@ -152,16 +124,8 @@ fn hand_computed_case_1311_12deg() {
     // sinkage 0.03221786626026903 m, DBP 61.22455177714109 N, S 771.7368987926434 N,
     // tau_x 12305.175827661142 Pa, tau_y 41446.007070805856 Pa.
     assert!(rel(z, 0.03221786626026903) < 1e-10, "{z}");
-    assert!(
-        rel(o.drawbar_pull, 61.22455177714109) < 1e-9,
-        "{}",
-        o.drawbar_pull
-    );
-    assert!(
-        rel(o.side_force, 771.7368987926434) < 1e-9,
-        "{}",
-        o.side_force
-    );
+    assert!(rel(o.drawbar_pull, 61.22455177714109) < 1e-9, "{}", o.drawbar_pull);
+    assert!(rel(o.side_force, 771.7368987926434) < 1e-9, "{}", o.side_force);
     assert!(rel(o.tau_x, 12305.175827661142) < 1e-9);
     assert!(rel(o.tau_y, 41446.007070805856) < 1e-9);
 }
@@ -208,32 +172,18 @@ fn side_force_rises_with_small_side_slip() {
     // S keeps rising only up to b = atan(tx) (so only for driving slips). Check the
     // first degree at every slip and up to 12 deg for driving slips.
     let p = p1311();
-    for &(i, max_deg) in &[
-        (-0.5, 1.0),
-        (-0.059, 1.0),
-        (0.0, 1.0),
-        (0.216, 12.0),
-        (0.548, 12.0),
-    ] {
+    for &(i, max_deg) in &[(-0.5, 1.0), (-0.059, 1.0), (0.0, 1.0), (0.216, 12.0), (0.548, 12.0)] {
         let mut prev = 0.0;
         for k in 1..=40 {
             let beta = max_deg * k as f64 / 40.0 * DEG;
             let o = evaluate_load(&p, &WHEEL, LOAD, i, beta).unwrap();
-            assert!(
-                o.side_force.abs() > prev,
-                "i = {i}: |S| not rising at {} deg",
-                beta / DEG
-            );
+            assert!(o.side_force.abs() > prev, "i = {i}: |S| not rising at {} deg", beta / DEG);
             prev = o.side_force.abs();
         }
     }
     // side slip costs drawbar pull
-    let d0 = evaluate_load(&p, &WHEEL, LOAD, 0.216, 0.0)
-        .unwrap()
-        .drawbar_pull;
-    let d12 = evaluate_load(&p, &WHEEL, LOAD, 0.216, 12.0 * DEG)
-        .unwrap()
-        .drawbar_pull;
+    let d0 = evaluate_load(&p, &WHEEL, LOAD, 0.216, 0.0).unwrap().drawbar_pull;
+    let d12 = evaluate_load(&p, &WHEEL, LOAD, 0.216, 12.0 * DEG).unwrap().drawbar_pull;
     assert!(d12 < d0);
 }
 
@@ -266,11 +216,7 @@ fn towed_has_zero_gross_traction() {
             let o = solve_towed(&p, &WHEEL, LOAD, bd * DEG).unwrap();
             assert!(o.gross_traction.abs() < 1e-9 * LOAD, "{m} {bd}: {o:?}");
             assert!((o.drawbar_pull + o.rolling_resistance).abs() < 1e-9 * LOAD);
-            assert!(
-                o.slip < 0.0 && o.slip > -0.5,
-                "{m} {bd}: towed slip {}",
-                o.slip
-            );
+            assert!(o.slip < 0.0 && o.slip > -0.5, "{m} {bd}: towed slip {}", o.slip);
             assert!(o.my.abs() < 1e-9 * LOAD);
             // it is the operating point evaluate_load gives at that slip
             let e = evaluate_load(&p, &WHEEL, LOAD, o.slip, bd * DEG).unwrap();
@@ -290,11 +236,7 @@ fn self_propelled_has_zero_drawbar_pull() {
             let o = solve_self_propelled(&p, &WHEEL, LOAD, bd * DEG).unwrap();
             assert!(o.drawbar_pull.abs() < 1e-9 * LOAD, "{m} {bd}: {o:?}");
             if bd == 0.0 {
-                assert!(
-                    o.slip.abs() < 1e-12,
-                    "c = 0: free rolling at zero slip, got {}",
-                    o.slip
-                );
+                assert!(o.slip.abs() < 1e-12, "c = 0: free rolling at zero slip, got {}", o.slip);
             } else {
                 assert!(o.slip > 0.0);
             }
@@ -363,10 +305,7 @@ fn extremes_grid_is_ok_and_finite_or_err() {
                     }
                     if i == slips[0] {
                         for &w in &loads {
-                            for r in [
-                                solve_towed(&p, &WHEEL, w, b),
-                                solve_self_propelled(&p, &WHEEL, w, b),
-                            ] {
+                            for r in [solve_towed(&p, &WHEEL, w, b), solve_self_propelled(&p, &WHEEL, w, b)] {
                                 match r {
                                     Ok(o) => assert!(all_finite(&o)),
                                     Err(e) => assert!(!e.is_empty()),
@@ -389,14 +328,7 @@ fn extremes_grid_is_ok_and_finite_or_err() {
     assert!(evaluate_load(&p, &WHEEL, 0.1, 0.999, 89.0 * DEG).is_ok());
     assert!(evaluate_load(&p, &WHEEL, 1e4, 0.5, 45.0 * DEG).is_ok());
     assert!(evaluate_load(&p, &WHEEL, 0.1, -0.5, 1e-6).is_ok());
-    assert!(evaluate_load(
-        &BekkerParams::preset("1111").unwrap(),
-        &WHEEL,
-        LOAD,
-        -1.0,
-        0.0
-    )
-    .is_ok());
+    assert!(evaluate_load(&BekkerParams::preset("1111").unwrap(), &WHEEL, LOAD, -1.0, 0.0).is_ok());
 }
 
 #[test]
@@ -427,26 +359,14 @@ fn out_of_range_inputs_are_refused() {
         assert!(evaluate_sinkage(&p, &WHEEL, 0.03, 0.2, beta).is_err());
     }
     assert!(solve_towed(&p, &WHEEL, 0.0, 0.0).is_err());
-    for w in [
-        Wheel {
-            radius: 0.0,
-            width: 0.17,
-        },
-        Wheel {
-            radius: 0.27,
-            width: -1.0,
-        },
-        Wheel {
-            radius: nan,
-            width: 0.17,
-        },
-    ] {
+    for w in
+        [Wheel { radius: 0.0, width: 0.17 }, Wheel { radius: 0.27, width: -1.0 }, Wheel { radius: nan, width: 0.17 }]
+    {
         let e = evaluate_load(&p, &w, LOAD, 0.2, 0.0).unwrap_err();
         assert!(e.contains("wheel"), "{e}");
     }
     // tiny kx: exp overflows at braking slip -> Err, not inf
-    let e =
-        evaluate_load(&BekkerParams { kx: 1e-6, ..p }, &WHEEL, LOAD, -0.5, 0.0).unwrap_err();
+    let e = evaluate_load(&BekkerParams { kx: 1e-6, ..p }, &WHEEL, LOAD, -0.5, 0.0).unwrap_err();
     assert!(e.contains("not finite"), "{e}");
 }
 
@@ -455,10 +375,7 @@ fn deterministic_bits() {
     let p = p1311();
     let a = evaluate_load(&p, &WHEEL, LOAD, 0.216, 12.0 * DEG).unwrap();
     let b = evaluate_load(&p, &WHEEL, LOAD, 0.216, 12.0 * DEG).unwrap();
-    assert_eq!(
-        a.fields().map(|(_, v)| v.to_bits()),
-        b.fields().map(|(_, v)| v.to_bits())
-    );
+    assert_eq!(a.fields().map(|(_, v)| v.to_bits()), b.fields().map(|(_, v)| v.to_bits()));
     let a = solve_towed(&p, &WHEEL, LOAD, 0.1).unwrap();
     let b = solve_towed(&p, &WHEEL, LOAD, 0.1).unwrap();
     assert_eq!(a.slip.to_bits(), b.slip.to_bits());
@@ -481,9 +398,6 @@ fn print_table_1311() {
     for bd in [0.0, 12.0] {
         let t = solve_towed(&p, &WHEEL, LOAD, bd * DEG).unwrap();
         let s = solve_self_propelled(&p, &WHEEL, LOAD, bd * DEG).unwrap();
-        println!(
-            "towed {bd}: slip {:.17e} DBP {} ; self-propelled slip {:.17e}",
-            t.slip, t.drawbar_pull, s.slip
-        );
+        println!("towed {bd}: slip {:.17e} DBP {} ; self-propelled slip {:.17e}", t.slip, t.drawbar_pull, s.slip);
     }
 }

@@ -123,7 +123,7 @@ fn chung_ooi_t1_two_spheres_glass_and_limestone() {
         let m = rho * 4.0 / 3.0 * PI * r.powi(3);
         let th = hertz(m / 2.0, r / 2.0, e / (2.0 * (1.0 - nu * nu)), 20.0);
         if name == "glass" {
-            // The figures DESIGN §5 quotes.
+            // The figures docs/modelling.md quotes (Chung & Ooi 2011).
             assert!(rel(th.dmax, 274e-6) < 0.01 && rel(th.fmax, 10.7e3) < 0.01 && rel(th.tc, 40.3e-6) < 0.01);
         }
         let (dmax, fmax, tc, e_out) = sphere_pair(mat, r, 20.0, th.tc / 500.0);

@@ -21,7 +21,7 @@ pub mod paper {
     pub const BOX_DEPTH: f64 = 0.605;
     /// Soil depth h (60 cm).
     pub const SOIL_DEPTH: f64 = 0.60;
-    /// Facet count used by default for the wheel (sag 0.25 mm, DESIGN §5).
+    /// Facet count used by default for the wheel (sag 0.25 mm, docs/modelling.md).
     pub const WHEEL_FACETS: usize = 72;
 }
 
@@ -79,7 +79,7 @@ fn orient(v: &[Vector3<f64>], t: [u32; 3], front: Vector3<f64>) -> [u32; 3] {
     }
 }
 
-/// Faceted cylindrical wheel in its own frame (wheel frame of DESIGN §2):
+/// Faceted cylindrical wheel in its own frame (wheel frame of docs/conventions.md):
 /// axis along y, centred at the origin, rim of `facets` flat quads (two
 /// triangles each) with vertices on the circle of radius `diameter/2` at
 /// angles 2πk/N in the x–z plane (vertex 0 at +x), closed by two side discs
@@ -121,7 +121,7 @@ pub fn wheel_mesh(diameter: f64, width: f64, facets: usize) -> Result<TriMesh, M
 }
 
 /// Open-top box: floor and four side walls, normals into the interior where
-/// the soil is. Frame (ground frame of DESIGN §2): x ∈ [0, length] along
+/// the soil is. Frame (ground frame of docs/conventions.md): x ∈ [0, length] along
 /// travel, y ∈ [−width/2, width/2], z ∈ [z_floor, z_floor + height]. For the
 /// paper's bed with its surface at z = 0 use `z_floor = −soil depth`
 /// ([`paper_box`]). Each face is one quad of two triangles (10 triangles);

@@ -240,7 +240,7 @@ OUTPUTS = list(OUT_MAP) + ["Mx", "Mz"]
 
 
 def slip_of(v, omega, beta, r=R):
-    """Slip ratio i = 1 - v cos(beta) / (omega r) (DESIGN §2)."""
+    """Slip ratio i = 1 - v cos(beta) / (omega r) (docs/conventions.md)."""
     return 1.0 - v * math.cos(beta) / (omega * r)
 
 

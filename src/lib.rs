@@ -31,4 +31,3 @@ pub mod materials;
 pub mod scene;
 pub mod soil;
 pub mod test_rng;
-

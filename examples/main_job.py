@@ -23,6 +23,32 @@ SLIPS = [-0.059, 0.0, 0.05, 0.10, 0.155, 0.216, 0.30, 0.40, 0.548]
 SIDE_SLIPS_DEG = [0.0, 3.0, 6.0, 12.0]
 
 
+DEM_VC, DEM_T_END, DEM_WINDOW, DEM_H = 0.3, 1.5, 0.8, 0.02
+DEM_NAMES = ["drawbar_pull", "gross_traction", "sinkage", "side_force", "Fz", "slip_ratio",
+             "Mx", "Mz", "dem.wall_per_sim"]
+
+
+def dem_point(unzipdir, md, material, beta_deg, i):
+    """One DEM row of the main job: the means over the last DEM_WINDOW seconds."""
+    r = float({v.name: v.start for v in md.modelVariables}["wheel.diameter"]) / 2.0
+    beta = math.radians(beta_deg)
+    res = simulate_fmu(
+        unzipdir, model_description=md,
+        start_values={"soil_model": 2, "material": material,
+                      "slip_angle": beta, "v_travel": DEM_VC * (1 - i) / math.cos(beta),
+                      "omega": DEM_VC / r, "dem.settle_time": 0.3, "dem.ramp_time": 0.2},
+        stop_time=DEM_T_END, step_size=DEM_H, output_interval=DEM_H, output=DEM_NAMES)
+    w = res[res["time"] > DEM_T_END - DEM_WINDOW + 1e-9]
+    return {n: float(np.mean(w[n])) for n in DEM_NAMES}
+
+
+def dem_row_text(beta_deg, m):
+    """The printed row: the README's DEM table is these numbers."""
+    return (f"{beta_deg:9.1f} {100 * m['slip_ratio']:8.1f} {m['drawbar_pull']:9.2f} "
+            f"{m['gross_traction']:9.2f} {1000 * m['sinkage']:9.2f} {m['side_force']:9.2f} "
+            f"{m['Fz']:8.2f} {m['Mx']:8.2f} {m['Mz']:8.2f} {m['dem.wall_per_sim']:9.2f}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--fmu", required=True)
@@ -66,30 +92,17 @@ def main():
 
     dem_rows = []
     if not args.no_dem:
-        vc, t_end, window, h = 0.3, 1.5, 0.8, 0.02
-        names = ["drawbar_pull", "gross_traction", "sinkage", "side_force", "Fz", "slip_ratio",
-                 "Mx", "Mz", "dem.wall_per_sim"]
         print()
         print("DEM soil, default scene (bed 1.2 x 0.48 x 0.12 m, 15 mm two-sphere clumps), "
-              f"rim speed {vc} m/s, mean over the last {window} s of {t_end} s")
+              f"rim speed {DEM_VC} m/s, mean over the last {DEM_WINDOW} s of {DEM_T_END} s")
         print(f"{'beta[deg]':>9} {'slip[%]':>8} {'DBP[N]':>9} {'GTE[N]':>9} {'sink[mm]':>9} "
               f"{'Fside[N]':>9} {'Fz[N]':>8} {'Mx[Nm]':>8} {'Mz[Nm]':>8} {'wall/sim':>9}")
         for beta_deg in [0.0, 12.0]:
-            beta = math.radians(beta_deg)
             for i in [0.0, 0.216, 0.548]:
-                res = simulate_fmu(
-                    unzipdir, model_description=md,
-                    start_values={"soil_model": 2, "material": args.material,
-                                  "slip_angle": beta, "v_travel": vc * (1 - i) / math.cos(beta),
-                                  "omega": vc / r, "dem.settle_time": 0.3, "dem.ramp_time": 0.2},
-                    stop_time=t_end, step_size=h, output_interval=h, output=names)
-                w = res[res["time"] > t_end - window + 1e-9]
-                m = {n: float(np.mean(w[n])) for n in names}
+                m = dem_point(unzipdir, md, args.material, beta_deg, i)
                 dem_rows.append((beta_deg, 100 * m["slip_ratio"], m["drawbar_pull"],
                                  m["gross_traction"], 1000 * m["sinkage"], m["side_force"], m["Fz"]))
-                print(f"{beta_deg:9.1f} {100 * m['slip_ratio']:8.1f} {m['drawbar_pull']:9.2f} "
-                      f"{m['gross_traction']:9.2f} {1000 * m['sinkage']:9.2f} {m['side_force']:9.2f} "
-                      f"{m['Fz']:8.2f} {m['Mx']:8.2f} {m['Mz']:8.2f} {m['dem.wall_per_sim']:9.2f}")
+                print(dem_row_text(beta_deg, m))
 
     import matplotlib
     matplotlib.use("Agg")

@@ -242,21 +242,17 @@ fn check(values: &Values, log: &mut dyn FnMut(LogCategory, &str)) -> Result<Chec
             lb / block_r
         ));
     }
-    if width < 3.0 * len_r * r {
-        return Err(format!(
-            "dem.bed_width = {width} m must be at least 3 particle lengths ({:.4} m with dem.particle_radius = {r} m). \
-             Remedy: a wider dem.bed_width or dem.particle_radius <= {:.4} m",
-            3.0 * len_r * r,
-            width / (3.0 * len_r)
-        ));
-    }
-    if depth < 2.0 * len_r * r {
-        return Err(format!(
-            "dem.bed_depth = {depth} m must be at least 2 particle lengths ({:.4} m with dem.particle_radius = {r} m). \
-             Remedy: a deeper dem.bed_depth or dem.particle_radius <= {:.4} m",
-            2.0 * len_r * r,
-            depth / (2.0 * len_r)
-        ));
+    for (name, value, lengths, larger) in
+        [("dem.bed_width", width, 3.0, "wider"), ("dem.bed_depth", depth, 2.0, "deeper")]
+    {
+        if value < lengths * len_r * r {
+            return Err(format!(
+                "{name} = {value} m must be at least {lengths} particle lengths ({:.4} m with dem.particle_radius = {r} m). \
+                 Remedy: a {larger} {name} or dem.particle_radius <= {:.4} m",
+                lengths * len_r * r,
+                value / (lengths * len_r)
+            ));
+        }
     }
     let (dia, wheel_w) = (values.real(WHEEL_DIAMETER), values.real(WHEEL_WIDTH));
     let rw = dia / 2.0;

@@ -211,3 +211,10 @@ def test_reversing_into_the_start_of_the_bin_names_dem_wheel_x0(unzipdir, md):
     s.free()
     assert text is not None, "the wheel left the bin without an error"
     assert "start of the 1.2 m bin" in text and "dem.wheel_x0" in text and "Remedy" in text, text
+
+
+@pytest.mark.parametrize("name,value,limit", [("dem.bed_width", 0.05, "3 particle lengths"),
+                                               ("dem.bed_depth", 0.02, "2 particle lengths")])
+def test_bed_narrower_or_shallower_than_the_particles_names_both_variables(unzipdir, md, name, value, limit):
+    refused_at_init(unzipdir, md, {"soil_model": 2, name: value},
+                    contains=[f"{name} = {value} m", limit, "dem.particle_radius = 0.015", "Remedy"])

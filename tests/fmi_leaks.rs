@@ -66,7 +66,7 @@ fn cycle(k: usize, leak_blob: bool) -> usize {
     f.enter_init();
     f.set_string(
         &[vr("material")],
-        &[if k % 2 == 0 { "1311" } else { "1111" }],
+        &[if k.is_multiple_of(2) { "1311" } else { "1111" }],
     );
     f.set_real(
         &[vr("v_travel"), vr("omega"), vr("output.filter_window")],

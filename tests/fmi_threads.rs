@@ -16,7 +16,7 @@ fn bekker_run(k: usize, start: Option<&Barrier>) -> Trace {
     f.enter_init();
     f.set_integer(
         &[vr("soil_model"), vr("drive_mode")],
-        &[1, [1, 1, 2, 3][k] as i32],
+        &[1, [1, 1, 2, 3][k]],
     );
     f.set_string(&[vr("material")], &[["1311", "1311", "1311", "1111"][k]]);
     f.set_real(&[vr("output.filter_window")], &[[0.0, 0.01, 0.0, 0.005][k]]);

@@ -3,6 +3,7 @@
 
 mod lifecycle;
 mod states;
+mod status;
 mod values;
 
 pub(crate) use states::{layout, rechecksum};

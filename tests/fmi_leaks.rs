@@ -115,7 +115,9 @@ fn cycle(k: usize, leak_blob: bool) -> usize {
 /// fault too: with `fmi2FreeFMUstate` forgetting each snapshot it frees
 /// (`std::mem::forget` instead of `drop` of the `Box` in
 /// src/fmi2/instance.rs) the 50 cycles left 4,300 bytes in 10 blocks per
-/// cycle beyond the forgotten blobs (two states of five blocks each).
+/// cycle beyond the forgotten blobs (two states of five blocks each); the
+/// same again with the `Box<Snapshot>` `free_fmu_state` drops in
+/// src/fmi2/step.rs forgotten, after the FMI layer's split.
 #[test]
 fn thousand_instantiate_step_serialize_free_cycles_leak_nothing() {
     cycle(0, false);

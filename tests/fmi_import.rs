@@ -30,9 +30,7 @@ fn packaged_fmu() -> PathBuf {
             .status()
             .expect("cannot run cargo");
         assert!(st.success(), "the packager failed");
-        let target = std::env::var_os("CARGO_TARGET_DIR")
-            .map(|t| root.join(t))
-            .unwrap_or_else(|| root.join("target"));
+        let target = std::env::var_os("CARGO_TARGET_DIR").map(|t| root.join(t)).unwrap_or_else(|| root.join("target"));
         let p = target.join("fmu").join("WheelSoil.fmu");
         assert!(p.is_file(), "{} was not written", p.display());
         p

@@ -64,14 +64,8 @@ fn cycle(k: usize, leak_blob: bool) -> usize {
     let f = Fmu::with_logger("leaks", false, null_logger);
     f.setup(0.0);
     f.enter_init();
-    f.set_string(
-        &[vr("material")],
-        &[if k.is_multiple_of(2) { "1311" } else { "1111" }],
-    );
-    f.set_real(
-        &[vr("v_travel"), vr("omega"), vr("output.filter_window")],
-        &[0.08, 0.365, 0.02],
-    );
+    f.set_string(&[vr("material")], &[if k.is_multiple_of(2) { "1311" } else { "1111" }]);
+    f.set_real(&[vr("v_travel"), vr("omega"), vr("output.filter_window")], &[0.08, 0.365, 0.02]);
     f.exit_init();
     for s in 0..3 {
         f.set_real(&[vr("slip_angle")], &[0.02 * s as f64]);
@@ -84,14 +78,8 @@ fn cycle(k: usize, leak_blob: bool) -> usize {
         assert_eq!(fmi2GetFMUstate(f.c, &mut state), OK);
         assert_eq!(fmi2SerializedFMUstateSize(f.c, state, &mut size), OK);
         let mut blob = vec![0u8; size];
-        assert_eq!(
-            fmi2SerializeFMUstate(f.c, state, blob.as_mut_ptr() as *mut c_char, size),
-            OK
-        );
-        assert_eq!(
-            fmi2DeSerializeFMUstate(f.c, blob.as_ptr() as *const c_char, size, &mut copy),
-            OK
-        );
+        assert_eq!(fmi2SerializeFMUstate(f.c, state, blob.as_mut_ptr() as *mut c_char, size), OK);
+        assert_eq!(fmi2DeSerializeFMUstate(f.c, blob.as_ptr() as *const c_char, size, &mut copy), OK);
         assert_eq!(fmi2SetFMUstate(f.c, copy), OK);
         assert_eq!(fmi2FreeFMUstate(f.c, &mut state), OK);
         assert_eq!(fmi2FreeFMUstate(f.c, &mut copy), OK);
@@ -141,13 +129,6 @@ fn thousand_instantiate_step_serialize_free_cycles_leak_nothing() {
     }
     let after = live();
     let secs = t0.elapsed().as_secs_f64();
-    assert_eq!(
-        (after.0 - before.0, after.1 - before.1),
-        (0, 0),
-        "live bytes and blocks changed over 1,000 cycles"
-    );
-    eprintln!(
-        "1,000 cycles in {secs:.2} s, {} bytes in {} blocks live before and after",
-        before.0, before.1
-    );
+    assert_eq!((after.0 - before.0, after.1 - before.1), (0, 0), "live bytes and blocks changed over 1,000 cycles");
+    eprintln!("1,000 cycles in {secs:.2} s, {} bytes in {} blocks live before and after", before.0, before.1);
 }

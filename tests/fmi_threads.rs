@@ -14,10 +14,7 @@ fn bekker_run(k: usize, start: Option<&Barrier>) -> Trace {
     let f = Fmu::new(&format!("bekker{k}"), false);
     f.setup(0.0);
     f.enter_init();
-    f.set_integer(
-        &[vr("soil_model"), vr("drive_mode")],
-        &[1, [1, 1, 2, 3][k]],
-    );
+    f.set_integer(&[vr("soil_model"), vr("drive_mode")], &[1, [1, 1, 2, 3][k]]);
     f.set_string(&[vr("material")], &[["1311", "1311", "1311", "1111"][k]]);
     f.set_real(&[vr("output.filter_window")], &[[0.0, 0.01, 0.0, 0.005][k]]);
     f.exit_init();
@@ -52,12 +49,7 @@ fn dem_run(k: usize, start: Option<&Barrier>) -> Trace {
     f.enter_init();
     f.set_integer(&[vr("soil_model"), vr("dem.threads")], &[2, 1]);
     f.set_real(&[vr("dem.settle_time"), vr("dem.ramp_time")], &[0.0, 0.01]);
-    let input = [
-        [0.2, 0.9, 0.0],
-        [0.3, 0.9, 0.1],
-        [0.1, 1.2, -0.2],
-        [0.25, 0.5, 0.05],
-    ][k];
+    let input = [[0.2, 0.9, 0.0], [0.3, 0.9, 0.1], [0.1, 1.2, -0.2], [0.25, 0.5, 0.05]][k];
     f.set_real(&[vr("v_travel"), vr("omega"), vr("slip_angle")], &input);
     f.exit_init();
     if let Some(b) = start {
@@ -73,9 +65,7 @@ fn dem_run(k: usize, start: Option<&Barrier>) -> Trace {
     trace
 }
 
-fn sequential_then_parallel(
-    run: fn(usize, Option<&Barrier>) -> Trace,
-) -> (Vec<Trace>, Vec<Trace>, f64, f64) {
+fn sequential_then_parallel(run: fn(usize, Option<&Barrier>) -> Trace) -> (Vec<Trace>, Vec<Trace>, f64, f64) {
     let t0 = Instant::now();
     let seq: Vec<Trace> = (0..4).map(|k| run(k, None)).collect();
     let t_seq = t0.elapsed().as_secs_f64();
@@ -84,16 +74,10 @@ fn sequential_then_parallel(
     let handles: Vec<_> = (0..4)
         .map(|k| {
             let b = barrier.clone();
-            std::thread::Builder::new()
-                .name(format!("instance-{k}"))
-                .spawn(move || run(k, Some(&b)))
-                .unwrap()
+            std::thread::Builder::new().name(format!("instance-{k}")).spawn(move || run(k, Some(&b))).unwrap()
         })
         .collect();
-    let par: Vec<Trace> = handles
-        .into_iter()
-        .map(|h| h.join().expect("an instance's thread panicked"))
-        .collect();
+    let par: Vec<Trace> = handles.into_iter().map(|h| h.join().expect("an instance's thread panicked")).collect();
     (seq, par, t_seq, t0.elapsed().as_secs_f64())
 }
 
@@ -102,20 +86,13 @@ fn assert_same(seq: &[Trace], par: &[Trace], what: &str) {
     // see one instance's state leak into another's.
     for a in 0..4 {
         for b in a + 1..4 {
-            assert_ne!(
-                seq[a].last(),
-                seq[b].last(),
-                "{what}: runs {a} and {b} end with the same outputs"
-            );
+            assert_ne!(seq[a].last(), seq[b].last(), "{what}: runs {a} and {b} end with the same outputs");
         }
     }
     for k in 0..4 {
         assert_eq!(seq[k].len(), par[k].len());
         for (s, (x, y)) in seq[k].iter().zip(&par[k]).enumerate() {
-            assert_eq!(
-                x, y,
-                "{what}: instance {k}, step {s}: threaded outputs differ from the sequential run"
-            );
+            assert_eq!(x, y, "{what}: instance {k}, step {s}: threaded outputs differ from the sequential run");
         }
     }
 }
@@ -135,10 +112,7 @@ fn four_dem_instances_on_four_threads_equal_sequential_runs() {
     let contacts_at = deterministic_real_outputs().len();
     for (k, t) in seq.iter().enumerate() {
         let contacts = t.last().unwrap()[contacts_at] as u32 as i32;
-        assert!(
-            contacts > 0,
-            "dem instance {k}: no wheel contacts after 0.05 s"
-        );
+        assert!(contacts > 0, "dem instance {k}: no wheel contacts after 0.05 s");
     }
     assert_same(&seq, &par, "dem");
     eprintln!("dem: 4 x 0.05 s, sequential {ts:.2} s, four threads {tp:.2} s");

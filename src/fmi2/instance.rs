@@ -39,10 +39,19 @@ pub enum Machine {
 impl Machine {
     fn from_bits(b: u32) -> Option<Machine> {
         use Machine::*;
-        [StartAndEnd, Instantiated, InitializationMode, StepComplete, StepInProgress, StepFailed,
-         StepCanceled, Terminated, Error]
-            .into_iter()
-            .find(|m| *m as u32 == b)
+        [
+            StartAndEnd,
+            Instantiated,
+            InitializationMode,
+            StepComplete,
+            StepInProgress,
+            StepFailed,
+            StepCanceled,
+            Terminated,
+            Error,
+        ]
+        .into_iter()
+        .find(|m| *m as u32 == b)
     }
     pub(super) fn index(self) -> u8 {
         (self as u32).trailing_zeros() as u8
@@ -89,8 +98,7 @@ pub const MASK_GET: u32 = S::InitializationMode as u32
     | S::Terminated as u32
     | S::Error as u32;
 /// Allowed states of fmi2Set{Real,Integer,Boolean,String}.
-pub const MASK_SET: u32 =
-    S::Instantiated as u32 | S::InitializationMode as u32 | S::StepComplete as u32;
+pub const MASK_SET: u32 = S::Instantiated as u32 | S::InitializationMode as u32 | S::StepComplete as u32;
 /// Allowed states of the FMU-state functions.
 pub const MASK_FMU_STATE: u32 = ANY_LIVE;
 /// Allowed states of fmi2GetDirectionalDerivative.
@@ -99,20 +107,15 @@ pub const MASK_GET_DIRECTIONAL_DERIVATIVE: u32 = MASK_GET;
 pub const MASK_SET_REAL_INPUT_DERIVATIVES: u32 =
     S::Instantiated as u32 | S::InitializationMode as u32 | S::StepComplete as u32;
 /// Allowed states of fmi2GetRealOutputDerivatives.
-pub const MASK_GET_REAL_OUTPUT_DERIVATIVES: u32 = S::StepComplete as u32
-    | S::StepFailed as u32
-    | S::StepCanceled as u32
-    | S::Terminated as u32
-    | S::Error as u32;
+pub const MASK_GET_REAL_OUTPUT_DERIVATIVES: u32 =
+    S::StepComplete as u32 | S::StepFailed as u32 | S::StepCanceled as u32 | S::Terminated as u32 | S::Error as u32;
 /// Allowed states of fmi2DoStep.
 pub const MASK_DO_STEP: u32 = S::StepComplete as u32;
 /// Allowed states of fmi2CancelStep.
 pub const MASK_CANCEL_STEP: u32 = S::StepInProgress as u32;
 /// Allowed states of fmi2Get*Status.
-pub const MASK_GET_STATUS: u32 = S::StepComplete as u32
-    | S::StepInProgress as u32
-    | S::StepFailed as u32
-    | S::Terminated as u32;
+pub const MASK_GET_STATUS: u32 =
+    S::StepComplete as u32 | S::StepInProgress as u32 | S::StepFailed as u32 | S::Terminated as u32;
 
 /// The first word of every live instance: how a pointer that is not one is
 /// told apart (best effort: the standard makes any other pointer undefined).
@@ -231,10 +234,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub(super) fn lookup(&self, fname: &str, vr: u32, want: &[VarType]) -> Result<usize, String> {
-        let i = *self
-            .index_of
-            .get(&vr)
-            .ok_or_else(|| format!("{fname}: unknown value reference {vr}"))?;
+        let i = *self.index_of.get(&vr).ok_or_else(|| format!("{fname}: unknown value reference {vr}"))?;
         let v = &Self::table()[i];
         let ok = want.iter().any(|w| match (w, v.ty) {
             (VarType::Integer, VarType::Enumeration(_)) => true,
@@ -243,10 +243,7 @@ impl<M: Model> Instance<M> {
         if ok {
             Ok(i)
         } else {
-            Err(format!(
-                "{fname}: value reference {vr} is {} of type {:?}",
-                v.name, v.ty
-            ))
+            Err(format!("{fname}: value reference {vr} is {} of type {:?}", v.name, v.ty))
         }
     }
 
@@ -254,13 +251,8 @@ impl<M: Model> Instance<M> {
         let v = &Self::table()[i];
         match v.causality {
             Causality::Output => Err(format!("{fname}: {} is an output and cannot be set", v.name)),
-            Causality::Parameter
-                if !matches!(self.machine, Machine::Instantiated | Machine::InitializationMode) =>
-            {
-                Err(format!(
-                    "{fname}: parameter {} is fixed and cannot be set after initialization",
-                    v.name
-                ))
+            Causality::Parameter if !matches!(self.machine, Machine::Instantiated | Machine::InitializationMode) => {
+                Err(format!("{fname}: parameter {} is fixed and cannot be set after initialization", v.name))
             }
             _ => Ok(()),
         }
@@ -284,13 +276,8 @@ impl<M: Model> Instance<M> {
         if let VarType::Enumeration(name) = v.ty {
             let e = M::info().enums.iter().find(|e| e.name == name).expect("enum declared");
             if !e.items.iter().any(|it| it.1 as f64 == x) {
-                let names: Vec<String> =
-                    e.items.iter().map(|it| format!("{}={}", it.1, it.0)).collect();
-                return Err(format!(
-                    "{fname}: {} = {x} is not one of {}",
-                    v.name,
-                    names.join(", ")
-                ));
+                let names: Vec<String> = e.items.iter().map(|it| format!("{}={}", it.1, it.0)).collect();
+                return Err(format!("{fname}: {} = {x} is not one of {}", v.name, names.join(", ")));
             }
         }
         Ok(())
@@ -393,8 +380,15 @@ mod tests {
         assert_eq!(Machine::restorable_from_index(Machine::StepInProgress.index()), None);
         assert_eq!(Machine::restorable_from_index(11), None);
         assert_eq!(Machine::restorable_from_index(200), None);
-        for m in [S::Instantiated, S::InitializationMode, S::StepComplete, S::StepFailed,
-                  S::StepCanceled, S::Terminated, S::Error] {
+        for m in [
+            S::Instantiated,
+            S::InitializationMode,
+            S::StepComplete,
+            S::StepFailed,
+            S::StepCanceled,
+            S::Terminated,
+            S::Error,
+        ] {
             assert_eq!(Machine::restorable_from_index(m.index()), Some(m));
         }
     }

@@ -58,9 +58,7 @@ pub unsafe fn instantiate<M: Model>(
             return fail("instanceName is NULL or empty".into());
         }
         if ty != CO_SIMULATION {
-            return fail(format!(
-                "this FMU supports Co-Simulation only (fmuType = {ty}, 1 is fmi2CoSimulation)"
-            ));
+            return fail(format!("this FMU supports Co-Simulation only (fmuType = {ty}, 1 is fmi2CoSimulation)"));
         }
         let expected = super::guid_of(M::info());
         // SAFETY: `guid` is NULL or a C string (# Safety).
@@ -71,7 +69,10 @@ pub unsafe fn instantiate<M: Model>(
         // SAFETY: `resource_location` is NULL or a C string (# Safety).
         let resources = match unsafe { cstr(resource_location) } {
             None | Some("") => {
-                logger.log(LogCategory::Warning, "fmi2Instantiate: no fmuResourceLocation given; using built-in resources");
+                logger.log(
+                    LogCategory::Warning,
+                    "fmi2Instantiate: no fmuResourceLocation given; using built-in resources",
+                );
                 None
             }
             Some(u) => match super::uri::file_uri_to_path(u) {
@@ -157,9 +158,7 @@ pub unsafe fn set_debug_logging<M: Model>(
             let s = unsafe { cstr(p) }.unwrap_or("");
             match LOG_CATEGORIES.iter().position(|c| c.0 == s) {
                 Some(i) => idx.push(i),
-                None => {
-                    return inst.error(&format!("fmi2SetDebugLogging: unknown log category `{s}`"))
-                }
+                None => return inst.error(&format!("fmi2SetDebugLogging: unknown log category `{s}`")),
             }
         }
         for i in idx {
@@ -190,9 +189,8 @@ pub unsafe fn setup_experiment<M: Model>(
             return inst.error(&format!("fmi2SetupExperiment: startTime {start} is not finite"));
         }
         if stop_def != 0 && !(stop.is_finite() && stop >= start) {
-            return inst.error(&format!(
-                "fmi2SetupExperiment: stopTime {stop} must be finite and >= startTime {start}"
-            ));
+            return inst
+                .error(&format!("fmi2SetupExperiment: stopTime {stop} must be finite and >= startTime {start}"));
         }
         inst.start_time = start;
         inst.time = start;

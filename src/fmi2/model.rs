@@ -174,11 +174,7 @@ impl Values {
     /// number of variables, each of its declared type.
     pub fn attach(&mut self, table: &'static [Variable]) -> Result<(), String> {
         if self.values.len() != table.len() || self.set_by_user.len() != table.len() {
-            return Err(format!(
-                "state holds {} variables, this model has {}",
-                self.values.len(),
-                table.len()
-            ));
+            return Err(format!("state holds {} variables, this model has {}", self.values.len(), table.len()));
         }
         for (v, d) in self.values.iter().zip(table) {
             let ok = matches!(

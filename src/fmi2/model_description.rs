@@ -2,8 +2,8 @@
 //! CoSimulation, UnitDefinitions, TypeDefinitions, LogCategories,
 //! DefaultExperiment, ModelVariables, ModelStructure. Generic: knows no physics.
 
-use crate::fmi2::{guid_of, LOG_CATEGORIES};
 use super::model::{Causality, ModelInfo, Start, VarType};
+use crate::fmi2::{guid_of, LOG_CATEGORIES};
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
 
@@ -108,10 +108,7 @@ pub fn generate(info: &ModelInfo) -> String {
     w.close("LogCategories");
 
     let (t0, t1, dt) = info.default_experiment;
-    w.empty(
-        "DefaultExperiment",
-        &[("startTime", num(t0)), ("stopTime", num(t1)), ("stepSize", num(dt))],
-    );
+    w.empty("DefaultExperiment", &[("startTime", num(t0)), ("stopTime", num(t1)), ("stepSize", num(dt))]);
 
     w.open("ModelVariables", &[]);
     for v in info.variables {

@@ -6,8 +6,8 @@
 //! another GUID (another interface version of the FMU), a wrong length or
 //! checksum is refused.
 
-use crate::io::container::{self, ContainerError};
 use super::model::Values;
+use crate::io::container::{self, ContainerError};
 use serde::{Deserialize, Serialize};
 
 /// Container kind of serialised FMU states.
@@ -45,9 +45,9 @@ impl Snapshot {
         match container::decode::<Snapshot>(bytes, KIND, FORMAT_VERSION, Some(guid)) {
             Ok((_, s)) => Ok(s),
             Err(ContainerError::NotContainer(e)) => Err(format!("not a serialised state of this FMU ({e})")),
-            Err(ContainerError::Version { found, expected }) => Err(format!(
-                "serialised state has format version {found}; this FMU reads version {expected}"
-            )),
+            Err(ContainerError::Version { found, expected }) => {
+                Err(format!("serialised state has format version {found}; this FMU reads version {expected}"))
+            }
             Err(ContainerError::KeyMismatch { found, expected }) => {
                 Err(format!("serialised state belongs to FMU {found} but this FMU is {expected}"))
             }

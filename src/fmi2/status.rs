@@ -52,7 +52,9 @@ pub unsafe fn get_real_status<M: Model>(c: Fmi2Component, kind: c_int, v: *mut f
             return inst.error("fmi2GetRealStatus: NULL value pointer");
         };
         if kind != LAST_SUCCESSFUL_TIME {
-            return inst.error(&format!("fmi2GetRealStatus: status kind {kind} is not a real status; use fmi2LastSuccessfulTime (2)"));
+            return inst.error(&format!(
+                "fmi2GetRealStatus: status kind {kind} is not a real status; use fmi2LastSuccessfulTime (2)"
+            ));
         }
         v.write(inst.last_successful_time);
         OK
@@ -87,7 +89,9 @@ pub unsafe fn get_boolean_status<M: Model>(c: Fmi2Component, kind: c_int, v: *mu
             return inst.error("fmi2GetBooleanStatus: NULL value pointer");
         };
         if kind != TERMINATED {
-            return inst.error(&format!("fmi2GetBooleanStatus: status kind {kind} is not a boolean status; use fmi2Terminated (3)"));
+            return inst.error(&format!(
+                "fmi2GetBooleanStatus: status kind {kind} is not a boolean status; use fmi2Terminated (3)"
+            ));
         }
         v.write(inst.terminate_requested as c_int);
         OK

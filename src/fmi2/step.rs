@@ -25,10 +25,8 @@ pub unsafe fn do_step<M: Model>(c: Fmi2Component, t: f64, h: f64, no_prior: Fmi2
         }
         let tol = 1e-9 * inst.time.abs().max(1.0);
         if !t.is_finite() || (t - inst.time).abs() > tol {
-            return inst.error(&format!(
-                "fmi2DoStep: currentCommunicationPoint {t} is not the FMU's time {}",
-                inst.time
-            ));
+            return inst
+                .error(&format!("fmi2DoStep: currentCommunicationPoint {t} is not the FMU's time {}", inst.time));
         }
         // Else the time becomes infinite, and every finite t is then within
         // the tolerance of it.
@@ -138,7 +136,8 @@ pub unsafe fn set_fmu_state<M: Model>(c: Fmi2Component, s: *mut c_void) -> Fmi2S
 fn check_snapshot<M: Model>(snap: &Snapshot) -> Result<(Machine, Values), String> {
     let machine = Machine::restorable_from_index(snap.machine)
         .ok_or_else(|| "state has an invalid call-sequence state".to_string())?;
-    let times = [("time", snap.time), ("start time", snap.start_time), ("last successful time", snap.last_successful_time)];
+    let times =
+        [("time", snap.time), ("start time", snap.start_time), ("last successful time", snap.last_successful_time)];
     for (name, t) in times.into_iter().chain(snap.stop_time.map(|t| ("stop time", t))) {
         if !t.is_finite() {
             return Err(format!("state has a {name} of {t}"));
@@ -149,7 +148,9 @@ fn check_snapshot<M: Model>(snap: &Snapshot) -> Result<(Machine, Values), String
     for (i, (v, x)) in Instance::<M>::table().iter().zip(&values.values).enumerate() {
         let r = match (x, v.causality) {
             (Value::Real(x), Causality::Parameter | Causality::Input) => Instance::<M>::check_range("state", i, *x),
-            (Value::Integer(x), Causality::Parameter | Causality::Input) => Instance::<M>::check_range("state", i, *x as f64),
+            (Value::Integer(x), Causality::Parameter | Causality::Input) => {
+                Instance::<M>::check_range("state", i, *x as f64)
+            }
             _ => Ok(()),
         };
         r.map_err(|e| format!("state holds a value the FMU would refuse ({e})"))?;
@@ -276,7 +277,12 @@ pub unsafe fn serialize<M: Model>(c: Fmi2Component, s: *mut c_void, bytes: *mut 
 /// `c` is NULL or a live instance of this `M` from fmi2Instantiate, with no
 /// other call on it running; `bytes` is NULL or `size` readable bytes; `s` is
 /// NULL or points to an initialised `fmi2FMUstate` the FMU may overwrite.
-pub unsafe fn deserialize<M: Model>(c: Fmi2Component, bytes: *const c_char, size: usize, s: *mut *mut c_void) -> Fmi2Status {
+pub unsafe fn deserialize<M: Model>(
+    c: Fmi2Component,
+    bytes: *const c_char,
+    size: usize,
+    s: *mut *mut c_void,
+) -> Fmi2Status {
     // SAFETY: `c` is NULL or a live instance of `M` (# Safety).
     let inst = unsafe { instance::<M>(c) };
     with(inst, "fmi2DeSerializeFMUstate", MASK_FMU_STATE, |inst| {

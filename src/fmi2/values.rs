@@ -236,8 +236,6 @@ pub unsafe fn set_string<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, v
             return Err("NULL string".into());
         }
         // SAFETY: not NULL, so a NUL-terminated string (# Safety).
-        unsafe { cstr(*p) }
-            .map(|s| Value::String(s.to_string()))
-            .ok_or_else(|| "string is not UTF-8".into())
+        unsafe { cstr(*p) }.map(|s| Value::String(s.to_string())).ok_or_else(|| "string is not UTF-8".into())
     })
 }

@@ -27,14 +27,8 @@ pub const DISCARD: Status = 2;
 pub const ERROR: Status = 3;
 pub const FATAL: Status = 4;
 
-pub type Logger6 = unsafe extern "C" fn(
-    *mut c_void,
-    *const c_char,
-    Status,
-    *const c_char,
-    *const c_char,
-    *const c_char,
-);
+pub type Logger6 =
+    unsafe extern "C" fn(*mut c_void, *const c_char, Status, *const c_char, *const c_char, *const c_char);
 
 /// `fmi2CallbackFunctions` with the six-argument logger.
 #[repr(C)]
@@ -60,14 +54,7 @@ extern "C" {
         logging: c_int,
     ) -> Comp;
     pub fn fmi2FreeInstance(c: Comp);
-    pub fn fmi2SetupExperiment(
-        c: Comp,
-        tol_def: c_int,
-        tol: f64,
-        start: f64,
-        stop_def: c_int,
-        stop: f64,
-    ) -> Status;
+    pub fn fmi2SetupExperiment(c: Comp, tol_def: c_int, tol: f64, start: f64, stop_def: c_int, stop: f64) -> Status;
     pub fn fmi2EnterInitializationMode(c: Comp) -> Status;
     pub fn fmi2ExitInitializationMode(c: Comp) -> Status;
     pub fn fmi2Terminate(c: Comp) -> Status;
@@ -84,18 +71,8 @@ extern "C" {
     pub fn fmi2SetFMUstate(c: Comp, s: *mut c_void) -> Status;
     pub fn fmi2FreeFMUstate(c: Comp, s: *mut *mut c_void) -> Status;
     pub fn fmi2SerializedFMUstateSize(c: Comp, s: *mut c_void, size: *mut usize) -> Status;
-    pub fn fmi2SerializeFMUstate(
-        c: Comp,
-        s: *mut c_void,
-        bytes: *mut c_char,
-        size: usize,
-    ) -> Status;
-    pub fn fmi2DeSerializeFMUstate(
-        c: Comp,
-        bytes: *const c_char,
-        size: usize,
-        s: *mut *mut c_void,
-    ) -> Status;
+    pub fn fmi2SerializeFMUstate(c: Comp, s: *mut c_void, bytes: *mut c_char, size: usize) -> Status;
+    pub fn fmi2DeSerializeFMUstate(c: Comp, bytes: *const c_char, size: usize, s: *mut *mut c_void) -> Status;
     pub fn fmi2GetDirectionalDerivative(
         c: Comp,
         u: *const u32,
@@ -105,20 +82,8 @@ extern "C" {
         dv: *const f64,
         dz: *mut f64,
     ) -> Status;
-    pub fn fmi2SetRealInputDerivatives(
-        c: Comp,
-        vr: *const u32,
-        n: usize,
-        o: *const c_int,
-        v: *const f64,
-    ) -> Status;
-    pub fn fmi2GetRealOutputDerivatives(
-        c: Comp,
-        vr: *const u32,
-        n: usize,
-        o: *const c_int,
-        v: *mut f64,
-    ) -> Status;
+    pub fn fmi2SetRealInputDerivatives(c: Comp, vr: *const u32, n: usize, o: *const c_int, v: *const f64) -> Status;
+    pub fn fmi2GetRealOutputDerivatives(c: Comp, vr: *const u32, n: usize, o: *const c_int, v: *mut f64) -> Status;
     pub fn fmi2DoStep(c: Comp, t: f64, h: f64, no_prior: c_int) -> Status;
     pub fn fmi2CancelStep(c: Comp) -> Status;
     pub fn fmi2GetStatus(c: Comp, k: c_int, v: *mut c_int) -> Status;
@@ -171,13 +136,7 @@ pub unsafe extern "C" fn record_logger(
         return;
     }
     let sink = &*(env as *const Sink);
-    let r = Record {
-        instance: opt(name),
-        status,
-        category: opt(category),
-        format: opt(format),
-        message: opt(message),
-    };
+    let r = Record { instance: opt(name), status, category: opt(category), format: opt(format), message: opt(message) };
     if let Ok(mut v) = sink.records.lock() {
         v.push(r);
     }
@@ -199,10 +158,7 @@ pub fn guid() -> CString {
 }
 
 pub fn var(name: &str) -> &'static Variable {
-    VARIABLES
-        .iter()
-        .find(|v| v.name == name)
-        .unwrap_or_else(|| panic!("no variable {name}"))
+    VARIABLES.iter().find(|v| v.name == name).unwrap_or_else(|| panic!("no variable {name}"))
 }
 
 pub fn vr(name: &str) -> u32 {
@@ -211,20 +167,12 @@ pub fn vr(name: &str) -> u32 {
 
 /// Value references of all real outputs, in table order.
 pub fn real_outputs() -> Vec<u32> {
-    VARIABLES
-        .iter()
-        .filter(|v| v.causality == Causality::Output && v.ty == VarType::Real)
-        .map(|v| v.vr)
-        .collect()
+    VARIABLES.iter().filter(|v| v.causality == Causality::Output && v.ty == VarType::Real).map(|v| v.vr).collect()
 }
 
 /// Value references of all integer outputs, in table order.
 pub fn integer_outputs() -> Vec<u32> {
-    VARIABLES
-        .iter()
-        .filter(|v| v.causality == Causality::Output && v.ty == VarType::Integer)
-        .map(|v| v.vr)
-        .collect()
+    VARIABLES.iter().filter(|v| v.causality == Causality::Output && v.ty == VarType::Integer).map(|v| v.vr).collect()
 }
 
 /// An instance owned by a test: its callbacks and log sink live as long as it
@@ -255,15 +203,7 @@ impl Fmu {
         });
         let name = CString::new(name).unwrap();
         let c = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                1,
-                guid().as_ptr(),
-                std::ptr::null(),
-                &*callbacks,
-                0,
-                logging_on as c_int,
-            )
+            fmi2Instantiate(name.as_ptr(), 1, guid().as_ptr(), std::ptr::null(), &*callbacks, 0, logging_on as c_int)
         };
         assert!(!c.is_null(), "fmi2Instantiate failed: {:?}", sink.take());
         Fmu { c, sink, callbacks }
@@ -274,52 +214,36 @@ impl Fmu {
     }
 
     pub fn setup(&self, start: f64) {
-        self.ok("fmi2SetupExperiment", unsafe {
-            fmi2SetupExperiment(self.c, 0, 0.0, start, 0, 0.0)
-        });
+        self.ok("fmi2SetupExperiment", unsafe { fmi2SetupExperiment(self.c, 0, 0.0, start, 0, 0.0) });
     }
     pub fn enter_init(&self) {
-        self.ok("fmi2EnterInitializationMode", unsafe {
-            fmi2EnterInitializationMode(self.c)
-        });
+        self.ok("fmi2EnterInitializationMode", unsafe { fmi2EnterInitializationMode(self.c) });
     }
     pub fn exit_init(&self) {
-        self.ok("fmi2ExitInitializationMode", unsafe {
-            fmi2ExitInitializationMode(self.c)
-        });
+        self.ok("fmi2ExitInitializationMode", unsafe { fmi2ExitInitializationMode(self.c) });
     }
     pub fn set_real(&self, vrs: &[u32], v: &[f64]) {
         assert_eq!(vrs.len(), v.len());
-        self.ok("fmi2SetReal", unsafe {
-            fmi2SetReal(self.c, vrs.as_ptr(), vrs.len(), v.as_ptr())
-        });
+        self.ok("fmi2SetReal", unsafe { fmi2SetReal(self.c, vrs.as_ptr(), vrs.len(), v.as_ptr()) });
     }
     pub fn set_integer(&self, vrs: &[u32], v: &[i32]) {
         assert_eq!(vrs.len(), v.len());
-        self.ok("fmi2SetInteger", unsafe {
-            fmi2SetInteger(self.c, vrs.as_ptr(), vrs.len(), v.as_ptr())
-        });
+        self.ok("fmi2SetInteger", unsafe { fmi2SetInteger(self.c, vrs.as_ptr(), vrs.len(), v.as_ptr()) });
     }
     pub fn set_string(&self, vrs: &[u32], v: &[&str]) {
         assert_eq!(vrs.len(), v.len());
         let owned: Vec<CString> = v.iter().map(|s| CString::new(*s).unwrap()).collect();
         let ptrs: Vec<*const c_char> = owned.iter().map(|s| s.as_ptr()).collect();
-        self.ok("fmi2SetString", unsafe {
-            fmi2SetString(self.c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr())
-        });
+        self.ok("fmi2SetString", unsafe { fmi2SetString(self.c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) });
     }
     pub fn get_real(&self, vrs: &[u32]) -> Vec<f64> {
         let mut out = vec![0.0; vrs.len()];
-        self.ok("fmi2GetReal", unsafe {
-            fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
-        });
+        self.ok("fmi2GetReal", unsafe { fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) });
         out
     }
     pub fn get_integer(&self, vrs: &[u32]) -> Vec<i32> {
         let mut out = vec![0; vrs.len()];
-        self.ok("fmi2GetInteger", unsafe {
-            fmi2GetInteger(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
-        });
+        self.ok("fmi2GetInteger", unsafe { fmi2GetInteger(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) });
         out
     }
     pub fn do_step(&self, t: f64, h: f64) {
@@ -352,15 +276,7 @@ pub fn deterministic_real_outputs() -> Vec<u32> {
 
 /// All outputs but the wall-clock one, as bit patterns.
 pub fn outputs_bits(f: &Fmu) -> Vec<u64> {
-    let mut bits: Vec<u64> = f
-        .get_real(&deterministic_real_outputs())
-        .iter()
-        .map(|x| x.to_bits())
-        .collect();
-    bits.extend(
-        f.get_integer(&integer_outputs())
-            .iter()
-            .map(|i| *i as u32 as u64),
-    );
+    let mut bits: Vec<u64> = f.get_real(&deterministic_real_outputs()).iter().map(|x| x.to_bits()).collect();
+    bits.extend(f.get_integer(&integer_outputs()).iter().map(|i| *i as u32 as u64));
     bits
 }

@@ -40,20 +40,11 @@ pub(crate) fn valid_sequence(f: &Fmu) -> Trace {
         }
         trace.push(out);
     }
-    assert_eq!(
-        unsafe { fmi2SetFMUstate(f.c, state) },
-        OK,
-        "{:?}",
-        f.sink.take()
-    );
+    assert_eq!(unsafe { fmi2SetFMUstate(f.c, state) }, OK, "{:?}", f.sink.take());
     for (k, want) in trace.iter().enumerate().skip(10) {
         f.set_real(&vin, &input(k));
         f.do_step(k as f64 * h, h);
-        assert_eq!(
-            outputs_bits(f),
-            *want,
-            "replay after a rollback differs at step {k}"
-        );
+        assert_eq!(outputs_bits(f), *want, "replay after a rollback differs at step {k}");
     }
     assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut state) }, OK);
     f.terminate();
@@ -62,22 +53,16 @@ pub(crate) fn valid_sequence(f: &Fmu) -> Trace {
 
 pub(crate) fn seeds() -> Vec<u64> {
     match std::env::var("WHEELSOIL_FUZZ_SEEDS") {
-        Ok(s) => s
-            .split(',')
-            .map(|x| {
-                x.trim()
-                    .parse()
-                    .expect("WHEELSOIL_FUZZ_SEEDS: comma-separated integers")
-            })
-            .collect(),
+        Ok(s) => {
+            s.split(',').map(|x| x.trim().parse().expect("WHEELSOIL_FUZZ_SEEDS: comma-separated integers")).collect()
+        }
         Err(_) => DEFAULT_SEEDS.to_vec(),
     }
 }
 
 pub(crate) fn calls() -> usize {
-    std::env::var("WHEELSOIL_FUZZ_CALLS").map_or(DEFAULT_CALLS, |s| {
-        s.parse().expect("WHEELSOIL_FUZZ_CALLS: an integer")
-    })
+    std::env::var("WHEELSOIL_FUZZ_CALLS")
+        .map_or(DEFAULT_CALLS, |s| s.parse().expect("WHEELSOIL_FUZZ_CALLS: an integer"))
 }
 
 /// One seed on its own thread, so that a hang is reported (with the call it
@@ -97,11 +82,7 @@ pub(crate) fn fuzz_seed(seed: u64, calls: usize, reference: Arc<Trace>) -> Stats
             // reset (whatever state it was left in) and on a new one.
             for inst in insts {
                 let st = unsafe { fmi2Reset(inst.fmu.c) };
-                assert_eq!(
-                    st, OK,
-                    "seed {seed}: fmi2Reset of {} left in {:?}",
-                    inst.name, inst.m.st
-                );
+                assert_eq!(st, OK, "seed {seed}: fmi2Reset of {} left in {:?}", inst.name, inst.m.st);
                 inst.fmu.sink.clear();
                 let trace = valid_sequence(&inst.fmu);
                 assert!(
@@ -111,10 +92,7 @@ pub(crate) fn fuzz_seed(seed: u64, calls: usize, reference: Arc<Trace>) -> Stats
                 );
             }
             let fresh = Fmu::new("after", false);
-            assert!(
-                valid_sequence(&fresh) == *reference,
-                "seed {seed}: the valid sequence on a new instance differs"
-            );
+            assert!(valid_sequence(&fresh) == *reference, "seed {seed}: the valid sequence on a new instance differs");
             let _ = tx.send(stats);
         })
         .unwrap();
@@ -128,10 +106,7 @@ pub(crate) fn fuzz_seed(seed: u64, calls: usize, reference: Arc<Trace>) -> Stats
             Ok(()) => unreachable!(),
         },
         Err(mpsc::RecvTimeoutError::Timeout) => {
-            panic!(
-                "fuzz seed {seed} hangs (over {HANG:?}) in: {}",
-                progress.lock().unwrap()
-            )
+            panic!("fuzz seed {seed} hangs (over {HANG:?}) in: {}", progress.lock().unwrap())
         }
     }
 }

@@ -67,8 +67,7 @@ pub(crate) fn status_name(s: Status) -> String {
 
 impl Fuzz {
     pub(crate) fn new(seed: u64, progress: Arc<Mutex<String>>) -> Fuzz {
-        let words =
-            std::mem::size_of::<wheelsoil::fmi2::Instance<wheelsoil::soil::WheelSoil>>() / 8 + 2;
+        let words = std::mem::size_of::<wheelsoil::fmi2::Instance<wheelsoil::soil::WheelSoil>>() / 8 + 2;
         Fuzz {
             seed,
             rng: Rng(Lcg(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ 0x5eed)),
@@ -102,9 +101,7 @@ impl Fuzz {
             inst.fmu.sink.clear();
         }
         self.call += 1;
-        let st = target
-            .map(|i| format!("{:?}", self.insts[i].m.st))
-            .unwrap_or_default();
+        let st = target.map(|i| format!("{:?}", self.insts[i].m.st)).unwrap_or_default();
         let line = match target {
             Some(i) => format!("#{} [{} {st}] {desc}", self.call, self.insts[i].name),
             None => format!("#{} {desc}", self.call),
@@ -145,19 +142,13 @@ impl Fuzz {
         };
         let recs = self.insts[i].fmu.sink.take();
         if !ok {
-            self.fail(format!(
-                "{fname} returned {}, the model expects {want:?}; log: {recs:?}",
-                status_name(got)
-            ));
+            self.fail(format!("{fname} returned {}, the model expects {want:?}; log: {recs:?}", status_name(got)));
         }
         for (k, other) in self.insts.iter().enumerate() {
             if k != i {
                 let r = other.fmu.sink.take();
                 if !r.is_empty() {
-                    self.fail(format!(
-                        "{fname} on {} logged to {}: {r:?}",
-                        self.insts[i].name, other.name
-                    ));
+                    self.fail(format!("{fname} on {} logged to {}: {r:?}", self.insts[i].name, other.name));
                 }
             }
         }
@@ -167,22 +158,13 @@ impl Fuzz {
                 self.fail(format!("{fname} logged with format {:?}", r.format));
             }
             if r.instance.as_deref() != Some(name.as_str()) {
-                self.fail(format!(
-                    "{fname} logged as instance {:?}, not {name:?}",
-                    r.instance
-                ));
+                self.fail(format!("{fname} logged as instance {:?}, not {name:?}", r.instance));
             }
-            let Some(cat) = CATEGORIES
-                .iter()
-                .position(|c| Some(*c) == r.category.as_deref())
-            else {
+            let Some(cat) = CATEGORIES.iter().position(|c| Some(*c) == r.category.as_deref()) else {
                 self.fail(format!("{fname} logged in an unknown category: {r:?}"));
             };
             if !enabled[cat] {
-                self.fail(format!(
-                    "{fname} logged in {} which is switched off: {r:?}",
-                    CATEGORIES[cat]
-                ));
+                self.fail(format!("{fname} logged in {} which is switched off: {r:?}", CATEGORIES[cat]));
             }
             let want_status = match cat {
                 0 => ERROR,
@@ -196,15 +178,10 @@ impl Fuzz {
                 self.fail(format!("{fname} logged an empty message: {r:?}"));
             }
         }
-        let errors: Vec<&str> = recs
-            .iter()
-            .filter(|r| r.status == ERROR)
-            .map(|r| r.message.as_deref().unwrap_or(""))
-            .collect();
+        let errors: Vec<&str> =
+            recs.iter().filter(|r| r.status == ERROR).map(|r| r.message.as_deref().unwrap_or("")).collect();
         if got == OK && !errors.is_empty() {
-            self.fail(format!(
-                "{fname} returned fmi2OK but logged errors: {errors:?}"
-            ));
+            self.fail(format!("{fname} returned fmi2OK but logged errors: {errors:?}"));
         }
         if got == ERROR && enabled[0] && errors.is_empty() {
             self.fail(format!("{fname} returned fmi2Error without saying why"));
@@ -217,10 +194,7 @@ impl Fuzz {
             ));
         }
         if !illegal && errors.iter().any(|e| e.contains("Illegal call sequence")) {
-            self.fail(format!(
-                "{fname} in state {:?} is allowed, but logged {errors:?}",
-                self.insts[i].m.st
-            ));
+            self.fail(format!("{fname} in state {:?} is allowed, but logged {errors:?}", self.insts[i].m.st));
         }
     }
 
@@ -228,18 +202,12 @@ impl Fuzz {
     pub(crate) fn judge_no_instance(&mut self, fname: &'static str, got: Status) {
         *self.stats.calls.entry((fname, got)).or_default() += 1;
         if got != ERROR {
-            self.fail(format!(
-                "{fname} without an instance returned {}",
-                status_name(got)
-            ));
+            self.fail(format!("{fname} without an instance returned {}", status_name(got)));
         }
         for inst in &self.insts {
             let r = inst.fmu.sink.take();
             if !r.is_empty() {
-                self.fail(format!(
-                    "{fname} without an instance logged to {}: {r:?}",
-                    inst.name
-                ));
+                self.fail(format!("{fname} without an instance logged to {}: {r:?}", inst.name));
             }
         }
     }
@@ -252,8 +220,7 @@ impl Fuzz {
 
     pub(crate) fn run(&mut self, calls: usize) {
         while self.call < calls {
-            if self.insts.is_empty() || (self.insts.len() < MAX_INSTANCES && self.rng.chance(0.005))
-            {
+            if self.insts.is_empty() || (self.insts.len() < MAX_INSTANCES && self.rng.chance(0.005)) {
                 self.op_instantiate();
                 continue;
             }

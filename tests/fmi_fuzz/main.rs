@@ -23,9 +23,9 @@
 //! `driver` (seeds, threads, the valid sequence), `payloads` (rewritten
 //! state blobs).
 
+mod calls;
 #[path = "../common/mod.rs"]
 mod common;
-mod calls;
 mod driver;
 #[path = "../fmi_c/mod.rs"]
 mod fmi_c;
@@ -72,15 +72,9 @@ fn random_calls_agree_with_the_state_machine_and_a_valid_sequence_works_afterwar
     // and calls it does by a wide margin. A fuzzer that stopped reaching a
     // state or a path would otherwise pass vacuously.
     if seeds.len() * n >= 20_000 {
-        for st in [
-            St::Instantiated,
-            St::Init,
-            St::StepComplete,
-            St::StepFailed,
-            St::StepCanceled,
-            St::Terminated,
-            St::Error,
-        ] {
+        for st in
+            [St::Instantiated, St::Init, St::StepComplete, St::StepFailed, St::StepCanceled, St::Terminated, St::Error]
+        {
             assert!(
                 total.states.get(&st).copied().unwrap_or(0) >= 20,
                 "only {:?} calls in {st:?}",
@@ -166,12 +160,7 @@ fn in_state(name: &str, st: St) -> Fmu {
 }
 
 fn errors(f: &Fmu) -> Vec<String> {
-    f.sink
-        .take()
-        .into_iter()
-        .filter(|r| r.status == ERROR)
-        .filter_map(|r| r.message)
-        .collect()
+    f.sink.take().into_iter().filter(|r| r.status == ERROR).filter_map(|r| r.message).collect()
 }
 
 /// Regression: fmi2Set* with n > 0 and a NULL value array returned fmi2Error
@@ -187,22 +176,10 @@ fn set_with_a_null_value_array_says_why() {
         f.sink.clear();
         let calls: [(&str, Status); 4] = unsafe {
             [
-                (
-                    "fmi2SetReal",
-                    fmi2SetReal(f.c, real.as_ptr(), 1, std::ptr::null()),
-                ),
-                (
-                    "fmi2SetInteger",
-                    fmi2SetInteger(f.c, int.as_ptr(), 1, std::ptr::null()),
-                ),
-                (
-                    "fmi2SetBoolean",
-                    fmi2SetBoolean(f.c, real.as_ptr(), 1, std::ptr::null()),
-                ),
-                (
-                    "fmi2SetString",
-                    fmi2SetString(f.c, string.as_ptr(), 1, std::ptr::null()),
-                ),
+                ("fmi2SetReal", fmi2SetReal(f.c, real.as_ptr(), 1, std::ptr::null())),
+                ("fmi2SetInteger", fmi2SetInteger(f.c, int.as_ptr(), 1, std::ptr::null())),
+                ("fmi2SetBoolean", fmi2SetBoolean(f.c, real.as_ptr(), 1, std::ptr::null())),
+                ("fmi2SetString", fmi2SetString(f.c, string.as_ptr(), 1, std::ptr::null())),
             ]
         };
         let log = errors(&f);
@@ -234,18 +211,11 @@ fn a_step_that_would_end_at_an_infinite_time_is_refused() {
     f.sink.clear();
     assert_eq!(unsafe { fmi2DoStep(f.c, f64::MAX, f64::MAX, 0) }, ERROR);
     let log = errors(&f);
-    assert!(
-        log.len() == 1 && log[0].contains("not a finite time"),
-        "{log:?}"
-    );
+    assert!(log.len() == 1 && log[0].contains("not a finite time"), "{log:?}");
     let mut t = 0.0;
     assert_eq!(unsafe { fmi2GetRealStatus(f.c, 2, &mut t) }, OK);
     assert_eq!(t, f64::MAX, "the refused step changed the time");
-    assert_eq!(
-        unsafe { fmi2DoStep(f.c, 1.0, 0.01, 0) },
-        ERROR,
-        "a step from t = 1 at time {t}"
-    );
+    assert_eq!(unsafe { fmi2DoStep(f.c, 1.0, 0.01, 0) }, ERROR, "a step from t = 1 at time {t}");
     // The instance is still usable at its time.
     f.do_step(f64::MAX, 1.0);
 }
@@ -272,8 +242,5 @@ fn filtered_outputs_are_finite_at_a_huge_time() {
     f.exit_init();
     f.do_step(1e17, 0.01);
     let x = f.get_real(&deterministic_real_outputs());
-    assert!(
-        x.iter().all(|x| x.is_finite()),
-        "outputs at t = 1e17 with a 0.05 s filter: {x:?}"
-    );
+    assert!(x.iter().all(|x| x.is_finite()), "outputs at t = 1e17 with a 0.05 s filter: {x:?}");
 }

@@ -9,12 +9,7 @@ use wheelsoil::fmi2::model::{Causality, Start, VarType, Variable};
 use wheelsoil::soil::variables::VARIABLES;
 
 /// The log categories, in the FMU's order (modelDescription.xml).
-pub(crate) const CATEGORIES: [&str; 4] = [
-    "logStatusError",
-    "logStatusWarning",
-    "logEvents",
-    "logDebug",
-];
+pub(crate) const CATEGORIES: [&str; 4] = ["logStatusError", "logStatusWarning", "logEvents", "logDebug"];
 
 /// Call-sequence states an instance can be in (StepInProgress never: steps
 /// are synchronous). StepFailed and StepCanceled are reached only through
@@ -44,17 +39,9 @@ impl St {
         }
     }
     pub(crate) fn from_index(i: u8) -> Option<St> {
-        [
-            St::Instantiated,
-            St::Init,
-            St::StepComplete,
-            St::StepFailed,
-            St::StepCanceled,
-            St::Terminated,
-            St::Error,
-        ]
-        .into_iter()
-        .find(|s| s.index() == i)
+        [St::Instantiated, St::Init, St::StepComplete, St::StepFailed, St::StepCanceled, St::Terminated, St::Error]
+            .into_iter()
+            .find(|s| s.index() == i)
     }
 }
 
@@ -88,10 +75,7 @@ pub(crate) fn allowed(f: F, s: St) -> bool {
         F::Terminate => matches!(s, StepComplete | StepFailed),
         F::Get | F::GetDirectionalDerivative => s != Instantiated,
         F::Set | F::SetRealInputDerivatives => matches!(s, Instantiated | Init | StepComplete),
-        F::GetRealOutputDerivatives => matches!(
-            s,
-            StepComplete | StepFailed | StepCanceled | Terminated | Error
-        ),
+        F::GetRealOutputDerivatives => matches!(s, StepComplete | StepFailed | StepCanceled | Terminated | Error),
         F::DoStep => s == StepComplete,
         F::CancelStep => false,
         F::GetStatus => matches!(s, StepComplete | StepFailed | Terminated),
@@ -178,9 +162,7 @@ pub(crate) fn safe_reals(v: &Variable) -> Vec<f64> {
         "z" => &[0.3, 0.2],
         _ => &[],
     };
-    std::iter::once(start)
-        .chain(extra.iter().copied())
-        .collect()
+    std::iter::once(start).chain(extra.iter().copied()).collect()
 }
 
 /// Whether the values are all from the safe sets, so that the soil model must
@@ -209,11 +191,7 @@ pub(crate) fn physics_safe(vals: &[Mv]) -> bool {
             continue;
         }
         let Mv::R(x) = vals[i] else { unreachable!() };
-        let safe = if v.name.starts_with("bekker.") {
-            &safe_reals(v)[..1]
-        } else {
-            &safe_reals(v)[..]
-        };
+        let safe = if v.name.starts_with("bekker.") { &safe_reals(v)[..1] } else { &safe_reals(v)[..] };
         if !safe.iter().any(|s| s.to_bits() == x.to_bits()) {
             return false;
         }

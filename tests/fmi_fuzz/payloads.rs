@@ -26,10 +26,7 @@ pub(crate) fn a_real_blob() -> Vec<u8> {
         assert_eq!(fmi2GetFMUstate(src.c, &mut s), OK);
         assert_eq!(fmi2SerializedFMUstateSize(src.c, s, &mut size), OK);
         let mut b = vec![0u8; size];
-        assert_eq!(
-            fmi2SerializeFMUstate(src.c, s, b.as_mut_ptr() as *mut c_char, size),
-            OK
-        );
+        assert_eq!(fmi2SerializeFMUstate(src.c, s, b.as_mut_ptr() as *mut c_char, size), OK);
         b
     }
 }
@@ -37,13 +34,7 @@ pub(crate) fn a_real_blob() -> Vec<u8> {
 /// Whether a parameter or input value is one the setters accept.
 pub(crate) fn acceptable(v: &Variable, x: f64) -> bool {
     let in_enum = match v.ty {
-        VarType::Enumeration(e) => ENUMS
-            .iter()
-            .find(|t| t.name == e)
-            .unwrap()
-            .items
-            .iter()
-            .any(|it| it.1 as f64 == x),
+        VarType::Enumeration(e) => ENUMS.iter().find(|t| t.name == e).unwrap().items.iter().any(|it| it.1 as f64 == x),
         _ => true,
     };
     x.is_finite() && v.min.is_none_or(|m| x >= m) && v.max.is_none_or(|m| x <= m) && in_enum
@@ -92,12 +83,7 @@ pub(crate) fn rewritten_payloads(outputs_finite: bool) -> (usize, usize, usize) 
         let ctx = format!("payload iteration {iter} ({what})");
         let mut st: *mut c_void = std::ptr::null_mut();
         let fatal = |name: &str, x: Status| {
-            assert_ne!(
-                x,
-                FATAL,
-                "{ctx}: {name} returned fmi2Fatal; log {:?}",
-                f.sink.take()
-            );
+            assert_ne!(x, FATAL, "{ctx}: {name} returned fmi2Fatal; log {:?}", f.sink.take());
             x
         };
         unsafe {
@@ -113,17 +99,9 @@ pub(crate) fn rewritten_payloads(outputs_finite: bool) -> (usize, usize, usize) 
                     let r = fatal("fmi2GetReal", fmi2GetReal(f.c, &v.vr, 1, &mut x));
                     let n = fatal("fmi2GetInteger", fmi2GetInteger(f.c, &v.vr, 1, &mut i));
                     fatal("fmi2GetString", fmi2GetString(f.c, &v.vr, 1, &mut p));
-                    let value = if r == OK {
-                        Some(x)
-                    } else {
-                        (n == OK).then_some(i as f64)
-                    };
+                    let value = if r == OK { Some(x) } else { (n == OK).then_some(i as f64) };
                     if let (Some(x), false) = (value, v.causality == Causality::Output) {
-                        assert!(
-                            acceptable(v, x),
-                            "{ctx}: restored {} = {x}, which fmi2Set* refuses",
-                            v.name
-                        );
+                        assert!(acceptable(v, x), "{ctx}: restored {} = {x}, which fmi2Set* refuses", v.name);
                     }
                 }
                 let mut t = 0.0;
@@ -133,21 +111,12 @@ pub(crate) fn rewritten_payloads(outputs_finite: bool) -> (usize, usize, usize) 
                     stepped += 1;
                     let outs = real_outputs();
                     let mut x = vec![0.0; outs.len()];
-                    fatal(
-                        "fmi2GetReal",
-                        fmi2GetReal(f.c, outs.as_ptr(), outs.len(), x.as_mut_ptr()),
-                    );
+                    fatal("fmi2GetReal", fmi2GetReal(f.c, outs.as_ptr(), outs.len(), x.as_mut_ptr()));
                     if outputs_finite {
-                        assert!(
-                            x.iter().all(|x| x.is_finite()),
-                            "{ctx}: outputs after a step {x:?}"
-                        );
+                        assert!(x.iter().all(|x| x.is_finite()), "{ctx}: outputs after a step {x:?}");
                     }
                 }
-                fatal(
-                    "fmi2ExitInitializationMode",
-                    fmi2ExitInitializationMode(f.c),
-                );
+                fatal("fmi2ExitInitializationMode", fmi2ExitInitializationMode(f.c));
                 fatal("fmi2Terminate", fmi2Terminate(f.c));
             }
             fatal("fmi2FreeFMUstate", fmi2FreeFMUstate(f.c, &mut st));

@@ -34,11 +34,7 @@ impl Fuzz {
             }
             _ => (Some(guid.as_bytes().to_vec()), true),
         };
-        let ty = if r.chance(0.85) {
-            1
-        } else {
-            r.pick(&[0, 2, -1, 1 << 20])
-        };
+        let ty = if r.chance(0.85) { 1 } else { r.pick(&[0, 2, -1, 1 << 20]) };
         let resources_dir = concat!(env!("CARGO_MANIFEST_DIR"), "/resources");
         let res: Option<Vec<u8>> = match r.below(10) {
             0 => None,
@@ -58,11 +54,7 @@ impl Fuzz {
 
         let sink = Box::new(Sink::default());
         let callbacks = Box::new(Callbacks {
-            logger: if callbacks_kind == 2 {
-                None
-            } else {
-                Some(record_logger)
-            },
+            logger: if callbacks_kind == 2 { None } else { Some(record_logger) },
             allocate_memory: None,
             free_memory: None,
             step_finished: None,
@@ -71,11 +63,7 @@ impl Fuzz {
         let cs = |b: &Option<Vec<u8>>| b.as_ref().map(|b| CString::new(b.clone()).unwrap());
         let (name_c, guid_c, res_c) = (cs(&name), cs(&guid_s), cs(&res));
         let p = |c: &Option<CString>| c.as_ref().map_or(std::ptr::null(), |c| c.as_ptr());
-        let cb_ptr: *const Callbacks = if callbacks_kind == 1 {
-            std::ptr::null()
-        } else {
-            &*callbacks
-        };
+        let cb_ptr: *const Callbacks = if callbacks_kind == 1 { std::ptr::null() } else { &*callbacks };
         let expect = callbacks_kind == 0 && name_ok && guid_ok && ty == 1;
         self.begin(
             None,
@@ -87,31 +75,15 @@ impl Fuzz {
                 ["ok", "NULL", "no logger"][callbacks_kind]
             ),
         );
-        let c = unsafe {
-            fmi2Instantiate(
-                p(&name_c),
-                ty,
-                p(&guid_c),
-                p(&res_c),
-                cb_ptr,
-                visible,
-                logging_on as c_int,
-            )
-        };
-        *self
-            .stats
-            .calls
-            .entry(("fmi2Instantiate", if c.is_null() { ERROR } else { OK }))
-            .or_default() += 1;
+        let c = unsafe { fmi2Instantiate(p(&name_c), ty, p(&guid_c), p(&res_c), cb_ptr, visible, logging_on as c_int) };
+        *self.stats.calls.entry(("fmi2Instantiate", if c.is_null() { ERROR } else { OK })).or_default() += 1;
         let recs = sink.take();
         if c.is_null() {
             if expect {
                 self.fail(format!("fmi2Instantiate returned NULL; log {recs:?}"));
             }
             if callbacks_kind == 0 && !recs.iter().any(|r| r.status == ERROR) {
-                self.fail(format!(
-                    "fmi2Instantiate returned NULL without saying why: {recs:?}"
-                ));
+                self.fail(format!("fmi2Instantiate returned NULL without saying why: {recs:?}"));
             }
             return;
         }
@@ -120,16 +92,10 @@ impl Fuzz {
             self.fail("fmi2Instantiate returned an instance where it must refuse".into());
         }
         if recs.iter().any(|r| r.status == ERROR) {
-            self.fail(format!(
-                "fmi2Instantiate succeeded but logged errors: {recs:?}"
-            ));
+            self.fail(format!("fmi2Instantiate succeeded but logged errors: {recs:?}"));
         }
-        if recs.iter().any(|r| r.format.as_deref() != Some("%s"))
-            || (!logging_on && !recs.is_empty())
-        {
-            self.fail(format!(
-                "fmi2Instantiate with loggingOn = {logging_on} logged {recs:?}"
-            ));
+        if recs.iter().any(|r| r.format.as_deref() != Some("%s")) || (!logging_on && !recs.is_empty()) {
+            self.fail(format!("fmi2Instantiate with loggingOn = {logging_on} logged {recs:?}"));
         }
         self.created += 1;
         let name = String::from_utf8(name.unwrap()).unwrap();
@@ -152,11 +118,7 @@ impl Fuzz {
 
     /// Any function with a NULL component or with a block that is not an instance.
     pub(crate) fn op_no_instance(&mut self) {
-        let c: Comp = if self.rng.chance(0.5) {
-            std::ptr::null_mut()
-        } else {
-            self.fake.as_mut_ptr() as Comp
-        };
+        let c: Comp = if self.rng.chance(0.5) { std::ptr::null_mut() } else { self.fake.as_mut_ptr() as Comp };
         let which = self.rng.below(31);
         self.begin(None, format!("function {which} with component {c:?}"));
         let mut vr = [1u32];
@@ -168,76 +130,29 @@ impl Fuzz {
         let mut buf = [0 as c_char; 16];
         let (name, got): (&'static str, Status) = unsafe {
             match which {
-                0 => (
-                    "fmi2SetDebugLogging",
-                    fmi2SetDebugLogging(c, 1, 0, std::ptr::null()),
-                ),
-                1 => (
-                    "fmi2SetupExperiment",
-                    fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
-                ),
-                2 => (
-                    "fmi2EnterInitializationMode",
-                    fmi2EnterInitializationMode(c),
-                ),
+                0 => ("fmi2SetDebugLogging", fmi2SetDebugLogging(c, 1, 0, std::ptr::null())),
+                1 => ("fmi2SetupExperiment", fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0)),
+                2 => ("fmi2EnterInitializationMode", fmi2EnterInitializationMode(c)),
                 3 => ("fmi2ExitInitializationMode", fmi2ExitInitializationMode(c)),
                 4 => ("fmi2Terminate", fmi2Terminate(c)),
                 5 => ("fmi2Reset", fmi2Reset(c)),
-                6 => (
-                    "fmi2GetReal",
-                    fmi2GetReal(c, vr.as_ptr(), 1, r.as_mut_ptr()),
-                ),
-                7 => (
-                    "fmi2GetInteger",
-                    fmi2GetInteger(c, vr.as_ptr(), 1, k.as_mut_ptr()),
-                ),
-                8 => (
-                    "fmi2GetBoolean",
-                    fmi2GetBoolean(c, vr.as_ptr(), 1, k.as_mut_ptr()),
-                ),
-                9 => (
-                    "fmi2GetString",
-                    fmi2GetString(c, vr.as_ptr(), 1, s.as_mut_ptr()),
-                ),
+                6 => ("fmi2GetReal", fmi2GetReal(c, vr.as_ptr(), 1, r.as_mut_ptr())),
+                7 => ("fmi2GetInteger", fmi2GetInteger(c, vr.as_ptr(), 1, k.as_mut_ptr())),
+                8 => ("fmi2GetBoolean", fmi2GetBoolean(c, vr.as_ptr(), 1, k.as_mut_ptr())),
+                9 => ("fmi2GetString", fmi2GetString(c, vr.as_ptr(), 1, s.as_mut_ptr())),
                 10 => ("fmi2SetReal", fmi2SetReal(c, vr.as_ptr(), 1, r.as_ptr())),
-                11 => (
-                    "fmi2SetInteger",
-                    fmi2SetInteger(c, vr.as_ptr(), 1, k.as_ptr()),
-                ),
-                12 => (
-                    "fmi2SetBoolean",
-                    fmi2SetBoolean(c, vr.as_ptr(), 1, k.as_ptr()),
-                ),
-                13 => (
-                    "fmi2SetString",
-                    fmi2SetString(c, vr.as_mut_ptr(), 1, s.as_ptr()),
-                ),
+                11 => ("fmi2SetInteger", fmi2SetInteger(c, vr.as_ptr(), 1, k.as_ptr())),
+                12 => ("fmi2SetBoolean", fmi2SetBoolean(c, vr.as_ptr(), 1, k.as_ptr())),
+                13 => ("fmi2SetString", fmi2SetString(c, vr.as_mut_ptr(), 1, s.as_ptr())),
                 14 => ("fmi2GetFMUstate", fmi2GetFMUstate(c, &mut st)),
                 15 => ("fmi2SetFMUstate", fmi2SetFMUstate(c, st)),
                 16 => ("fmi2FreeFMUstate", fmi2FreeFMUstate(c, &mut st)),
-                17 => (
-                    "fmi2SerializedFMUstateSize",
-                    fmi2SerializedFMUstateSize(c, st, &mut size),
-                ),
-                18 => (
-                    "fmi2SerializeFMUstate",
-                    fmi2SerializeFMUstate(c, st, buf.as_mut_ptr(), 16),
-                ),
-                19 => (
-                    "fmi2DeSerializeFMUstate",
-                    fmi2DeSerializeFMUstate(c, buf.as_ptr(), 16, &mut st),
-                ),
+                17 => ("fmi2SerializedFMUstateSize", fmi2SerializedFMUstateSize(c, st, &mut size)),
+                18 => ("fmi2SerializeFMUstate", fmi2SerializeFMUstate(c, st, buf.as_mut_ptr(), 16)),
+                19 => ("fmi2DeSerializeFMUstate", fmi2DeSerializeFMUstate(c, buf.as_ptr(), 16, &mut st)),
                 20 => (
                     "fmi2GetDirectionalDerivative",
-                    fmi2GetDirectionalDerivative(
-                        c,
-                        vr.as_ptr(),
-                        1,
-                        vr.as_ptr(),
-                        1,
-                        r.as_ptr(),
-                        r.as_mut_ptr(),
-                    ),
+                    fmi2GetDirectionalDerivative(c, vr.as_ptr(), 1, vr.as_ptr(), 1, r.as_ptr(), r.as_mut_ptr()),
                 ),
                 21 => (
                     "fmi2SetRealInputDerivatives",
@@ -251,18 +166,9 @@ impl Fuzz {
                 24 => ("fmi2CancelStep", fmi2CancelStep(c)),
                 25 => ("fmi2GetStatus", fmi2GetStatus(c, 0, k.as_mut_ptr())),
                 26 => ("fmi2GetRealStatus", fmi2GetRealStatus(c, 2, r.as_mut_ptr())),
-                27 => (
-                    "fmi2GetIntegerStatus",
-                    fmi2GetIntegerStatus(c, 0, k.as_mut_ptr()),
-                ),
-                28 => (
-                    "fmi2GetBooleanStatus",
-                    fmi2GetBooleanStatus(c, 3, k.as_mut_ptr()),
-                ),
-                29 => (
-                    "fmi2GetStringStatus",
-                    fmi2GetStringStatus(c, 0, s.as_mut_ptr()),
-                ),
+                27 => ("fmi2GetIntegerStatus", fmi2GetIntegerStatus(c, 0, k.as_mut_ptr())),
+                28 => ("fmi2GetBooleanStatus", fmi2GetBooleanStatus(c, 3, k.as_mut_ptr())),
+                29 => ("fmi2GetStringStatus", fmi2GetStringStatus(c, 0, s.as_mut_ptr())),
                 _ => {
                     fmi2FreeInstance(c);
                     ("fmi2FreeInstance", ERROR)
@@ -280,12 +186,7 @@ impl Fuzz {
 
     pub(crate) fn op_platform(&mut self) {
         self.begin(None, "fmi2GetTypesPlatform / fmi2GetVersion".into());
-        let (p, v) = unsafe {
-            (
-                CStr::from_ptr(fmi2GetTypesPlatform()),
-                CStr::from_ptr(fmi2GetVersion()),
-            )
-        };
+        let (p, v) = unsafe { (CStr::from_ptr(fmi2GetTypesPlatform()), CStr::from_ptr(fmi2GetVersion())) };
         if p.to_bytes() != b"default" || v.to_bytes() != b"2.0" {
             self.fail(format!("platform {p:?}, version {v:?}"));
         }
@@ -296,37 +197,16 @@ impl Fuzz {
     pub(crate) fn op_setup(&mut self, i: usize) {
         let r = &mut self.rng;
         let any = r.f() * 10.0;
-        let start = if r.chance(0.6) {
-            0.0
-        } else {
-            r.pick(&[1.5, -2.0, 1e6, -0.0, f64::NAN, f64::INFINITY, any])
-        };
+        let start = if r.chance(0.6) { 0.0 } else { r.pick(&[1.5, -2.0, 1e6, -0.0, f64::NAN, f64::INFINITY, any]) };
         let stop_def = r.pick(&[0, 1, 1, 5]);
-        let stop = r.pick(&[
-            start + 100.0,
-            start + 0.05,
-            start,
-            start - 1.0,
-            f64::NAN,
-            f64::INFINITY,
-            start + 1e9,
-        ]);
+        let stop = r.pick(&[start + 100.0, start + 0.05, start, start - 1.0, f64::NAN, f64::INFINITY, start + 1e9]);
         let tol_def = r.pick(&[0, 1]);
         let tol = r.pick(&[1e-6, -1.0, f64::NAN]);
         let m = self.insts[i].m.clone();
         let illegal = !allowed(F::SetupExperiment, m.st);
         let valid = start.is_finite() && (stop_def == 0 || (stop.is_finite() && stop >= start));
-        let want = if !illegal && valid {
-            Want::Ok
-        } else {
-            Want::Err
-        };
-        self.begin(
-            Some(i),
-            format!(
-                "fmi2SetupExperiment(tol {tol_def} {tol}, start {start}, stop {stop_def} {stop})"
-            ),
-        );
+        let want = if !illegal && valid { Want::Ok } else { Want::Err };
+        self.begin(Some(i), format!("fmi2SetupExperiment(tol {tol_def} {tol}, start {start}, stop {stop_def} {stop})"));
         let en = self.insts[i].log_on;
         let got = unsafe { fmi2SetupExperiment(self.c(i), tol_def, tol, start, stop_def, stop) };
         self.judge(i, "fmi2SetupExperiment", got, want, illegal, en);
@@ -344,14 +224,7 @@ impl Fuzz {
         self.begin(Some(i), "fmi2EnterInitializationMode()".into());
         let en = self.insts[i].log_on;
         let got = unsafe { fmi2EnterInitializationMode(self.c(i)) };
-        self.judge(
-            i,
-            "fmi2EnterInitializationMode",
-            got,
-            if illegal { Want::Err } else { Want::Ok },
-            illegal,
-            en,
-        );
+        self.judge(i, "fmi2EnterInitializationMode", got, if illegal { Want::Err } else { Want::Ok }, illegal, en);
         if got == OK {
             self.insts[i].m.st = St::Init;
         }
@@ -367,13 +240,7 @@ impl Fuzz {
         } else {
             Want::OkOrErr
         };
-        self.begin(
-            Some(i),
-            format!(
-                "fmi2ExitInitializationMode() (safe values: {})",
-                physics_safe(&m.vals)
-            ),
-        );
+        self.begin(Some(i), format!("fmi2ExitInitializationMode() (safe values: {})", physics_safe(&m.vals)));
         let en = self.insts[i].log_on;
         let got = unsafe { fmi2ExitInitializationMode(self.c(i)) };
         self.judge(i, "fmi2ExitInitializationMode", got, want, illegal, en);
@@ -392,14 +259,7 @@ impl Fuzz {
         self.begin(Some(i), "fmi2Terminate()".into());
         let en = self.insts[i].log_on;
         let got = unsafe { fmi2Terminate(self.c(i)) };
-        self.judge(
-            i,
-            "fmi2Terminate",
-            got,
-            if illegal { Want::Err } else { Want::Ok },
-            illegal,
-            en,
-        );
+        self.judge(i, "fmi2Terminate", got, if illegal { Want::Err } else { Want::Ok }, illegal, en);
         if got == OK {
             self.insts[i].m.st = St::Terminated;
         }
@@ -410,14 +270,7 @@ impl Fuzz {
         self.begin(Some(i), "fmi2Reset()".into());
         let en = self.insts[i].log_on;
         let got = unsafe { fmi2Reset(self.c(i)) };
-        self.judge(
-            i,
-            "fmi2Reset",
-            got,
-            if illegal { Want::Err } else { Want::Ok },
-            illegal,
-            en,
-        );
+        self.judge(i, "fmi2Reset", got, if illegal { Want::Err } else { Want::Ok }, illegal, en);
         if got == OK {
             self.insts[i].m = Snap::fresh();
             self.insts[i].no_restore_before = f64::NEG_INFINITY;
@@ -438,29 +291,18 @@ impl Fuzz {
             })
             .collect();
         let null_array = n > 0 && r.chance(0.1);
-        let owned: Vec<Option<CString>> = names
-            .iter()
-            .map(|b| b.as_ref().map(|b| CString::new(b.clone()).unwrap()))
-            .collect();
-        let ptrs: Vec<*const c_char> = owned
-            .iter()
-            .map(|c| c.as_ref().map_or(std::ptr::null(), |c| c.as_ptr()))
-            .collect();
+        let owned: Vec<Option<CString>> =
+            names.iter().map(|b| b.as_ref().map(|b| CString::new(b.clone()).unwrap())).collect();
+        let ptrs: Vec<*const c_char> =
+            owned.iter().map(|c| c.as_ref().map_or(std::ptr::null(), |c| c.as_ptr())).collect();
         let inst = &self.insts[i];
         let illegal = !allowed(F::SetDebugLogging, inst.m.st);
         let idx: Vec<Option<usize>> = names
             .iter()
-            .map(|b| {
-                b.as_ref()
-                    .and_then(|b| CATEGORIES.iter().position(|c| c.as_bytes() == &b[..]))
-            })
+            .map(|b| b.as_ref().and_then(|b| CATEGORIES.iter().position(|c| c.as_bytes() == &b[..])))
             .collect();
         let valid = n == 0 || (!null_array && idx.iter().all(|x| x.is_some()));
-        let want = if !illegal && valid {
-            Want::Ok
-        } else {
-            Want::Err
-        };
+        let want = if !illegal && valid { Want::Ok } else { Want::Err };
         let en = inst.log_on;
         self.begin(
             Some(i),
@@ -479,11 +321,7 @@ impl Fuzz {
                 }
             ),
         );
-        let arr = if null_array || n == 0 && self.rng.chance(0.5) {
-            std::ptr::null()
-        } else {
-            ptrs.as_ptr()
-        };
+        let arr = if null_array || n == 0 && self.rng.chance(0.5) { std::ptr::null() } else { ptrs.as_ptr() };
         let got = unsafe { fmi2SetDebugLogging(self.c(i), on, n, arr) };
         self.judge(i, "fmi2SetDebugLogging", got, want, illegal, en);
         if got == OK {

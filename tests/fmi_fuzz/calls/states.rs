@@ -66,37 +66,14 @@ impl Fuzz {
 
     pub(crate) fn op_get_state(&mut self, i: usize) {
         let null_s = self.rng.chance(0.05);
-        let init = if self.rng.chance(0.5) {
-            std::ptr::null_mut()
-        } else {
-            self.gen_handle(i, 0.6)
-        };
+        let init = if self.rng.chance(0.5) { std::ptr::null_mut() } else { self.gen_handle(i, 0.6) };
         let m = self.insts[i].m.clone();
         let illegal = !allowed(F::FmuState, m.st);
-        let want = if illegal || null_s {
-            Want::Err
-        } else {
-            Want::Ok
-        };
-        self.begin(
-            Some(i),
-            format!(
-                "fmi2GetFMUstate({})",
-                if null_s {
-                    "NULL".into()
-                } else {
-                    format!("&{init:?}")
-                }
-            ),
-        );
+        let want = if illegal || null_s { Want::Err } else { Want::Ok };
+        self.begin(Some(i), format!("fmi2GetFMUstate({})", if null_s { "NULL".into() } else { format!("&{init:?}") }));
         let en = self.insts[i].log_on;
         let mut s = init;
-        let got = unsafe {
-            fmi2GetFMUstate(
-                self.c(i),
-                if null_s { std::ptr::null_mut() } else { &mut s },
-            )
-        };
+        let got = unsafe { fmi2GetFMUstate(self.c(i), if null_s { std::ptr::null_mut() } else { &mut s }) };
         self.judge(i, "fmi2GetFMUstate", got, want, illegal, en);
         if got != OK {
             if s != init {
@@ -106,14 +83,10 @@ impl Fuzz {
         }
         let owned = self.insts[i].states.contains_key(&(init as usize));
         if owned && s != init {
-            self.fail(
-                "fmi2GetFMUstate with one of its own states did not update it in place".into(),
-            );
+            self.fail("fmi2GetFMUstate with one of its own states did not update it in place".into());
         }
         if !owned && (s.is_null() || self.insts[i].states.contains_key(&(s as usize))) {
-            self.fail(format!(
-                "fmi2GetFMUstate gave {s:?}, which is NULL or already a live state"
-            ));
+            self.fail(format!("fmi2GetFMUstate gave {s:?}, which is NULL or already a live state"));
         }
         self.insts[i].states.insert(s as usize, m);
     }
@@ -123,28 +96,14 @@ impl Fuzz {
         let inst = &self.insts[i];
         let illegal = !allowed(F::FmuState, inst.m.st);
         let snap = inst.states.get(&(s as usize)).cloned();
-        let want = if !illegal && snap.is_some() {
-            Want::Ok
-        } else {
-            Want::Err
-        };
+        let want = if !illegal && snap.is_some() { Want::Ok } else { Want::Err };
         let en = inst.log_on;
         let nrb = inst.no_restore_before;
-        self.begin(
-            Some(i),
-            format!(
-                "fmi2SetFMUstate({s:?}) -> {:?}",
-                snap.as_ref().map(|s| (s.st, s.time))
-            ),
-        );
+        self.begin(Some(i), format!("fmi2SetFMUstate({s:?}) -> {:?}", snap.as_ref().map(|s| (s.st, s.time))));
         let got = unsafe { fmi2SetFMUstate(self.c(i), s) };
         let recs = self.insts[i].fmu.sink.take();
         let warned = recs.iter().any(|r| {
-            r.status == WARNING
-                && r.message
-                    .as_deref()
-                    .unwrap_or("")
-                    .contains("noSetFMUStatePriorToCurrentPoint")
+            r.status == WARNING && r.message.as_deref().unwrap_or("").contains("noSetFMUStatePriorToCurrentPoint")
         });
         self.insts[i].fmu.sink.records.lock().unwrap().extend(recs);
         self.judge(i, "fmi2SetFMUstate", got, want, illegal, en);
@@ -168,30 +127,11 @@ impl Fuzz {
         let inst = &self.insts[i];
         let illegal = !allowed(F::FmuState, inst.m.st);
         let owned = inst.states.contains_key(&(init as usize));
-        let want = if illegal || !(null_s || init.is_null() || owned) {
-            Want::Err
-        } else {
-            Want::Ok
-        };
+        let want = if illegal || !(null_s || init.is_null() || owned) { Want::Err } else { Want::Ok };
         let en = inst.log_on;
-        self.begin(
-            Some(i),
-            format!(
-                "fmi2FreeFMUstate({})",
-                if null_s {
-                    "NULL".into()
-                } else {
-                    format!("&{init:?}")
-                }
-            ),
-        );
+        self.begin(Some(i), format!("fmi2FreeFMUstate({})", if null_s { "NULL".into() } else { format!("&{init:?}") }));
         let mut s = init;
-        let got = unsafe {
-            fmi2FreeFMUstate(
-                self.c(i),
-                if null_s { std::ptr::null_mut() } else { &mut s },
-            )
-        };
+        let got = unsafe { fmi2FreeFMUstate(self.c(i), if null_s { std::ptr::null_mut() } else { &mut s }) };
         self.judge(i, "fmi2FreeFMUstate", got, want, illegal, en);
         if got == OK && owned && !null_s {
             if !s.is_null() {
@@ -214,10 +154,7 @@ impl Fuzz {
         let st = unsafe { fmi2SerializedFMUstateSize(inst.fmu.c, s, &mut n) };
         inst.fmu.sink.clear();
         if st != OK || n == 0 {
-            self.fail(format!(
-                "fmi2SerializedFMUstateSize of a live state returned {} and {n}",
-                status_name(st)
-            ));
+            self.fail(format!("fmi2SerializedFMUstateSize of a live state returned {} and {n}", status_name(st)));
         }
         Some(n)
     }
@@ -228,37 +165,15 @@ impl Fuzz {
         let inst = &self.insts[i];
         let illegal = !allowed(F::FmuState, inst.m.st);
         let owned = inst.states.contains_key(&(s as usize));
-        let want = if !illegal && owned && !null_size {
-            Want::Ok
-        } else {
-            Want::Err
-        };
+        let want = if !illegal && owned && !null_size { Want::Ok } else { Want::Err };
         let en = inst.log_on;
-        self.begin(
-            Some(i),
-            format!(
-                "fmi2SerializedFMUstateSize({s:?}, {})",
-                if null_size { "NULL" } else { "&n" }
-            ),
-        );
+        self.begin(Some(i), format!("fmi2SerializedFMUstateSize({s:?}, {})", if null_size { "NULL" } else { "&n" }));
         let mut n = usize::MAX;
-        let got = unsafe {
-            fmi2SerializedFMUstateSize(
-                self.c(i),
-                s,
-                if null_size {
-                    std::ptr::null_mut()
-                } else {
-                    &mut n
-                },
-            )
-        };
+        let got =
+            unsafe { fmi2SerializedFMUstateSize(self.c(i), s, if null_size { std::ptr::null_mut() } else { &mut n }) };
         self.judge(i, "fmi2SerializedFMUstateSize", got, want, illegal, en);
         if (got == OK) != (n != usize::MAX) || (got == OK && n < 48) {
-            self.fail(format!(
-                "fmi2SerializedFMUstateSize returned {} with size {n}",
-                status_name(got)
-            ));
+            self.fail(format!("fmi2SerializedFMUstateSize returned {} with size {n}", status_name(got)));
         }
     }
 
@@ -276,25 +191,14 @@ impl Fuzz {
         let inst = &self.insts[i];
         let illegal = !allowed(F::FmuState, inst.m.st);
         let snap = inst.states.get(&(s as usize)).cloned();
-        let want = if !illegal && snap.is_some() && !null_buf && len == n {
-            Want::Ok
-        } else {
-            Want::Err
-        };
+        let want = if !illegal && snap.is_some() && !null_buf && len == n { Want::Ok } else { Want::Err };
         let en = inst.log_on;
         self.begin(
             Some(i),
-            format!(
-                "fmi2SerializeFMUstate({s:?}, {}, {len}) (needs {size:?})",
-                if null_buf { "NULL" } else { "buf" }
-            ),
+            format!("fmi2SerializeFMUstate({s:?}, {}, {len}) (needs {size:?})", if null_buf { "NULL" } else { "buf" }),
         );
         let mut buf = vec![0xa5u8; len.max(1)];
-        let p = if null_buf {
-            std::ptr::null_mut()
-        } else {
-            buf.as_mut_ptr() as *mut c_char
-        };
+        let p = if null_buf { std::ptr::null_mut() } else { buf.as_mut_ptr() as *mut c_char };
         let got = unsafe { fmi2SerializeFMUstate(self.c(i), s, p, len) };
         self.judge(i, "fmi2SerializeFMUstate", got, want, illegal, en);
         if got != OK {
@@ -356,21 +260,13 @@ impl Fuzz {
             // (StepFailed, StepCanceled, Error) and pairs a state with a model
             // that does not match it (StepComplete, never initialised).
             8..=11 => {
-                let x = if r.chance(0.6) {
-                    r.pick(&[1, 2, 5, 7, 8, 9, 10])
-                } else {
-                    r.below(256) as u8
-                };
+                let x = if r.chance(0.6) { r.pick(&[1, 2, 5, 7, 8, 9, 10]) } else { r.below(256) as u8 };
                 let k = machine_offset(&b);
                 b[k] = x;
                 rechecksum(&mut b);
                 let st = St::from_index(x);
                 let snap = st.map(|st| Snap { st, ..snap });
-                (
-                    format!("call-sequence byte set to {x}, checksum fixed"),
-                    b,
-                    snap,
-                )
+                (format!("call-sequence byte set to {x}, checksum fixed"), b, snap)
             }
             12 => {
                 b[16] = b[16].wrapping_add(1);
@@ -402,11 +298,7 @@ impl Fuzz {
         let (what, blob, snap) = self.gen_blob();
         let null_s = self.rng.chance(0.04);
         let null_bytes = self.rng.chance(0.04);
-        let init = if self.rng.chance(0.5) {
-            std::ptr::null_mut()
-        } else {
-            self.gen_handle(i, 0.6)
-        };
+        let init = if self.rng.chance(0.5) { std::ptr::null_mut() } else { self.gen_handle(i, 0.6) };
         let inst = &self.insts[i];
         let illegal = !allowed(F::FmuState, inst.m.st);
         let ok = !illegal && !null_s && !null_bytes && snap.is_some();
@@ -418,11 +310,7 @@ impl Fuzz {
                 "fmi2DeSerializeFMUstate({what}{}, {} bytes, {})",
                 if null_bytes { " as NULL" } else { "" },
                 blob.len(),
-                if null_s {
-                    "NULL".into()
-                } else {
-                    format!("&{init:?}")
-                }
+                if null_s { "NULL".into() } else { format!("&{init:?}") }
             ),
         );
         let mut s = init;
@@ -432,12 +320,7 @@ impl Fuzz {
             blob.as_ptr() as *const c_char
         };
         let got = unsafe {
-            fmi2DeSerializeFMUstate(
-                self.c(i),
-                bp,
-                blob.len(),
-                if null_s { std::ptr::null_mut() } else { &mut s },
-            )
+            fmi2DeSerializeFMUstate(self.c(i), bp, blob.len(), if null_s { std::ptr::null_mut() } else { &mut s })
         };
         self.judge(i, "fmi2DeSerializeFMUstate", got, want, illegal, en);
         if got != OK {
@@ -448,15 +331,10 @@ impl Fuzz {
         }
         let owned = self.insts[i].states.contains_key(&(init as usize));
         if owned && s != init {
-            self.fail(
-                "fmi2DeSerializeFMUstate into one of its own states did not update it in place"
-                    .into(),
-            );
+            self.fail("fmi2DeSerializeFMUstate into one of its own states did not update it in place".into());
         }
         if !owned && (s.is_null() || self.insts[i].states.contains_key(&(s as usize))) {
-            self.fail(format!(
-                "fmi2DeSerializeFMUstate gave {s:?}, which is NULL or already a live state"
-            ));
+            self.fail(format!("fmi2DeSerializeFMUstate gave {s:?}, which is NULL or already a live state"));
         }
         self.insts[i].states.insert(s as usize, snap.unwrap());
     }

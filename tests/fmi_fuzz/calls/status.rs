@@ -27,10 +27,7 @@ impl Fuzz {
         } else {
             (vr.as_ptr(), order.as_ptr(), r.as_mut_ptr())
         };
-        self.begin(
-            Some(i),
-            format!("{name}({vr:?}{})", if null { " as NULL" } else { "" }),
-        );
+        self.begin(Some(i), format!("{name}({vr:?}{})", if null { " as NULL" } else { "" }));
         let got = unsafe {
             match which {
                 0 => fmi2GetDirectionalDerivative(self.c(i), pv, 2, pv, 2, pr, pr),
@@ -60,10 +57,7 @@ impl Fuzz {
             "fmi2GetStringStatus",
         ][which];
         let ok = !illegal && !null && ((which == 1 && kind == 2) || (which == 3 && kind == 3));
-        self.begin(
-            Some(i),
-            format!("{name}({kind}{})", if null { ", NULL" } else { "" }),
-        );
+        self.begin(Some(i), format!("{name}({kind}{})", if null { ", NULL" } else { "" }));
         let mut k: c_int = -77;
         let mut x = -77.0f64;
         let mut s: *const c_char = std::ptr::null();
@@ -72,35 +66,19 @@ impl Fuzz {
             match which {
                 0 => fmi2GetStatus(c, kind, if null { std::ptr::null_mut() } else { &mut k }),
                 1 => fmi2GetRealStatus(c, kind, if null { std::ptr::null_mut() } else { &mut x }),
-                2 => {
-                    fmi2GetIntegerStatus(c, kind, if null { std::ptr::null_mut() } else { &mut k })
-                }
-                3 => {
-                    fmi2GetBooleanStatus(c, kind, if null { std::ptr::null_mut() } else { &mut k })
-                }
+                2 => fmi2GetIntegerStatus(c, kind, if null { std::ptr::null_mut() } else { &mut k }),
+                3 => fmi2GetBooleanStatus(c, kind, if null { std::ptr::null_mut() } else { &mut k }),
                 _ => fmi2GetStringStatus(c, kind, if null { std::ptr::null_mut() } else { &mut s }),
             }
         };
-        self.judge(
-            i,
-            name,
-            got,
-            if ok { Want::Ok } else { Want::Err },
-            illegal,
-            en,
-        );
+        self.judge(i, name, got, if ok { Want::Ok } else { Want::Err }, illegal, en);
         match (got, which) {
-            (OK, 1) if x.to_bits() != m.last_successful.to_bits() => self.fail(format!(
-                "fmi2LastSuccessfulTime = {x}, the model says {}",
-                m.last_successful
-            )),
-            (OK, 3) if k != 0 => self.fail(format!(
-                "fmi2Terminated = {k}: this FMU never asks to terminate"
-            )),
-            (OK, _) => {}
-            _ if k != -77 || x != -77.0 || !s.is_null() => {
-                self.fail(format!("a refused {name} wrote its output"))
+            (OK, 1) if x.to_bits() != m.last_successful.to_bits() => {
+                self.fail(format!("fmi2LastSuccessfulTime = {x}, the model says {}", m.last_successful))
             }
+            (OK, 3) if k != 0 => self.fail(format!("fmi2Terminated = {k}: this FMU never asks to terminate")),
+            (OK, _) => {}
+            _ if k != -77 || x != -77.0 || !s.is_null() => self.fail(format!("a refused {name} wrote its output")),
             _ => {}
         }
     }

@@ -16,8 +16,7 @@ impl Fuzz {
         if self.rng.chance(0.87) {
             self.rng.pick(VARIABLES).vr
         } else {
-            self.rng
-                .pick(&[0, 9, 31, 58, 99, 104, 216, 225, 300, 1 << 31, u32::MAX])
+            self.rng.pick(&[0, 9, 31, 58, 99, 104, 216, 225, 300, 1 << 31, u32::MAX])
         }
     }
 
@@ -41,16 +40,7 @@ impl Fuzz {
             },
             15 => f64::NAN,
             16 => r.pick(&[f64::INFINITY, f64::NEG_INFINITY]),
-            _ => r.pick(&[
-                0.0,
-                -0.0,
-                1e300,
-                -1e300,
-                5e-324,
-                f64::MAX,
-                f64::MIN_POSITIVE,
-                -1.0,
-            ]),
+            _ => r.pick(&[0.0, -0.0, 1e300, -1e300, 5e-324, f64::MAX, f64::MIN_POSITIVE, -1.0]),
         }
     }
 
@@ -59,16 +49,9 @@ impl Fuzz {
         let v = index_of(vr).map(|i| &VARIABLES[i]);
         // soil_model = 2 (the DEM) is kept out: the fuzzer runs the fast Bekker/Janosi model.
         let x = match (v.map(|v| v.ty), r.below(10)) {
-            (Some(VarType::Enumeration(e)), 0..=5) => r.pick(
-                &ENUMS
-                    .iter()
-                    .find(|t| t.name == e)
-                    .unwrap()
-                    .items
-                    .iter()
-                    .map(|it| it.1)
-                    .collect::<Vec<_>>(),
-            ),
+            (Some(VarType::Enumeration(e)), 0..=5) => {
+                r.pick(&ENUMS.iter().find(|t| t.name == e).unwrap().items.iter().map(|it| it.1).collect::<Vec<_>>())
+            }
             (Some(_), 0..=3) => match v.unwrap().start {
                 Start::Integer(s) => s,
                 _ => 1,
@@ -99,13 +82,7 @@ impl Fuzz {
     }
 
     /// What the set call must do: Err(()) for a refusal, else the values to apply.
-    pub(crate) fn predict_set(
-        &self,
-        i: usize,
-        ty: VarType,
-        vrs: &[u32],
-        vals: &[Mv],
-    ) -> Result<Vec<(usize, Mv)>, ()> {
+    pub(crate) fn predict_set(&self, i: usize, ty: VarType, vrs: &[u32], vals: &[Mv]) -> Result<Vec<(usize, Mv)>, ()> {
         let st = self.insts[i].m.st;
         let mut staged = Vec::new();
         for (vr, x) in vrs.iter().zip(vals) {
@@ -127,21 +104,11 @@ impl Fuzz {
                 _ => None,
             };
             if let Some(x) = num {
-                if !x.is_finite()
-                    || v.min.is_some_and(|lo| x < lo)
-                    || v.max.is_some_and(|hi| x > hi)
-                {
+                if !x.is_finite() || v.min.is_some_and(|lo| x < lo) || v.max.is_some_and(|hi| x > hi) {
                     return Err(());
                 }
                 if let VarType::Enumeration(e) = v.ty {
-                    if !ENUMS
-                        .iter()
-                        .find(|t| t.name == e)
-                        .unwrap()
-                        .items
-                        .iter()
-                        .any(|it| it.1 as f64 == x)
-                    {
+                    if !ENUMS.iter().find(|t| t.name == e).unwrap().items.iter().any(|it| it.1 as f64 == x) {
                         return Err(());
                     }
                 }
@@ -158,11 +125,7 @@ impl Fuzz {
         let null_vr = n > 0 && self.rng.chance(0.04);
         let null_v = n > 0 && self.rng.chance(0.04);
         let empty_null = n == 0 && self.rng.chance(0.5);
-        let vr_ptr = if null_vr || empty_null {
-            std::ptr::null()
-        } else {
-            vrs.as_ptr()
-        };
+        let vr_ptr = if null_vr || empty_null { std::ptr::null() } else { vrs.as_ptr() };
         let st = self.insts[i].m.st;
         let illegal = !allowed(F::Set, st);
         let en = self.insts[i].log_on;
@@ -170,15 +133,8 @@ impl Fuzz {
         match kind {
             0 => {
                 let v: Vec<f64> = vrs.iter().map(|vr| self.gen_real(*vr)).collect();
-                self.begin(
-                    Some(i),
-                    format!("fmi2SetReal({vrs:?}{}, {v:?}{})", nul(null_vr), nul(null_v)),
-                );
-                let p = if null_v || empty_null {
-                    std::ptr::null()
-                } else {
-                    v.as_ptr()
-                };
+                self.begin(Some(i), format!("fmi2SetReal({vrs:?}{}, {v:?}{})", nul(null_vr), nul(null_v)));
+                let p = if null_v || empty_null { std::ptr::null() } else { v.as_ptr() };
                 fname = "fmi2SetReal";
                 ty = VarType::Real;
                 got = unsafe { fmi2SetReal(self.c(i), vr_ptr, n, p) };
@@ -186,19 +142,8 @@ impl Fuzz {
             }
             1 => {
                 let v: Vec<i32> = vrs.iter().map(|vr| self.gen_int(*vr)).collect();
-                self.begin(
-                    Some(i),
-                    format!(
-                        "fmi2SetInteger({vrs:?}{}, {v:?}{})",
-                        nul(null_vr),
-                        nul(null_v)
-                    ),
-                );
-                let p = if null_v || empty_null {
-                    std::ptr::null()
-                } else {
-                    v.as_ptr()
-                };
+                self.begin(Some(i), format!("fmi2SetInteger({vrs:?}{}, {v:?}{})", nul(null_vr), nul(null_v)));
+                let p = if null_v || empty_null { std::ptr::null() } else { v.as_ptr() };
                 fname = "fmi2SetInteger";
                 ty = VarType::Integer;
                 got = unsafe { fmi2SetInteger(self.c(i), vr_ptr, n, p) };
@@ -206,19 +151,8 @@ impl Fuzz {
             }
             2 => {
                 let v: Vec<c_int> = (0..n).map(|_| self.rng.pick(&[0, 1, 2, -1])).collect();
-                self.begin(
-                    Some(i),
-                    format!(
-                        "fmi2SetBoolean({vrs:?}{}, {v:?}{})",
-                        nul(null_vr),
-                        nul(null_v)
-                    ),
-                );
-                let p = if null_v || empty_null {
-                    std::ptr::null()
-                } else {
-                    v.as_ptr()
-                };
+                self.begin(Some(i), format!("fmi2SetBoolean({vrs:?}{}, {v:?}{})", nul(null_vr), nul(null_v)));
+                let p = if null_v || empty_null { std::ptr::null() } else { v.as_ptr() };
                 fname = "fmi2SetBoolean";
                 ty = VarType::Boolean;
                 got = unsafe { fmi2SetBoolean(self.c(i), vr_ptr, n, p) };
@@ -226,44 +160,22 @@ impl Fuzz {
             }
             _ => {
                 let v: Vec<Option<Vec<u8>>> = (0..n).map(|_| self.gen_string()).collect();
-                let owned: Vec<Option<CString>> = v
-                    .iter()
-                    .map(|b| b.as_ref().map(|b| CString::new(b.clone()).unwrap()))
-                    .collect();
-                let ptrs: Vec<*const c_char> = owned
-                    .iter()
-                    .map(|c| c.as_ref().map_or(std::ptr::null(), |c| c.as_ptr()))
-                    .collect();
+                let owned: Vec<Option<CString>> =
+                    v.iter().map(|b| b.as_ref().map(|b| CString::new(b.clone()).unwrap())).collect();
+                let ptrs: Vec<*const c_char> =
+                    owned.iter().map(|c| c.as_ref().map_or(std::ptr::null(), |c| c.as_ptr())).collect();
                 let shown: Vec<Option<String>> = v
                     .iter()
-                    .map(|b| {
-                        b.as_ref()
-                            .map(|b| String::from_utf8_lossy(&b[..b.len().min(40)]).into_owned())
-                    })
+                    .map(|b| b.as_ref().map(|b| String::from_utf8_lossy(&b[..b.len().min(40)]).into_owned()))
                     .collect();
-                self.begin(
-                    Some(i),
-                    format!(
-                        "fmi2SetString({vrs:?}{}, {shown:?}{})",
-                        nul(null_vr),
-                        nul(null_v)
-                    ),
-                );
-                let p = if null_v || empty_null {
-                    std::ptr::null()
-                } else {
-                    ptrs.as_ptr()
-                };
+                self.begin(Some(i), format!("fmi2SetString({vrs:?}{}, {shown:?}{})", nul(null_vr), nul(null_v)));
+                let p = if null_v || empty_null { std::ptr::null() } else { ptrs.as_ptr() };
                 fname = "fmi2SetString";
                 ty = VarType::String;
                 got = unsafe { fmi2SetString(self.c(i), vr_ptr, n, p) };
                 vals = v
                     .into_iter()
-                    .map(|b| {
-                        b.ok_or(())
-                            .and_then(|b| String::from_utf8(b).map_err(|_| ()))
-                            .map(Mv::S)
-                    })
+                    .map(|b| b.ok_or(()).and_then(|b| String::from_utf8(b).map_err(|_| ())).map(Mv::S))
                     .collect();
             }
         }
@@ -272,11 +184,7 @@ impl Fuzz {
         } else {
             vals.and_then(|vals| self.predict_set(i, ty, &vrs, &vals))
         };
-        let want = if predicted.is_ok() {
-            Want::Ok
-        } else {
-            Want::Err
-        };
+        let want = if predicted.is_ok() { Want::Ok } else { Want::Err };
         self.judge(i, fname, got, want, illegal, en);
         if let Ok(staged) = predicted {
             for (k, x) in staged {
@@ -291,20 +199,11 @@ impl Fuzz {
         let vrs: Vec<u32> = (0..n).map(|_| self.gen_vr()).collect();
         let null_vr = n > 0 && self.rng.chance(0.04);
         let null_out = n > 0 && self.rng.chance(0.04);
-        let vr_ptr = if null_vr {
-            std::ptr::null()
-        } else {
-            vrs.as_ptr()
-        };
+        let vr_ptr = if null_vr { std::ptr::null() } else { vrs.as_ptr() };
         let m = self.insts[i].m.clone();
         let illegal = !allowed(F::Get, m.st);
         let en = self.insts[i].log_on;
-        let want_ty = [
-            VarType::Real,
-            VarType::Integer,
-            VarType::Boolean,
-            VarType::String,
-        ][kind];
+        let want_ty = [VarType::Real, VarType::Integer, VarType::Boolean, VarType::String][kind];
         let idx: Option<Vec<usize>> = vrs
             .iter()
             .map(|vr| {
@@ -316,20 +215,8 @@ impl Fuzz {
             .collect();
         let ok = !illegal && !null_vr && !null_out && idx.is_some();
         let want = if ok { Want::Ok } else { Want::Err };
-        let fname = [
-            "fmi2GetReal",
-            "fmi2GetInteger",
-            "fmi2GetBoolean",
-            "fmi2GetString",
-        ][kind];
-        self.begin(
-            Some(i),
-            format!(
-                "{fname}({vrs:?}{}{})",
-                nul(null_vr),
-                if null_out { ", NULL out" } else { "" }
-            ),
-        );
+        let fname = ["fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString"][kind];
+        self.begin(Some(i), format!("{fname}({vrs:?}{}{})", nul(null_vr), if null_out { ", NULL out" } else { "" }));
         const SENTINEL: u64 = 0x7ff4_dead_beef_0001;
         let got: Status;
         let mut read: Vec<Mv> = Vec::new();
@@ -338,22 +225,14 @@ impl Fuzz {
             match kind {
                 0 => {
                     let mut out = vec![f64::from_bits(SENTINEL); n];
-                    let p = if null_out {
-                        std::ptr::null_mut()
-                    } else {
-                        out.as_mut_ptr()
-                    };
+                    let p = if null_out { std::ptr::null_mut() } else { out.as_mut_ptr() };
                     got = fmi2GetReal(self.c(i), vr_ptr, n, p);
                     untouched = out.iter().all(|x| x.to_bits() == SENTINEL);
                     read = out.into_iter().map(Mv::R).collect();
                 }
                 1 | 2 => {
                     let mut out = vec![i32::MIN + 7; n];
-                    let p = if null_out {
-                        std::ptr::null_mut()
-                    } else {
-                        out.as_mut_ptr()
-                    };
+                    let p = if null_out { std::ptr::null_mut() } else { out.as_mut_ptr() };
                     got = if kind == 1 {
                         fmi2GetInteger(self.c(i), vr_ptr, n, p)
                     } else {
@@ -365,11 +244,7 @@ impl Fuzz {
                 _ => {
                     let marker = c"sentinel".as_ptr();
                     let mut out = vec![marker; n];
-                    let p = if null_out {
-                        std::ptr::null_mut()
-                    } else {
-                        out.as_mut_ptr()
-                    };
+                    let p = if null_out { std::ptr::null_mut() } else { out.as_mut_ptr() };
                     got = fmi2GetString(self.c(i), vr_ptr, n, p);
                     untouched = out.iter().all(|x| *x == marker);
                     if got == OK {
@@ -377,12 +252,7 @@ impl Fuzz {
                             if q.is_null() {
                                 self.fail("fmi2GetString returned a NULL string".into());
                             }
-                            read.push(Mv::S(
-                                CStr::from_ptr(*q)
-                                    .to_str()
-                                    .unwrap_or("<not UTF-8>")
-                                    .to_string(),
-                            ));
+                            read.push(Mv::S(CStr::from_ptr(*q).to_str().unwrap_or("<not UTF-8>").to_string()));
                         }
                     }
                 }
@@ -391,9 +261,7 @@ impl Fuzz {
         self.judge(i, fname, got, want, illegal, en);
         if got != OK {
             if !untouched {
-                self.fail(format!(
-                    "{fname} returned an error but wrote into the output array"
-                ));
+                self.fail(format!("{fname} returned an error but wrote into the output array"));
             }
             return;
         }
@@ -415,10 +283,7 @@ impl Fuzz {
                 _ => false,
             };
             if !same {
-                self.fail(format!(
-                    "{fname}: {} reads {x:?}, the model holds {expect:?}",
-                    v.name
-                ));
+                self.fail(format!("{fname}: {} reads {x:?}, the model holds {expect:?}", v.name));
             }
         }
     }
@@ -473,8 +338,7 @@ impl Fuzz {
             && t.is_finite()
             && (t - m.time).abs() <= tol
             && (t + h).is_finite()
-            && m.stop
-                .is_none_or(|stop| t + h <= stop + 1e-9 * stop.abs().max(1.0));
+            && m.stop.is_none_or(|stop| t + h <= stop + 1e-9 * stop.abs().max(1.0));
         let safe = physics_safe(&m.vals);
         let want = if illegal || !args_ok || !m.initialized {
             Want::Err
@@ -484,13 +348,7 @@ impl Fuzz {
             Want::OkOrErr
         };
         let before = (want == Want::OkOrErr).then(|| self.raw_outputs(i));
-        self.begin(
-            Some(i),
-            format!(
-                "fmi2DoStep({t:e}, {h:e}, {no_prior}) at time {:e}, safe values: {safe}",
-                m.time
-            ),
-        );
+        self.begin(Some(i), format!("fmi2DoStep({t:e}, {h:e}, {no_prior}) at time {:e}, safe values: {safe}", m.time));
         let en = self.insts[i].log_on;
         let got = unsafe { fmi2DoStep(self.c(i), t, h, no_prior) };
         self.judge(i, "fmi2DoStep", got, want, illegal, en);

@@ -9,8 +9,13 @@
 //!
 //!     cargo run --release --example dem_bench -- --steps 12000
 //!     cargo run --release --example dem_bench -- --sweep --sweep-steps 100
+//!     cargo run --release --example dem_bench -- --no-fill --sweep --json > sweep.json
 //!
-//! Prints `RESULT key=value …` lines for `benches/liggghts/run.sh`.
+//! Prints `RESULT key=value …` lines for `benches/liggghts/run.sh`. With
+//! `--json` the report goes to stderr and stdout carries one JSON object:
+//! `threads`, `fill` (the fill-and-settle run, or null) and `sweep` (one row
+//! per point: kind, bodies, spheres, steps, us_per_sphere_step, ms_per_step and
+//! the stage shares in per cent).
 
 use clap::Parser;
 use nalgebra::{UnitQuaternion, Vector3};
@@ -42,6 +47,58 @@ struct Args {
     /// Rayon threads (default: RAYON_NUM_THREADS or all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Sphere counts of the sweep's points (comma-separated).
+    #[arg(long, value_delimiter = ',', default_values_t = [5_000usize, 20_000, 50_000, 100_000, 200_000])]
+    sizes: Vec<usize>,
+    /// One JSON object on stdout (the human report moves to stderr).
+    #[arg(long)]
+    json: bool,
+}
+
+/// A JSON object with number and string fields, written by hand: the fields
+/// are plain keys, finite numbers and short ASCII strings.
+#[derive(Default)]
+struct Obj(Vec<(String, String)>);
+
+impl Obj {
+    fn num(mut self, k: &str, v: f64) -> Self {
+        // JSON has no NaN or infinity: null says "not measured".
+        self.0.push((k.into(), if v.is_finite() { format!("{v}") } else { "null".into() }));
+        self
+    }
+    fn int(mut self, k: &str, v: usize) -> Self {
+        self.0.push((k.into(), v.to_string()));
+        self
+    }
+    fn str(mut self, k: &str, v: &str) -> Self {
+        self.0.push((k.into(), format!("\"{}\"", v.replace('\\', "\\\\").replace('"', "\\\""))));
+        self
+    }
+    fn raw(mut self, k: &str, v: String) -> Self {
+        self.0.push((k.into(), v));
+        self
+    }
+    fn stages(self, t: &wheelsoil::dem::StageTimers) -> Self {
+        let tot = t.total().as_secs_f64().max(1e-300);
+        let pc = |d: std::time::Duration| 100.0 * d.as_secs_f64() / tot;
+        self.num("neighbors_pct", pc(t.neighbors))
+            .num("pair_forces_pct", pc(t.pair_forces))
+            .num("geometry_pct", pc(t.geometry))
+            .num("gather_pct", pc(t.gather))
+            .num("integrate_pct", pc(t.integrate))
+            .int("rebuilds", t.rebuilds as usize)
+    }
+    fn text(&self) -> String {
+        let f: Vec<String> = self.0.iter().map(|(k, v)| format!("\"{k}\": {v}")).collect();
+        format!("{{{}}}", f.join(", "))
+    }
+}
+
+/// Human report: stdout, or stderr when stdout carries the JSON.
+macro_rules! say {
+    ($json:expr, $($t:tt)*) => {
+        if $json { eprintln!($($t)*) } else { println!($($t)*) }
+    };
 }
 
 const R: f64 = 0.0095;
@@ -144,11 +201,14 @@ fn split(t: &wheelsoil::dem::StageTimers) -> String {
 
 fn main() {
     let args = Args::parse();
+    let json = args.json;
+    let mut fill_json = "null".to_string();
+    let mut sweep_json: Vec<String> = Vec::new();
     if let Some(t) = args.threads {
         rayon::ThreadPoolBuilder::new().num_threads(t).build_global().unwrap();
     }
     let threads = rayon::current_num_threads();
-    println!("threads: {threads}");
+    say!(json, "threads: {threads}");
     if !args.no_fill {
         let n = args.n.unwrap_or(if args.clumps { 11_387 } else { 17_809 });
         let mut w = scene(n, args.clumps, 1.0, 0.34, 1.0);
@@ -164,7 +224,7 @@ fn main() {
             let s = w.stability();
             let t = *w.timers();
             let us = |d: std::time::Duration| 1e6 * d.as_secs_f64() / k as f64;
-            println!(
+            say!(json,
                 "step {done:6}  KE {:.4e} J  pair contacts {:6} of {:6} listed  wall contacts {:5}  max overlap/r {:.4}  {:.2} s",
                 s.kinetic_energy,
                 s.pair_contacts,
@@ -173,7 +233,8 @@ fn main() {
                 s.max_overlap_ratio,
                 t0.elapsed().as_secs_f64()
             );
-            println!(
+            say!(
+                json,
                 "    us/step: neighbors {:.0} ({} builds), pairs {:.0}, geometry {:.0}, gather {:.0}, integrate {:.0}",
                 us(t.neighbors),
                 t.rebuilds,
@@ -196,24 +257,36 @@ fn main() {
         let us = 1e6 * wall / (args.steps as f64 * ns as f64);
         let zmax = w.particles().s_pos.iter().map(|p| p.z).fold(0.0, f64::max);
         let zmean = w.particles().s_pos.iter().map(|p| p.z).sum::<f64>() / ns as f64;
-        println!(
+        say!(
+            json,
             "fill-and-settle: {} bodies, {ns} spheres, {} steps, {wall:.2} s",
             w.particles().n_bodies(),
             args.steps
         );
-        println!("  {ms:.3} ms/step, {us:.4} us per sphere-step; z_max {zmax:.3} m, mean z {zmean:.3} m");
-        println!("  stages: {}", split(&total));
-        println!(
+        say!(json, "  {ms:.3} ms/step, {us:.4} us per sphere-step; z_max {zmax:.3} m, mean z {zmean:.3} m");
+        say!(json, "  stages: {}", split(&total));
+        say!(
+            json,
             "RESULT kind={} threads={threads} spheres={ns} steps={} ms_per_step={ms:.4} us_per_particle_step={us:.5}",
             if args.clumps { "clumps" } else { "spheres" },
             args.steps
         );
+        fill_json = Obj::default()
+            .str("kind", if args.clumps { "clumps" } else { "spheres" })
+            .int("bodies", w.particles().n_bodies())
+            .int("spheres", ns)
+            .int("steps", args.steps)
+            .num("wall_s", wall)
+            .num("ms_per_step", ms)
+            .num("us_per_sphere_step", us)
+            .stages(&total)
+            .text();
     }
     if args.sweep {
-        println!("scaling sweep: dense jittered lattice at rest (gap 2 % of 2r) in the peer box scaled along x; 100 warm-up steps, {} timed", args.sweep_steps);
-        println!("{:>8} {:>8} {:>9} {:>12} {:>10}  stages", "kind", "bodies", "spheres", "us/sph-step", "ms/step");
+        say!(json, "scaling sweep: dense jittered lattice at rest (gap 2 % of 2r) in the peer box scaled along x; 100 warm-up steps, {} timed", args.sweep_steps);
+        say!(json, "{:>8} {:>8} {:>9} {:>12} {:>10}  stages", "kind", "bodies", "spheres", "us/sph-step", "ms/step");
         for clumps in [false, true] {
-            for n in [5_000usize, 20_000, 50_000, 100_000, 200_000] {
+            for &n in &args.sizes {
                 let nb = if clumps { n / 2 } else { n };
                 // Depth fixed at 0.2 m (the settled peer bed): the box grows along x.
                 let per_len = if clumps { 8_000.0 } else { 16_500.0 };
@@ -226,7 +299,8 @@ fn main() {
                 let wall = t0.elapsed().as_secs_f64();
                 let ns = w.particles().n_spheres();
                 let us = 1e6 * wall / (args.sweep_steps * ns) as f64;
-                println!(
+                say!(
+                    json,
                     "{:>8} {:>8} {:>9} {:>12.4} {:>10.3}  {}",
                     if clumps { "clumps" } else { "spheres" },
                     w.particles().n_bodies(),
@@ -235,11 +309,32 @@ fn main() {
                     1e3 * wall / args.sweep_steps as f64,
                     split(w.timers())
                 );
-                println!(
+                say!(
+                    json,
                     "RESULT kind=sweep_{} threads={threads} spheres={ns} us_per_particle_step={us:.5}",
                     if clumps { "clumps" } else { "spheres" }
                 );
+                sweep_json.push(
+                    Obj::default()
+                        .str("kind", if clumps { "clumps" } else { "spheres" })
+                        .int("bodies", w.particles().n_bodies())
+                        .int("spheres", ns)
+                        .int("steps", args.sweep_steps)
+                        .num("us_per_sphere_step", us)
+                        .num("ms_per_step", 1e3 * wall / args.sweep_steps as f64)
+                        .stages(w.timers())
+                        .text(),
+                );
             }
         }
+    }
+    if json {
+        let out = Obj::default()
+            .str("bench", "dem_bench")
+            .int("threads", threads)
+            .raw("fill", fill_json)
+            .raw("sweep", format!("[{}]", sweep_json.join(", ")))
+            .text();
+        println!("{out}");
     }
 }

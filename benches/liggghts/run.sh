@@ -11,7 +11,13 @@
 # Installs liggghts with apt-get when it is missing. Prints a table:
 # ms/step, us per particle(sphere)-step, and the throughput ratio ours/LIGGGHTS,
 # each the median over REPS runs that alternate LIGGGHTS and ours, so that
-# both sides see the same machine load.
+# both sides see the same machine load. The same rows, with every run, go to
+# $CARGO_TARGET_DIR/bench/liggghts.json (default target/bench/liggghts.json):
+# {"steps", "reps", "dt_s", "rows": [{"scene", "threads", "steps", "reps",
+# "ours_spheres", "ours_ms_per_step", "ours_us_per_sphere_step",
+# "liggghts_spheres", "liggghts_ms_per_step", "liggghts_us_per_sphere_step",
+# "ratio", "ours_runs_us", "liggghts_runs_us"}]}; null where LIGGGHTS did not
+# run (2 ranks without mpirun).
 set -euo pipefail
 STEPS="${1:-12000}"
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -56,6 +62,10 @@ field() { sed -n "s/.*$1=\([^ ]*\).*/\1/p"; }
 median() { sort -g | awk '{a[NR]=$1} END{ if (NR) print a[int((NR+1)/2)] }'; }
 REPS="${REPS:-3}"
 rows=()
+json_rows=()
+# A number, or null for the table's "-".
+jnum() { if [ "$1" = "-" ] || [ -z "$1" ]; then echo null; else echo "$1"; fi; }
+jlist() { local IFS=,; echo "[$*]"; }
 scenes=()
 [ "${ONLY:-spheres}" = spheres ] && scenes+=("spheres in.fill")
 { [ "${CLUMPS:-0}" = 1 ] || [ "${ONLY:-}" = clumps ]; } && scenes+=("clumps in.fill_clump")
@@ -85,9 +95,18 @@ for sc in "${scenes[@]}"; do
       spread="ours ${o_us_all[*]} / LIGGGHTS ${l_us_all[*]}"
     else l_ms="-"; l_us="-"; l_n="-"; ratio="-"; spread="ours ${o_us_all[*]}"; fi
     rows+=("$(printf '%-8s %2s | %7s %9.3f %8.4f | %7s %9s %8s | %6s | %s' "$kind" "$t" "$o_n" "$o_ms" "$o_us" "$l_n" "$l_ms" "$l_us" "$ratio" "$spread")")
+    json_rows+=("$(printf '{"scene": "%s", "threads": %s, "steps": %s, "reps": %s, "ours_spheres": %s, "ours_ms_per_step": %s, "ours_us_per_sphere_step": %s, "liggghts_spheres": %s, "liggghts_ms_per_step": %s, "liggghts_us_per_sphere_step": %s, "ratio": %s, "ours_runs_us": %s, "liggghts_runs_us": %s}' \
+      "$kind" "$t" "$STEPS" "$REPS" "$o_n" "$o_ms" "$o_us" "$(jnum "$l_n")" "$(jnum "$l_ms")" "$(jnum "$l_us")" "$(jnum "$ratio")" \
+      "$(jlist "${o_us_all[@]}")" "$(jlist "${l_us_all[@]}")")")
   done
 done
 echo
 echo "fill-and-settle, $STEPS steps, dt 1e-4 s, medians of $REPS alternating runs (ratio = LIGGGHTS us per sphere-step / ours)"
 printf '%-8s %2s | %7s %9s %8s | %7s %9s %8s | %6s | %s\n' scene thr "ours N" "ms/step" "us/p-st" "LIG N" "ms/step" "us/p-st" ratio "all runs, us/sphere-step"
 for r in "${rows[@]}"; do echo "$r"; done
+JSON="$CARGO_TARGET_DIR/bench/liggghts.json"
+mkdir -p "$(dirname "$JSON")"
+{ printf '{"bench": "liggghts_fill_settle", "steps": %s, "reps": %s, "dt_s": 1e-4, "rows": [' "$STEPS" "$REPS"
+  sep=""; for r in "${json_rows[@]}"; do printf '%s%s' "$sep" "$r"; sep=", "; done
+  printf ']}\n'; } > "$JSON"
+echo "wrote $JSON" >&2

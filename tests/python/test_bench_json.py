@@ -1,0 +1,41 @@
+"""`dem_bench --json`: one JSON object on stdout that machines can read, with the
+sweep's rows as asked for (issue 10, benchmark output for machines)."""
+
+import json
+import os
+import pathlib
+import subprocess
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def bench_binary():
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    subprocess.run(["cargo", "build", "--release", "--quiet", "--example", "dem_bench"], cwd=ROOT, check=True)
+    return target / "release" / "examples" / "dem_bench"
+
+
+def test_dem_bench_json_is_one_object_with_a_row_per_sweep_point():
+    out = subprocess.run(
+        [str(bench_binary()), "--no-fill", "--sweep", "--sizes", "1500,3000", "--sweep-steps", "2", "--threads", "1",
+         "--json"],
+        cwd=ROOT, check=True, capture_output=True, text=True, timeout=300,
+    )
+    doc = json.loads(out.stdout)  # the whole of stdout, nothing else on it
+    assert doc["bench"] == "dem_bench"
+    assert doc["threads"] == 1
+    assert doc["fill"] is None
+    rows = doc["sweep"]
+    assert [(r["kind"], r["spheres"]) for r in rows] == [
+        ("spheres", 1500), ("spheres", 3000), ("clumps", 1500), ("clumps", 3000)]
+    for r in rows:
+        assert r["bodies"] == (r["spheres"] if r["kind"] == "spheres" else r["spheres"] // 2)
+        assert r["steps"] == 2
+        assert r["us_per_sphere_step"] > 0
+        # ms per step and µs per sphere-step are one measurement in two units.
+        assert abs(r["ms_per_step"] * 1e3 / r["spheres"] - r["us_per_sphere_step"]) < 1e-6 * r["us_per_sphere_step"] + 1e-9
+        shares = [r[k] for k in ("neighbors_pct", "pair_forces_pct", "geometry_pct", "gather_pct", "integrate_pct")]
+        assert all(s >= 0 for s in shares)
+        assert abs(sum(shares) - 100.0) < 1e-6
+    # The human report went to stderr.
+    assert "scaling sweep" in out.stderr

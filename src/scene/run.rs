@@ -17,6 +17,10 @@ pub struct SteadyResult {
     /// Standard error of the mean drawbar pull, with the samples' lag-1
     /// autocorrelation taken into account.
     pub dbp_sem: f64,
+    /// Standard error of the mean gross traction (as `dbp_sem`).
+    pub gte_sem: f64,
+    /// Standard error of the mean sinkage (as `dbp_sem`).
+    pub sink_sem: f64,
     /// Samples in the window.
     pub samples: usize,
     /// Wall-clock seconds of the whole run (bed loading not included).
@@ -80,18 +84,14 @@ pub fn steady_run(
     }
     mean.contacts = (win.iter().map(|o| o.contacts).sum::<usize>() as f64 / m).round() as usize;
     mean.active = (win.iter().map(|o| o.active).sum::<usize>() as f64 / m).round() as usize;
-    let d: Vec<f64> = win.iter().map(|o| o.drawbar_pull - mean.drawbar_pull).collect();
-    let var = d.iter().map(|x| x * x).sum::<f64>() / m;
-    let rho = if d.len() > 2 && var > 0.0 {
-        (d.windows(2).map(|w| w[0] * w[1]).sum::<f64>() / (m - 1.0) / var).clamp(0.0, 0.99)
-    } else {
-        0.0
-    };
-    let n_eff = m * (1.0 - rho) / (1.0 + rho);
+    let series = |f: fn(&Outputs) -> f64| win.iter().map(f).collect::<Vec<f64>>();
+    let dbp = series(|o| o.drawbar_pull);
     Ok(SteadyResult {
         mean,
-        dbp_std: var.sqrt(),
-        dbp_sem: (var / n_eff.max(1.0)).sqrt(),
+        dbp_std: std_dev(&dbp),
+        dbp_sem: ar1_sem(&dbp),
+        gte_sem: ar1_sem(&series(|o| o.gross_traction)),
+        sink_sem: ar1_sem(&series(|o| o.sinkage)),
         samples: win.len(),
         wall: t0.elapsed().as_secs_f64(),
         sim: n as f64 * h,
@@ -99,4 +99,57 @@ pub fn steady_run(
         active_mean: active / n.max(1) as f64,
         dt: scene.dt(),
     })
+}
+
+fn std_dev(x: &[f64]) -> f64 {
+    let m = x.len().max(1) as f64;
+    let mean = x.iter().sum::<f64>() / m;
+    (x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / m).sqrt()
+}
+
+/// Standard error of the mean of a correlated series: the variance over an
+/// effective sample count m (1 − ρ)/(1 + ρ), ρ the lag-1 autocorrelation
+/// (an AR(1) model; ρ clamped to [0, 0.99], so a series that is nearly
+/// constant over the window still gets a finite, conservative error).
+pub fn ar1_sem(x: &[f64]) -> f64 {
+    let m = x.len().max(1) as f64;
+    let mean = x.iter().sum::<f64>() / m;
+    let d: Vec<f64> = x.iter().map(|v| v - mean).collect();
+    let var = d.iter().map(|v| v * v).sum::<f64>() / m;
+    let rho = if d.len() > 2 && var > 0.0 {
+        (d.windows(2).map(|w| w[0] * w[1]).sum::<f64>() / (m - 1.0) / var).clamp(0.0, 0.99)
+    } else {
+        0.0
+    };
+    let n_eff = m * (1.0 - rho) / (1.0 + rho);
+    (var / n_eff.max(1.0)).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ar1_sem;
+    use crate::test_rng::Lcg;
+
+    /// On an AR(1) series with known ρ, the standard error of the mean is
+    /// σ_x sqrt((1 + ρ)/(m (1 − ρ))) for long series; the naive σ/√m is
+    /// too small by sqrt((1 + ρ)/(1 − ρ)) = 3 at ρ = 0.8.
+    #[test]
+    fn ar1_sem_matches_the_analytic_error_of_an_ar1_mean() {
+        let (rho, m) = (0.8, 20_000usize);
+        let mut rng = Lcg(7);
+        let mut x = 0.0;
+        let mut xs = Vec::with_capacity(m);
+        for _ in 0..m {
+            // A Gaussian-like innovation of unit variance: a sum of 12 uniforms.
+            let e: f64 = (0..12).map(|_| rng.next()).sum::<f64>() - 6.0;
+            x = rho * x + e;
+            xs.push(x);
+        }
+        let sigma_x = (1.0 / (1.0 - rho * rho)).sqrt();
+        let expect = sigma_x * ((1.0 + rho) / (m as f64 * (1.0 - rho))).sqrt();
+        let got = ar1_sem(&xs);
+        assert!((got / expect - 1.0).abs() < 0.1, "sem {got} against analytic {expect}");
+        let naive = sigma_x / (m as f64).sqrt();
+        assert!(got > 2.5 * naive);
+    }
 }

@@ -79,6 +79,11 @@ pub struct SceneConfig {
     pub threads: Option<usize>,
     /// Active-zone half-size in wheel radii (infinite: the whole bed is active).
     pub active_zone: f64,
+    /// Depth of the active soil below the undisturbed surface (z = 0), in wheel
+    /// radii: bodies whose centre lies deeper stay frozen (infinite: the full
+    /// depth is active). Frozen soil below the disturbed layer acts as a
+    /// rough rigid floor (docs/modelling.md, "Active zone").
+    pub active_depth: f64,
     /// Start position of the wheel centre along x.
     pub x0: f64,
     /// Settling time before the velocities ramp up.
@@ -103,8 +108,10 @@ impl SceneConfig {
             ("settle time", cfg.settle_time + 1.0),
             ("ramp time", cfg.ramp_time + 1.0),
             ("active zone", cfg.active_zone),
+            ("active depth", cfg.active_depth),
         ] {
-            if !(v.is_finite() || (name == "active zone" && v == f64::INFINITY)) || v <= 0.0 {
+            let may_be_infinite = name == "active zone" || name == "active depth";
+            if !(v.is_finite() || (may_be_infinite && v == f64::INFINITY)) || v <= 0.0 {
                 return Err(format!("{name} = {v} must be finite and > 0"));
             }
         }
@@ -136,6 +143,7 @@ impl SceneConfig {
             dt_fraction: crate::dem::DT_FRACTION_DEFAULT,
             threads: None,
             active_zone: 2.5,
+            active_depth: f64::INFINITY,
             x0: 0.5,
             settle_time: 0.5,
             ramp_time: 0.5,
@@ -308,6 +316,11 @@ impl WheelScene {
         Ok(s)
     }
 
+    /// Centres of the bed's bodies, in the order the scene was built with.
+    pub fn body_positions(&self) -> Vec<Vector3<f64>> {
+        self.tags.iter().map(|&t| self.world.body(t).pos).collect()
+    }
+
     /// The DEM world (for diagnostics and output).
     pub fn world(&self) -> &World {
         &self.world
@@ -352,7 +365,7 @@ impl WheelScene {
     /// Done again only after the wheel has moved a tenth of its radius, since
     /// every change costs a neighbour-list rebuild.
     fn update_zone(&mut self, force: bool) {
-        if self.cfg.active_zone == f64::INFINITY {
+        if self.cfg.active_zone == f64::INFINITY && self.cfg.active_depth == f64::INFINITY {
             return;
         }
         let c = self.wheel().centre;
@@ -361,10 +374,11 @@ impl WheelScene {
         }
         self.st.zone_x = c.x;
         let half = self.cfg.active_zone * self.radius;
+        let floor = -self.cfg.active_depth * self.radius;
         let mut changes = Vec::new();
         for &tag in &self.tags {
             let p = self.world.body(tag).pos;
-            changes.push((tag, (p.x - c.x).abs() <= half && (p.y - c.y).abs() <= half));
+            changes.push((tag, (p.x - c.x).abs() <= half && (p.y - c.y).abs() <= half && p.z >= floor));
         }
         for (tag, a) in changes {
             self.world.set_active(tag, a);
@@ -644,10 +658,12 @@ impl WheelScene {
         }
         // An empty bed with the same geometry, then the world's state over it.
         let mut cfg = full.cfg.clone();
-        let zone = cfg.active_zone;
+        let (zone, depth) = (cfg.active_zone, cfg.active_depth);
         cfg.active_zone = f64::INFINITY;
+        cfg.active_depth = f64::INFINITY;
         let mut s = WheelScene::new(cfg, full.material, full.templates, &[], full.bin)?;
         s.cfg.active_zone = zone;
+        s.cfg.active_depth = depth;
         s.world.restore_bytes(&full.world)?;
         let st = &full.st;
         let finite = [st.t, st.carry, st.vz, st.free, st.guard.mean].iter().all(|x| x.is_finite()) && st.carry >= 0.0;

@@ -364,6 +364,26 @@ fn check(values: &Values, log: &mut dyn FnMut(LogCategory, &str)) -> Result<Chec
 impl DemSoil {
     /// Build the scene from the parameters.
     pub fn new(values: &Values, resources: Option<&Path>, log: Log) -> Result<DemSoil, String> {
+        let (effective, preset) = super::fidelity::effective(values)?;
+        let values = &effective;
+        if let Some(p) = preset {
+            log(
+                LogCategory::Event,
+                &format!(
+                    "dem.fidelity = {}: dem.particle_radius {} m, bed {} x {} x {} m in {} blocks, dem.active_zone {} r, \
+                     dem.active_depth {}, dem.dt_fraction {}",
+                    p.name,
+                    p.particle_radius,
+                    p.bed_length,
+                    p.bed_width,
+                    p.bed_depth,
+                    p.bed_blocks,
+                    p.active_zone,
+                    if p.active_depth == 0.0 { "full".to_string() } else { format!("{} r", p.active_depth) },
+                    p.dt_fraction
+                ),
+            );
+        }
         let Checked { spec, material, x0, threads, particles } = check(values, log)?;
         let r = values.real(WHEEL_DIAMETER) / 2.0;
         let zone = values.real(DEM_ACTIVE_ZONE);
@@ -377,6 +397,10 @@ impl DemSoil {
             dt_fraction: values.real(DEM_DT_FRACTION),
             threads,
             active_zone: if zone == 0.0 { f64::INFINITY } else { zone },
+            active_depth: match values.real(DEM_ACTIVE_DEPTH) {
+                d if d == 0.0 => f64::INFINITY,
+                d => d,
+            },
             x0,
             settle_time: values.real(DEM_SETTLE_TIME),
             ramp_time: values.real(DEM_RAMP_TIME),

@@ -10,6 +10,7 @@
 
 pub mod bekker;
 pub mod dem;
+pub mod fidelity;
 pub mod variables;
 
 use crate::fmi2::model::{Log, LogCategory, Model, ModelInfo, RealVar, StepError, Values};

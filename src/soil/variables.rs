@@ -136,6 +136,25 @@ fmi_enum!(VerticalMode, VERTICAL_MODES {
     Position = 2, "position", "the wheel centre height z is an input";
 });
 
+/// Enumeration `Fidelity`: a documented set of DEM knobs (src/soil/fidelity.rs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fidelity {
+    /// The dem.* knobs as set (their defaults: the small default scene).
+    Custom,
+    /// Coarse and quick: 20 mm spheres, a shallow bed.
+    Preview,
+    /// 15 mm spheres in a bed deep and long enough for sinkage.
+    Standard,
+    /// The paper's bed and particle size.
+    Paper,
+}
+fmi_enum!(Fidelity, FIDELITIES {
+    Custom = 1, "custom", "the dem.* knobs as set (defaults: the small default scene)";
+    Preview = 2, "preview", "20 mm spheres, 1.2 x 0.48 x 0.15 m bed, zone 2 r, step 0.3 of Rayleigh";
+    Standard = 3, "standard", "15 mm spheres, 2 x 0.48 x 0.3 m bed, zone 2.5 r, step 0.2 of Rayleigh";
+    Paper = 4, "paper", "the paper's bed: 9.5 mm spheres, 3.015 x 0.48 x 0.6 m, zone 2.5 r, step 0.2 of Rayleigh";
+});
+
 /// The table and a typed handle per row from one list: `HANDLE: Type =
 /// row`. The handles' kinds are checked against the rows' types by a test.
 macro_rules! variables {
@@ -195,6 +214,9 @@ variables! {
     DEM_BED_WIDTH: RealVar = par("dem.bed_width", 47, 0.48, "Length", Some(0.01), None, "Soil bin width along y (paper: 0.48 m)"),
     DEM_BED_DEPTH: RealVar = par("dem.bed_depth", 48, 0.12, "Length", Some(0.01), None, "Soil depth (paper: 0.60 m)"),
     DEM_ACTIVE_ZONE: RealVar = par("dem.active_zone", 49, 2.5, "Dimensionless", POS, None, "Half-size (along x and y) of the active soil zone around the wheel, in wheel radii; 0 = the whole bed is active"),
+    DEM_FIDELITY: EnumVar<Fidelity> = v("dem.fidelity", 71, VarType::Enumeration("Fidelity"), Causality::Parameter, Start::Integer(1), None, None, None,
+      "DEM fidelity preset: 1 custom (the dem.* knobs as set), 2 preview, 3 standard, 4 paper; a preset sets particle size, bed, active zone and step (README, Fidelity presets)"),
+    DEM_ACTIVE_DEPTH: RealVar = par("dem.active_depth", 70, 0.0, "Dimensionless", POS, None, "Depth of the active soil below the undisturbed surface, in wheel radii (deeper soil stays frozen, a rough rigid floor); 0 = the full depth is active"),
     DEM_BED_CACHE: StrVar = v("dem.bed_cache", 50, VarType::String, Causality::Parameter, Start::String(""), None, None, None,
       "Folder of the bed cache; empty = the FMU's resources or the system cache folder"),
     DEM_STRESS_CSV: StrVar = v("dem.stress_csv", 51, VarType::String, Causality::Parameter, Start::String(""), None, None, None,
@@ -279,6 +301,7 @@ pub static ENUMS: &[EnumType] = &[
     EnumType { name: "DriveMode", items: DRIVE_MODES },
     EnumType { name: "BekkerSource", items: BEKKER_SOURCES },
     EnumType { name: "VerticalMode", items: VERTICAL_MODES },
+    EnumType { name: "Fidelity", items: FIDELITIES },
 ];
 
 /// The model's static description.

@@ -68,6 +68,7 @@ fn main() -> Result<(), String> {
     let inp = Inputs { v_travel: vc * (1.0 - slip), omega: vc / r, beta: 0.0, z: 0.0 };
     eprintln!("bed: making or loading {} x {} x {} m ...", spec.length, spec.width, spec.depth);
     let (b, _) = bed::load_or_make(&spec, &cache, &mut |_, _| {})?;
+    println!("bed: {} particles", b.bodies.len());
 
     // 1. Whole depth active; displacement by starting depth along the track.
     let material = Material::resolve(&spec.material)?;
@@ -147,6 +148,18 @@ fn main() -> Result<(), String> {
             res.wall,
             cpu,
             sp
+        );
+        let t = &res.stages;
+        let us = |d: std::time::Duration| 1e6 * d.as_secs_f64() / t.steps.max(1) as f64;
+        println!(
+            "{:<18} stages, us/step: neighbours {:.0} ({} builds), pairs {:.0}, geometry {:.0}, gather {:.0}, integrate {:.0}",
+            "",
+            us(t.neighbors),
+            t.rebuilds,
+            us(t.pair_forces),
+            us(t.geometry),
+            us(t.gather),
+            us(t.integrate)
         );
         if let Some((b0, _)) = &base {
             let z = |x: f64, x0: f64, s: f64, s0: f64| (x - x0) / (s * s + s0 * s0).sqrt().max(1e-12);

@@ -43,6 +43,9 @@ struct Args {
     /// Active-zone half-size in wheel radii (0: the whole bed is active).
     #[arg(long, default_value_t = 2.5)]
     zone: f64,
+    /// Active depth below the surface in wheel radii (0: the full depth is active).
+    #[arg(long, default_value_t = 0.0)]
+    active_depth: f64,
     /// Bed cache folder.
     #[arg(long)]
     cache: Option<std::path::PathBuf>,
@@ -66,6 +69,7 @@ fn main() -> Result<(), String> {
             let mut cfg = SceneConfig::paper();
             cfg.x0 = 0.5;
             cfg.active_zone = if a.zone > 0.0 { a.zone } else { f64::INFINITY };
+            cfg.active_depth = if a.active_depth > 0.0 { a.active_depth } else { f64::INFINITY };
             let r = cfg.diameter / 2.0;
             let inp = Inputs { v_travel: a.vc * (1.0 - a.slip) / beta.cos(), omega: a.vc / r, beta, z: 0.0 };
             let material = wheelsoil::dem::Material::resolve(mat)?;
@@ -117,7 +121,7 @@ fn main() -> Result<(), String> {
             rows.push((mat.clone(), beta_deg, row, wall, scene.dt(), b.bodies.len(), bj));
         }
     }
-    println!("paper scene: slip {}, rim speed {} m/s, {} s simulated, mean over the last {} s, spheres {} mm, active zone {}", a.slip, a.vc, a.time, a.window, 1000.0 * a.radius, if a.zone > 0.0 { format!("{} r", a.zone) } else { "off".into() });
+    println!("paper scene: slip {}, rim speed {} m/s, {} s simulated, mean over the last {} s, spheres {} mm, active zone {}, active depth {}", a.slip, a.vc, a.time, a.window, 1000.0 * a.radius, if a.zone > 0.0 { format!("{} r", a.zone) } else { "off".into() }, if a.active_depth > 0.0 { format!("{} r", a.active_depth) } else { "full".into() });
     println!(
         "{:>5} {:>5} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}",
         "mat", "beta", "Fx", "Fy", "Fz", "Mx", "My", "Mz", "DBP", "Fside", "sink[mm]", "GTE", "active", "wall[s]"

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{03300e6a-6538-16af-fd3f-a6df2091a114}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{94fb16fd-c3c7-7215-0ea1-5002aa4e1f9a}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WheelSoil" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -104,6 +104,14 @@
         <Item name="position" value="2" description="the wheel centre height z is an input"/>
       </Enumeration>
     </SimpleType>
+    <SimpleType name="Fidelity">
+      <Enumeration>
+        <Item name="custom" value="1" description="the dem.* knobs as set (defaults: the small default scene)"/>
+        <Item name="preview" value="2" description="20 mm spheres, 1.2 x 0.48 x 0.15 m bed, zone 2 r, step 0.3 of Rayleigh"/>
+        <Item name="standard" value="3" description="15 mm spheres, 2 x 0.48 x 0.3 m bed, zone 2.5 r, step 0.2 of Rayleigh"/>
+        <Item name="paper" value="4" description="the paper&apos;s bed: 9.5 mm spheres, 3.015 x 0.48 x 0.6 m, zone 2.5 r, step 0.2 of Rayleigh"/>
+      </Enumeration>
+    </SimpleType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logStatusError" description="Errors: bad input, illegal calls, failed steps"/>
@@ -202,6 +210,12 @@
     </ScalarVariable>
     <ScalarVariable name="dem.active_zone" valueReference="49" description="Half-size (along x and y) of the active soil zone around the wheel, in wheel radii; 0 = the whole bed is active" causality="parameter" variability="fixed">
       <Real declaredType="Dimensionless" min="0.0" start="2.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.fidelity" valueReference="71" description="DEM fidelity preset: 1 custom (the dem.* knobs as set), 2 preview, 3 standard, 4 paper; a preset sets particle size, bed, active zone and step (README, Fidelity presets)" causality="parameter" variability="fixed">
+      <Enumeration declaredType="Fidelity" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.active_depth" valueReference="70" description="Depth of the active soil below the undisturbed surface, in wheel radii (deeper soil stays frozen, a rough rigid floor); 0 = the full depth is active" causality="parameter" variability="fixed">
+      <Real declaredType="Dimensionless" min="0.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="dem.bed_cache" valueReference="50" description="Folder of the bed cache; empty = the FMU&apos;s resources or the system cache folder" causality="parameter" variability="fixed">
       <String start=""/>
@@ -308,8 +322,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
       <Unknown index="46"/>
       <Unknown index="47"/>
       <Unknown index="48"/>
@@ -329,10 +341,10 @@
       <Unknown index="62"/>
       <Unknown index="63"/>
       <Unknown index="64"/>
+      <Unknown index="65"/>
+      <Unknown index="66"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
       <Unknown index="46"/>
       <Unknown index="47"/>
       <Unknown index="48"/>
@@ -352,6 +364,8 @@
       <Unknown index="62"/>
       <Unknown index="63"/>
       <Unknown index="64"/>
+      <Unknown index="65"/>
+      <Unknown index="66"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -294,6 +294,12 @@ impl NeighborList {
         let rmax = p.s_radius.iter().copied().fold(0.0, f64::max);
         let skin = self.skin;
         let grid = Grid::build(&p.s_pos, 2.0 * rmax + skin, dom);
+        // Cells holding an active sphere: a frozen sphere pairs only with
+        // active ones, so it skips every other cell, and soil frozen far from
+        // any active sphere costs 27 flag reads per build, not a search.
+        let cell_active: Vec<bool> = (0..grid.start.len() - 1)
+            .map(|c| grid.items[grid.start[c] as usize..grid.start[c + 1] as usize].iter().any(|&j| p.s_active[j as usize]))
+            .collect();
         let nch = n.div_ceil(CHUNK);
         let rows: Vec<(Vec<u32>, Vec<u32>)> = (0..nch)
             .into_par_iter()
@@ -308,6 +314,9 @@ impl NeighborList {
                     let bi = p.s_body[i];
                     let ai = p.s_active[i];
                     grid.for_each_neighbor_cell(&xi, |cell| {
+                        if !ai && !cell_active[cell] {
+                            return;
+                        }
                         let (s, e) = (grid.start[cell] as usize, grid.start[cell + 1] as usize);
                         for &j in &grid.items[s..e] {
                             let ju = j as usize;

@@ -33,6 +33,8 @@ pub struct SteadyResult {
     pub active_mean: f64,
     /// DEM step.
     pub dt: f64,
+    /// The DEM's stage timers over the whole run.
+    pub stages: crate::dem::StageTimers,
 }
 
 /// Run `bed` with `cfg` at `inp` for `t_end` simulated seconds in communication
@@ -98,6 +100,7 @@ pub fn steady_run(
         particles: bodies.len(),
         active_mean: active / n.max(1) as f64,
         dt: scene.dt(),
+        stages: *scene.world().timers(),
     })
 }
 

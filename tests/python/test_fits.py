@@ -139,7 +139,13 @@ def test_tilted_sine_fit_weights_and_refusals():
     err = np.full(BINS.size, NOISE)
     r = fits.fit_tilted_sine(BINS, fits.tilted_sine(BINS, **TRUE) + rng.normal(0, NOISE, BINS.size), err)
     se = predicted_se(TRUE, NOISE)
-    assert 0.99 < r["theta1_se"] / se["theta1"] < 1.01 * 1.6   # absolute errors from sigma_err
+    # with sigma_err the errors are absolute: the Jacobian at the fit times the given noise
+    for k in ("theta1", "theta2", "theta_m", "sigma_max"):
+        assert 0.85 < r[k + "_se"] / se[k] < 1.15, (k, r[k + "_se"], se[k])
+    # ten times the stated noise: ten times the errors, the same parameters
+    r10 = fits.fit_tilted_sine(BINS, fits.tilted_sine(BINS, **TRUE) + rng.normal(0, NOISE, BINS.size),
+                               10 * err)
+    assert 8.5 < r10["theta1_se"] / se["theta1"] < 11.5
     with pytest.raises(ValueError, match="no positive stress"):
         fits.fit_tilted_sine(BINS, np.zeros(BINS.size))
     with pytest.raises(ValueError, match="need at least 5"):
@@ -330,3 +336,14 @@ def test_bekker_fit_single_load_leaves_n_and_kphi_undetermined():
     assert abs(three["params"]["bekker.n"] - KNOWN["n"]) < 4 * three["se"]["bekker.n"]
     for k in ("bekker.kx", "bekker.mu_rr"):      # traction parameters are fine either way
         assert abs(one["params"][k] / KNOWN[bm.short_name(k)] - 1) < 0.02
+
+
+def test_bekker_fit_frees_phi_on_request_and_recovers_it(fmu_rows):
+    """phi is held by default (not in Table 4) but identifiable: with c = 0 the forces are
+    (W + Q) tan(phi) times the shear factors, and W + Q = W (1 + D i exp(-E i)) fixes the
+    scale of tan(phi) through its constant 1."""
+    res = fits.fit_bekker_janosi(fmu_rows, seed=0, fixed={"kc": KNOWN["kc"], "phi": None},
+                                 de_maxiter=5)
+    assert "bekker.phi" in res["free"] and "bekker.phi" not in res["fixed"]
+    for name in ("bekker.phi", "bekker.d", "bekker.kx"):
+        assert rel_err(res["params"][name], KNOWN[bm.short_name(name)], 1e-12) < 1e-6, name

@@ -398,6 +398,14 @@ def fit_bekker_janosi(rows, material=None, seed=0, fixed=None, *, de_maxiter=30,
     (half the sum of squared scaled residuals), ``se`` per free parameter (from the
     Jacobian and the residual variance; large values flag poorly determined
     parameters), ``stages`` (cost after each stage), ``n_rows``, ``seed``.
+
+    Identifiability (c = 0): the forces are ``(W + Q) tan(phi)`` times the shear factors,
+    so they fix mu_rr, Kx, Ky, D, E (and phi, if freed) whatever the sinkage; the sinkage
+    then fixes ``kc/b + kphi``, n and alpha. kc and kphi are not separable (kc/b is
+    about 1e-6 of kphi, and with one wheel width not at all): kc is held and kphi absorbs
+    any difference. At a single load, as in the paper's sweeps, the sinkage varies only
+    through slip, bulldozing and cos(beta), and n, kphi and alpha trade off: their ``se``
+    says so; sweeps over two or more loads pin them.
     """
     tab = _table(rows)
     nrows = tab["slip"].size

@@ -8,7 +8,8 @@ A *point* is one FMU run: the named axes ``material``, ``side_slip_deg``, ``slip
 each point is run: ``stop_time``, ``average_window`` (the means and standard errors are
 over the last ``average_window`` seconds), ``step`` (communication step), ``rim_speed``
 (omega * r), ``stress_profiles`` / ``stress_interval`` (DEM stress CSVs) and
-``dem_threads``.
+``dem_threads``. A file may hold several grids as ``[[grid]]`` tables (each with its
+own ``[grid.params]``): the sweep runs the union of their points under one protocol.
 
 Collapsed axes, so no run is repeated for nothing: a Bekker/Janosi point has no seed,
 fidelity or ``dem.*`` parameters (the model ignores them), and in ``towed`` and
@@ -32,7 +33,7 @@ else:  # pragma: no cover - exercised on Python < 3.11 only
     import tomli as tomllib
 
 __all__ = ["SweepConfigError", "Point", "DEFAULT_PROTOCOL", "AXES", "load_toml",
-           "merge_config", "expand", "point_id", "fmu_variables", "enum_items"]
+           "merge_config", "merge_grids", "expand", "expand_all", "point_id", "fmu_variables", "enum_items"]
 
 
 class SweepConfigError(ValueError):
@@ -97,18 +98,15 @@ def _as_list(v):
     return list(v) if isinstance(v, (list, tuple)) else [v]
 
 
-def merge_config(file_cfg=None, grid=None, params=None, protocol=None, output=None):
-    """Defaults, then the TOML file's values, then the flags' (non-None) values.
-    Returns (grid, params, protocol, output) with every grid axis a list."""
-    file_cfg = file_cfg or {}
+def _merge_grid(fg, grid=None, params=None, where="[grid]"):
     g = dict(DEFAULT_GRID)
-    fg = dict(file_cfg.get("grid", {}))
+    fg = dict(fg or {})
     fparams = dict(fg.pop("params", {}) or {})
     for k, v in fg.items():
         key = ALIASES.get(k, k)
         if key not in DEFAULT_GRID:
             raise SweepConfigError(
-                f"[grid] {k} = {v!r} is not an axis; axes are {[a[0] for a in AXES]}, FMU "
+                f"{where} {k} = {v!r} is not an axis; axes are {[a[0] for a in AXES]}, FMU "
                 "parameters go under [grid.params] (e.g. \"dem.bed_length\" = 2.4)")
         g[key] = _as_list(v)
     for k, v in (grid or {}).items():
@@ -117,6 +115,10 @@ def merge_config(file_cfg=None, grid=None, params=None, protocol=None, output=No
     p = {k: _as_list(v) for k, v in fparams.items()}
     for k, v in (params or {}).items():
         p[k] = _as_list(v)
+    return g, p
+
+
+def _merge_rest(file_cfg, protocol, output):
     pr = dict(DEFAULT_PROTOCOL)
     for k, v in dict(file_cfg.get("protocol", {})).items():
         if k not in DEFAULT_PROTOCOL:
@@ -131,7 +133,33 @@ def merge_config(file_cfg=None, grid=None, params=None, protocol=None, output=No
         if v is not None:
             out[k] = v
     _check_protocol(pr)
+    return pr, out
+
+
+def merge_config(file_cfg=None, grid=None, params=None, protocol=None, output=None):
+    """Defaults, then the TOML file's values, then the flags' (non-None) values, for a
+    file with one ``[grid]``. Returns (grid, params, protocol, output) with every grid
+    axis a list."""
+    file_cfg = file_cfg or {}
+    fg = file_cfg.get("grid", {})
+    if isinstance(fg, list):
+        raise SweepConfigError("the file has several [[grid]] tables: use merge_grids")
+    g, p = _merge_grid(fg, grid, params)
+    pr, out = _merge_rest(file_cfg, protocol, output)
     return g, p, pr, out
+
+
+def merge_grids(file_cfg=None, grid=None, params=None, protocol=None, output=None):
+    """Like :func:`merge_config` for a file with one ``[grid]`` or several ``[[grid]]``
+    tables (e.g. the figure 4 grid and the figure 6 points); the flags apply to every
+    grid. Returns ([(grid, params), ...], protocol, output)."""
+    file_cfg = file_cfg or {}
+    fg = file_cfg.get("grid", {})
+    fgs = fg if isinstance(fg, list) else [fg]
+    grids = [_merge_grid(x, grid, params, where=f"[[grid]] #{k + 1}" if isinstance(fg, list) else "[grid]")
+             for k, x in enumerate(fgs)]
+    pr, out = _merge_rest(file_cfg, protocol, output)
+    return grids, pr, out
 
 
 def _check_protocol(pr):
@@ -288,4 +316,18 @@ def expand(grid, params, protocol, md, fmu_label="the FMU"):
         if p.id not in seen:
             seen.add(p.id)
             points.append(p)
+    return points, keys
+
+
+def expand_all(grids, protocol, md, fmu_label="the FMU"):
+    """The union of the points of several grids (first occurrence kept) and the union
+    of their point keys, in order."""
+    points, keys, seen = [], [], set()
+    for g, p in grids:
+        pts, ks = expand(g, p, protocol, md, fmu_label)
+        keys += [k for k in ks if k not in keys]
+        for x in pts:
+            if x.id not in seen:
+                seen.add(x.id)
+                points.append(x)
     return points, keys

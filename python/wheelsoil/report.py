@@ -57,6 +57,9 @@ NOT_SETUP_SUFFIX = ("_mean", "_sem")
 META = {"point_id", "n_samples", "wall_s", "wall_per_sim", "stress_csv", "git_commit",
         "fmu_guid", "fmu_sha256", "finished_utc", "worker", "error"}
 
+#: Most stress profiles figure 6 shows.
+MAX_PROFILES = 12
+
 TABLE4_KEYS = ["kc", "kphi", "n", "kx", "ky", "d", "e", "mu_rr", "alpha"]
 TABLE4_LABEL = {"kc": "kc [N/m^(n+1)]", "kphi": "kphi [kN/m^(n+2)]", "n": "n", "kx": "Kx [m]",
                 "ky": "Ky [m]", "d": "D", "e": "E", "mu_rr": "mu_rr", "alpha": "alpha"}
@@ -225,7 +228,14 @@ def _case_label(r):
     return f"{r['material']} {_f(r['side_slip_deg']):g}° {dm} (slip {100 * _f(r.get('slip_ratio_mean')):.1f} %)"
 
 
-def _stress_rows(rows, table_dir, stress_slips):
+def _stress_rows(rows, table_dir, select=None):
+    """(row, averaged profile) of the rows with a stress CSV, filtered by ``select``
+    ({"materials": [...], "side_slips_deg": [...], "slips": [...]}: the slips filter
+    prescribed-slip rows only; a missing or empty entry keeps all)."""
+    select = select or {}
+    mats = {str(m) for m in select.get("materials") or []}
+    betas = [float(b) for b in select.get("side_slips_deg") or []]
+    slips = [float(x) for x in select.get("slips") or []]
     out = []
     for r in rows:
         rel = r.get("stress_csv")
@@ -234,8 +244,12 @@ def _stress_rows(rows, table_dir, stress_slips):
         p = os.path.join(table_dir, str(rel))
         if not os.path.isfile(p):
             continue
-        if stress_slips is not None and r.get("drive_mode") == "prescribed":
-            if not any(abs(_f(r["slip"]) - s) < 1e-6 for s in stress_slips):
+        if mats and str(r.get("material")) not in mats:
+            continue
+        if betas and not any(abs(_f(r["side_slip_deg"]) - b) < 1e-9 for b in betas):
+            continue
+        if slips and r.get("drive_mode") == "prescribed":
+            if not any(abs(_f(r["slip"]) - s) < 1e-6 for s in slips):
                 continue
         prof = average_profile(p, _f(r["stop_time"]) - _f(r["average_window"]))
         if prof is None:
@@ -350,7 +364,7 @@ def _enough_for_fit(rows, min_points):
     return len(rows) >= min_points and len(slips) >= 3 and len(betas) >= 2 and 0.0 in betas
 
 
-def build_report(table, outdir, stress_slips=None, fit_soil_model="dem", fit_seed=0,
+def build_report(table, outdir, stress=None, fit_soil_model="dem", fit_seed=0,
                  min_fit_points=12, fit=True):
     """Write the figures, the fits and report.md for the results table; returns the
     report's path."""
@@ -424,7 +438,11 @@ def build_report(table, outdir, stress_slips=None, fit_soil_model="dem", fit_see
                       f"| {g('sinkage', 1e3, 2)} | {g('side_force')} |")
         md.append("")
 
-    srows = _stress_rows(ok, table_dir, stress_slips)
+    srows = _stress_rows(ok, table_dir, stress)
+    if len(srows) > MAX_PROFILES:
+        md += [f"{len(srows)} points have stress profiles; figure 6 shows the first {MAX_PROFILES} "
+               "(choose with [report] stress_materials, stress_side_slips_deg, stress_slips).", ""]
+        srows = srows[:MAX_PROFILES]
     if srows:
         fit_rows = _stress_figures(plt, srows, outdir, fits)
         md += ["## Stress profiles (figures 6 and 8)", "", "![figure 6](fig6_stress_profiles.png)", "",
@@ -435,15 +453,15 @@ def build_report(table, outdir, stress_slips=None, fit_soil_model="dem", fit_see
         md += ["| case | records | entry θ1 [°] | exit θ2 [°] | peak θm [°] | max normal stress [kPa] "
                "| fit R² | FMU entry / exit angle [°] |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
         for f in fit_rows:
-            r, fit = f["row"], f["fit"]
+            r, tfit = f["row"], f["fit"]
             fmu_angles = (f"{math.degrees(_f(r.get('entry_angle_mean'))):.1f} / "
                           f"{math.degrees(_f(r.get('exit_angle_mean'))):.1f}")
-            if fit and "error" not in fit:
-                md.append(f"| {_case_label(r)} | {f['records']} | {math.degrees(fit['theta1']):.1f} "
-                          f"| {math.degrees(fit['theta2']):.1f} | {math.degrees(fit['theta_m']):.1f} "
-                          f"| {fit['sigma_max'] / 1e3:.1f} | {fit['r2']:.3f} | {fmu_angles} |")
+            if tfit and "error" not in tfit:
+                md.append(f"| {_case_label(r)} | {f['records']} | {math.degrees(tfit['theta1']):.1f} "
+                          f"| {math.degrees(tfit['theta2']):.1f} | {math.degrees(tfit['theta_m']):.1f} "
+                          f"| {tfit['sigma_max'] / 1e3:.1f} | {tfit['r2']:.3f} | {fmu_angles} |")
             else:
-                why = fit["error"] if fit else "no fit"
+                why = tfit["error"] if tfit else "no fit"
                 md.append(f"| {_case_label(r)} | {f['records']} | – | – | {f['peak_direct'][0]:.1f} "
                           f"| {f['peak_direct'][1] / 1e3:.1f} | – ({why}) | {fmu_angles} |")
         md.append("")
@@ -543,6 +561,8 @@ def main(argv=None):
     p.add_argument("--out", help="output folder (default: <table stem>_report beside the table)")
     p.add_argument("--stress-slips", help="slip ratios whose prescribed-slip stress profiles to show "
                    "(default: all with a stress CSV); towed and self-propelled are always shown")
+    p.add_argument("--stress-materials", help="materials whose stress profiles to show (default all)")
+    p.add_argument("--stress-side-slips", help="side slips [deg] whose stress profiles to show (default all)")
     p.add_argument("--fit-soil-model", help="soil model whose rows the Bekker/Janosi fit uses (default dem)")
     p.add_argument("--fit-seed", type=int, help="seed of the fit's differential evolution (default 0)")
     p.add_argument("--min-fit-points", type=int, help="fewest rows per material to fit (default 12)")
@@ -559,10 +579,15 @@ def main(argv=None):
               "wheelsoil-sweep first, or name the table with --table", file=sys.stderr)
         return 2
     out = a.out or rep.get("out") or os.path.splitext(table)[0] + "_report"
-    slips = rep.get("stress_slips")
+    stress = {"slips": rep.get("stress_slips"), "materials": rep.get("stress_materials"),
+              "side_slips_deg": rep.get("stress_side_slips_deg")}
     if a.stress_slips:
-        slips = [float(x) for x in a.stress_slips.split(",")]
-    path = build_report(table, out, stress_slips=slips,
+        stress["slips"] = [float(x) for x in a.stress_slips.split(",")]
+    if a.stress_materials:
+        stress["materials"] = a.stress_materials.split(",")
+    if a.stress_side_slips:
+        stress["side_slips_deg"] = [float(x) for x in a.stress_side_slips.split(",")]
+    path = build_report(table, out, stress=stress,
                         fit_soil_model=a.fit_soil_model or rep.get("fit_soil_model", "dem"),
                         fit_seed=a.fit_seed if a.fit_seed is not None else rep.get("fit_seed", 0),
                         min_fit_points=a.min_fit_points or rep.get("min_fit_points", 12),

@@ -181,8 +181,8 @@ def run_sweep(args):
     prot_flags = {"stop_time": args.stop_time, "average_window": args.window, "step": args.step,
                   "rim_speed": args.rim_speed, "stress_profiles": args.stress,
                   "stress_interval": args.stress_interval, "dem_threads": args.dem_threads}
-    grid, params, protocol, output = G.merge_config(cfg, grid_flags, _param_flag(args.param),
-                                                    prot_flags, {"table": args.table})
+    grids, protocol, output = G.merge_grids(cfg, grid_flags, _param_flag(args.param),
+                                            prot_flags, {"table": args.table})
     fmu = args.fmu or output.get("fmu") or default_fmu()
     if not os.path.isfile(fmu):
         raise G.SweepConfigError(
@@ -190,7 +190,7 @@ def run_sweep(args):
             "builds target/fmu/WheelSoil.fmu, or set WHEELSOIL_FMU / --fmu")
     fmu = os.path.abspath(fmu)
     md = fmpy.read_model_description(fmu)
-    points, keys = G.expand(grid, params, protocol, md, fmu_label=f"the FMU {fmu}")
+    points, keys = G.expand_all(grids, protocol, md, fmu_label=f"the FMU {fmu}")
     table_path = output.get("table") or "out/sweep.csv"
     table = ResultsTable(table_path, columns_for(keys))
     done = table.done(include_errors=not args.retry_errors)

@@ -159,3 +159,13 @@ def test_seed_average_takes_the_larger_of_the_run_errors_and_the_seed_scatter():
 def test_missing_table_is_a_clear_error(tmp_path, capsys):
     assert report.main(["--table", str(tmp_path / "nope.csv")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_stress_selection_limits_figure_6_to_the_chosen_slips(tmp_path):
+    assert report.main(["--table", str(TABLE), "--out", str(tmp_path), "--stress-slips", "0.216",
+                        "--no-fit"]) == 0
+    text = (tmp_path / "report.md").read_text()
+    cases = [ln for ln in text.splitlines() if ln.startswith("| 1111 0° ")]
+    assert len(cases) == 3, cases  # 21.6 %, towed, self-propelled
+    assert "slip 21.6 %" in cases[0] and "towed" in cases[1] and "self_propelled" in cases[2]
+    assert "fits switched off" in text

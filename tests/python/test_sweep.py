@@ -8,6 +8,7 @@ was cut off mid-write. Every cluster is closed by the test that made it."""
 import csv
 import math
 import os
+import pathlib
 
 import fmpy
 import pytest
@@ -22,8 +23,10 @@ GRID = ["--materials", "1311,1111", "--side-slips", "0,12", "--slips", "0,0.216,
         "--soil-model", "bekker_janosi", "--stop-time", "0.03", "--window", "0.02",
         "--step", "0.01", "--quiet"]
 N_POINTS, N_FAILING = 12, 4
-#: Columns that differ between two runs of the same point by design.
-VOLATILE = {"wall_s", "wall_per_sim", "finished_utc", "worker"}
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+#: Columns that differ between two runs of the same point by design (git_commit: the
+#: checkout may get a commit between the two runs).
+VOLATILE = {"wall_s", "wall_per_sim", "finished_utc", "worker", "git_commit"}
 
 
 def run(fmu, table, *extra):
@@ -147,3 +150,20 @@ def test_point_ids_follow_the_point_and_the_protocol_not_the_order(fmu_path):
     assert len(pts4) == 2 * 2 + 2
     assert all("seed" not in x.values and "dem.bed_length" not in x.values for x in pts4)
     assert all("slip" not in x.values for x in pts4 if x.values["drive_mode"] == "towed")
+
+
+CONFIGS = sorted((ROOT / "python" / "configs").glob("*.toml")) + sorted(
+    (ROOT / "tests" / "python" / "data").glob("*.toml"))
+
+
+@pytest.mark.parametrize("path", CONFIGS, ids=lambda p: p.name)
+def test_committed_configs_expand_against_the_fmu(path, fmu_path):
+    md = fmpy.read_model_description(fmu_path)
+    grids, pr, out = G.merge_grids(G.load_toml(path))
+    pts, keys = G.expand_all(grids, pr, md)
+    assert pts and len({p.id for p in pts}) == len(pts) and out.get("table")
+    if path.name == "paper_fig4.toml":
+        # figure 4/5 grid: 2 materials x 4 side slips x 9 slips; figure 6 adds slip -40 %,
+        # towed and self-propelled (-5.9 and 21.6 % are in the first grid)
+        assert len(grids) == 2 and len(pts) == 72 + 3
+        assert {p.values["drive_mode"] for p in pts} == {"prescribed", "towed", "self_propelled"}

@@ -450,8 +450,11 @@ def build_report(table, outdir, stress=None, fit_soil_model="dem", fit_seed=0,
         if fits is None:
             md += ["The tilted-sine fit (`wheelsoil.fits`) is not installed: figure 8 shows the "
                    "profile's own peak and the FMU's entry/exit angle outputs.", ""]
-        md += ["| case | records | entry θ1 [°] | exit θ2 [°] | peak θm [°] | max normal stress [kPa] "
-               "| fit R² | FMU entry / exit angle [°] |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+        md += ["Angles from the bottom of the wheel; θ1, θ2 and θm on one axis, positive forward "
+               "(eq. 18: θ2 < 0 when the rim leaves the soil behind the bottom); the FMU's "
+               "`exit_angle` output is measured backward. Records: stress-CSV records averaged.", "",
+               "| case | records | entry θ1 [°] | exit θ2 [°] | peak θm [°] | max normal stress [kPa] "
+               "| fit R² | FMU entry_angle / exit_angle [°] |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
         for f in fit_rows:
             r, tfit = f["row"], f["fit"]
             fmu_angles = (f"{math.degrees(_f(r.get('entry_angle_mean'))):.1f} / "

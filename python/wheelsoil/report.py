@@ -271,7 +271,7 @@ def _stress_figures(plt, srows, outdir, fits):
         if fits is not None:
             try:
                 fit = fits.fit_tilted_sine(np.radians(th), sn)
-            except (ValueError, RuntimeError) as e:
+            except Exception as e:  # a fit that fails is reported, not fatal
                 fit = {"error": str(e)}
         ax = axes[0][j]
         ax.plot(th, sn / 1e3, "o", ms=3, color="tab:blue", label="DEM")
@@ -405,7 +405,8 @@ def build_report(table, outdir, stress=None, fit_soil_model="dem", fit_seed=0,
         agg = {(str(k[0]), _f(k[1]), _f(k[2])): v for k, v in agg.items()}
         mats = sorted({k[0] for k in agg})
         desc = _describe(setup)
-        r_over = 1.0 / WHEEL_RADIUS
+        d = _f(dict(setup).get("wheel.diameter"))
+        r_over = 2.0 / d if math.isfinite(d) and d > 0 else 1.0 / WHEEL_RADIUS
         _plot_vs_slip(plt, agg, mats, [("drawbar pull [N]", "drawbar_pull", 1.0),
                                        ("gross traction [N]", "gross_traction", 1.0),
                                        ("sinkage [mm]", "sinkage", 1e3)],
@@ -506,7 +507,7 @@ def _table4_section(ok, outdir, fits, fit, soil_model, seed, min_points):
                 continue
             try:
                 ours[mat] = fits.fit_bekker_janosi(rows, material=mat if mat in paper else None, seed=seed)
-            except (ValueError, RuntimeError) as e:
+            except Exception as e:  # a fit that fails is reported, not fatal
                 skipped.append(f"{mat}: the fit failed: {e}")
     cols = []
     for mat in mats:

@@ -25,7 +25,7 @@ import time
 
 from . import grid as G
 from .runner import OUTPUTS
-from .table import ResultsTable
+from .table import ResultsTable, latest_by_id, read_rows
 
 __all__ = ["main", "run_sweep", "columns_for", "default_fmu"]
 
@@ -192,8 +192,13 @@ def run_sweep(args):
     md = fmpy.read_model_description(fmu)
     points, keys = G.expand_all(grids, protocol, md, fmu_label=f"the FMU {fmu}")
     table_path = output.get("table") or "out/sweep.csv"
-    table = ResultsTable(table_path, columns_for(keys))
-    done = table.done(include_errors=not args.retry_errors)
+    if args.dry_run:  # writes nothing, not even the header
+        table = None
+        last = latest_by_id(read_rows(table_path, numbers=False)) if os.path.exists(table_path) else {}
+        done = {k for k, r in last.items() if not (args.retry_errors and r.get("error"))}
+    else:
+        table = ResultsTable(table_path, columns_for(keys))
+        done = table.done(include_errors=not args.retry_errors)
     todo = [p for p in points if p.id not in done]
     skipped = len(points) - len(todo)
     if args.max_points is not None:

@@ -130,7 +130,7 @@ def test_unknown_fmu_variable_and_missing_fidelity_are_clear_errors(fmu_path, tm
         assert code == 0
     else:
         assert code == 2 and "dem.fidelity" in err and "does not declare" in err, err
-    assert not t.exists() or len(read_rows(t)) == 0
+    assert not t.exists()  # a dry run writes nothing
 
 
 def test_point_ids_follow_the_point_and_the_protocol_not_the_order(fmu_path):

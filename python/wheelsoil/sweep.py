@@ -232,6 +232,7 @@ def run_sweep(args):
         client = Client(cluster)
     progress = Progress(len(todo), skipped, quiet=args.quiet)
     futures = {}
+    rows_before = len(table.rows)
     try:
         from .runner import run_point
 
@@ -257,7 +258,9 @@ def run_sweep(args):
             table.append(row)
             progress.update(row)
     except KeyboardInterrupt:
-        print(f"\nwheelsoil-sweep: interrupted; {progress.done} of {len(todo)} points written to "
+        # counted from the file: the interrupt may land between a row's write and its bookkeeping
+        written = len(read_rows(table_path, numbers=False)) - rows_before
+        print(f"\nwheelsoil-sweep: interrupted; {written} of {len(todo)} points written to "
               f"{table_path}; rerun the same command to resume", file=sys.stderr)
         return 130
     finally:

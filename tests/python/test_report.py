@@ -115,14 +115,6 @@ def test_table4_fit_to_bekker_rows_recovers_the_presets_and_loads_into_the_fmu(b
     assert res[-1]["sinkage"] == pytest.approx(want["sinkage"], rel=1e-3)
 
 
-def test_default_fit_to_dem_rows_says_why_it_did_not_fit(tmp_path):
-    assert report.main(["--table", str(TABLE), "--out", str(tmp_path)]) == 0
-    text = (tmp_path / "report.md").read_text()
-    if "not installed" not in text:
-        assert re.search(r"not fitted: 1111: 3 dem rows, need 12", text), text
-    assert not (tmp_path / "bekker_fit.json").exists()
-
-
 def test_paper_table4_is_the_papers():
     t = report.paper_table4()
     for mat, p in ref.PRESETS.items():
@@ -161,11 +153,36 @@ def test_missing_table_is_a_clear_error(tmp_path, capsys):
     assert "does not exist" in capsys.readouterr().err
 
 
-def test_stress_selection_limits_figure_6_to_the_chosen_slips(tmp_path):
-    assert report.main(["--table", str(TABLE), "--out", str(tmp_path), "--stress-slips", "0.216",
-                        "--no-fit"]) == 0
+def test_stress_selection_limits_figure_6_and_the_default_fit_to_dem_rows_says_why_not(tmp_path):
+    assert report.main(["--table", str(TABLE), "--out", str(tmp_path), "--stress-slips", "0.216"]) == 0
     text = (tmp_path / "report.md").read_text()
     cases = [ln for ln in text.splitlines() if ln.startswith("| 1111 0° ")]
     assert len(cases) == 3, cases  # 21.6 %, towed, self-propelled
     assert "slip 21.6 %" in cases[0] and "towed" in cases[1] and "self_propelled" in cases[2]
-    assert "fits switched off" in text
+    if "fit_bekker_janosi` is not installed" not in text:
+        assert re.search(r"not fitted: 1111: 3 dem rows, need 12", text), text
+    assert not (tmp_path / "bekker_fit.json").exists()
+
+
+def test_no_fit_switches_the_table4_fit_off(tmp_path):
+    # the 1311 Bekker/Janosi rows (enough to fit, so only --no-fit keeps it from fitting) and
+    # the DEM rows with their stress profiles (the flag was once lost after the stress section)
+    import shutil
+
+    with open(TABLE, newline="") as f:
+        r = csv.reader(f)
+        header = next(r)
+        keep = [ln for ln in r if ln[header.index("material")] == "1311"
+                or ln[header.index("soil_model")] == "dem"]
+    t = tmp_path / "t.csv"
+    with open(t, "w", newline="") as f:
+        csv.writer(f).writerows([header] + keep)
+    shutil.copytree(DATA / "report_table_stress", tmp_path / "report_table_stress")
+    assert len(keep) == 28 + 5
+    out = tmp_path / "rep"
+    assert report.main(["--table", str(t), "--out", str(out), "--fit-soil-model", "bekker_janosi",
+                        "--no-fit"]) == 0
+    text = (out / "report.md").read_text()
+    assert "fig6_stress_profiles.png" in text
+    assert "- not fitted: fits switched off (--no-fit)" in text
+    assert not list(out.glob("*.json"))

@@ -167,3 +167,48 @@ def test_committed_configs_expand_against_the_fmu(path, fmu_path):
         # towed and self-propelled (-5.9 and 21.6 % are in the first grid)
         assert len(grids) == 2 and len(pts) == 72 + 3
         assert {p.values["drive_mode"] for p in pts} == {"prescribed", "towed", "self_propelled"}
+
+
+def test_ctrl_c_mid_sweep_keeps_the_finished_rows_stops_the_workers_and_resumes(fmu_path, cluster,
+                                                                                tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import psutil
+
+    t = tmp_path / "sigint.csv"
+    # Bekker/Janosi with 2,000 steps a point: a quarter of a second each, long enough to interrupt
+    args = ["--materials", "1311,1111", "--side-slips", "0,12", "--slips", "0,0.1,0.216",
+            "--soil-model", "1", "--stop-time", "2", "--window", "1", "--step", "0.001",
+            "--fmu", fmu_path, "--table", str(t)]
+    p = subprocess.Popen([sys.executable, "-m", "wheelsoil.sweep", *args, "--workers", "2"],
+                         stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not (t.exists() and len(t.read_text().splitlines()) >= 3):
+            assert p.poll() is None and time.monotonic() < deadline, "no rows came"
+            time.sleep(0.05)
+        kids = psutil.Process(p.pid).children(recursive=True)
+        p.send_signal(signal.SIGINT)
+        err = p.communicate(timeout=60)[1]
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert p.returncode == 130, err
+    n = len(read_rows(t))
+    assert 2 <= n < 12 and f"interrupted; {n} of 12 points written" in err, err
+    gone = psutil.wait_procs(kids, timeout=20)[1]
+    assert not gone, f"worker processes left running: {gone}"
+    before = t.read_text()
+    assert sweep.main(args + ["--quiet", "--scheduler", cluster.scheduler_address]) == 0
+    after = t.read_text()
+    assert after.startswith(before)  # finished rows are kept as they were
+    rows = read_rows(t)
+    assert len(rows) == 12 and len({r["point_id"] for r in rows}) == 12
+    for r in rows:
+        want = ref.evaluate_load(ref.PRESETS[str(r["material"])], ref.WHEEL_RADIUS, ref.WHEEL_WIDTH,
+                                 ref.WHEEL_LOAD, r["slip"], math.radians(r["side_slip_deg"]))
+        assert r["drawbar_pull_mean"] == pytest.approx(want["drawbar_pull"], rel=1e-9, abs=1e-9)
+        assert r["n_samples"] == 1000

@@ -175,6 +175,11 @@ def _check_protocol(pr):
         raise SweepConfigError(
             f"protocol step = {pr['step']} s exceeds average_window = {pr['average_window']} s: "
             "the window would hold no sample; remedy: a smaller step (0.01 s)")
+    steps = pr["stop_time"] / pr["step"]
+    if abs(steps - round(steps)) > 1e-6 * max(steps, 1.0):
+        raise SweepConfigError(
+            f"protocol stop_time = {pr['stop_time']} s is not a whole number of steps of "
+            f"{pr['step']} s; remedy: a stop time that is a multiple of the step")
     if not isinstance(pr["dem_threads"], int) or pr["dem_threads"] < 0:
         raise SweepConfigError(f"protocol dem_threads = {pr['dem_threads']!r} must be an integer >= 0")
 

@@ -131,6 +131,15 @@ def test_unknown_fmu_variable_and_missing_fidelity_are_clear_errors(fmu_path, tm
     else:
         assert code == 2 and "dem.fidelity" in err and "does not declare" in err, err
     assert not t.exists()  # a dry run writes nothing
+    for bad, words in [(["--stop-time", "0.105"], "not a whole number of steps"),
+                       (["--window", "5"], "exceeds stop_time"),
+                       (["--materials", "9999"], "unknown material")]:
+        code = run(fmu_path, t, *bad, "--dry-run" if bad[0] != "--materials" else "--quiet")
+        err = capsys.readouterr().err
+        if bad[0] == "--materials":  # an unknown material fails in the FMU: every point records it
+            assert code == 0 and all("9999" in r["error"] for r in read_rows(t)), read_rows(t)
+        else:
+            assert code == 2 and words in err, err
 
 
 def test_point_ids_follow_the_point_and_the_protocol_not_the_order(fmu_path):

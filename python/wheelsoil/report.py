@@ -470,6 +470,10 @@ def build_report(table, outdir, stress=None, fit_soil_model="dem", fit_seed=0,
                           f"| {f['peak_direct'][1] / 1e3:.1f} | – ({why}) | {fmu_angles} |")
         md.append("")
 
+    from .fidelity import section as fidelity_section
+
+    md += fidelity_section(plt, ok, outdir)
+
     md += _table4_section(ok, outdir, fits, fit, fit_soil_model, fit_seed, min_fit_points)
 
     if failed:

@@ -32,6 +32,33 @@ impl ForceGuard {
     }
 }
 
+/// The overlap guard's message, with the remedies in the order that helps.
+/// Above the default step the step is the likely cause; at or below it the
+/// overlap comes from the load and the speed of the rim driving particles
+/// into each other (measured: 5 kN at 99 % slip and a 3 m/s rim exceeds the
+/// limit at 0.2, 0.1 and 0.05 of the Rayleigh step alike), so a smaller step
+/// would not help and is named last.
+pub fn overlap_message(overlap: f64, limit: f64, dt_fraction: f64, load: f64, position_mode: bool) -> String {
+    let default = crate::dem::DT_FRACTION_DEFAULT;
+    // In position mode the z input, not wheel.load, presses the wheel in.
+    let push = if position_mode {
+        "a higher z input or a deeper dem.bed_depth (a wheel pushed deep crushes the soil between it and the floor), or lower wheel speeds (omega, v_travel)".to_string()
+    } else {
+        format!("lower wheel speeds (omega, v_travel) or a smaller wheel.load (now {load} N)")
+    };
+    let remedy = if dt_fraction > default {
+        format!("a smaller dem.dt_fraction (now {dt_fraction}, the default is {default}), or {push}")
+    } else {
+        format!(
+            "{push}; at dem.dt_fraction = {dt_fraction} (the default {default} or below) the step is rarely the cause, \
+             a smaller one helps only if the overlap shrinks with it"
+        )
+    };
+    format!(
+        "the DEM went unstable: an overlap of {overlap:.3} of a sphere radius (limit {limit}). Remedy: {remedy}; then restore an earlier FMU state or reset"
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -74,5 +101,22 @@ mod tests {
             }
         });
         assert!(p < 2.0 * w, "peak {p}");
+    }
+
+    #[test]
+    fn overlap_at_the_default_step_names_speed_and_load_before_the_step() {
+        // The extremes sweep: 5 kN at 99 % slip and a 3 m/s rim tripped the
+        // overlap guard at dem.dt_fraction 0.2, 0.1 and 0.05 alike, while the
+        // message put "a smaller dem.dt_fraction" first.
+        let m = overlap_message(0.67, 0.6, 0.2, 5000.0, false);
+        let (speed, step) = (m.find("omega").unwrap(), m.rfind("dem.dt_fraction").unwrap());
+        assert!(m.contains("wheel.load (now 5000 N)") && speed < step, "{m}");
+        assert!(!m.contains("z input"), "{m}");
+        // above the default the step comes first
+        let m = overlap_message(1.1, 0.6, 0.5, 980.0, false);
+        assert!(m.find("dem.dt_fraction").unwrap() < m.find("omega").unwrap(), "{m}");
+        // in position mode the z input presses the wheel in, not wheel.load
+        let m = overlap_message(0.63, 0.6, 0.2, 980.0, true);
+        assert!(m.contains("a higher z input") && !m.contains("wheel.load"), "{m}");
     }
 }

@@ -32,7 +32,7 @@
 //!   (always less than one DEM step), so the DEM step stays at its stable value.
 //! - **Outputs** are averages over the DEM steps of the communication step.
 
-use super::guard::{ForceGuard, FORCE_GUARD_TAU, FORCE_LIMIT_LOAD, FORCE_LIMIT_POSITION};
+use super::guard::{overlap_message, ForceGuard, FORCE_GUARD_TAU, FORCE_LIMIT_LOAD, FORCE_LIMIT_POSITION};
 use super::kinematics::Drive;
 pub use super::stress::StressProfile;
 use super::wheel_body::wheel_of;
@@ -426,11 +426,25 @@ impl WheelScene {
 
     /// Advance by the communication step `h` with `inp`.
     pub fn advance(&mut self, h: f64, inp: &Inputs) -> Result<Outputs, SceneError> {
+        let (r, depth) = (self.radius, self.bin.depth);
+        if self.cfg.position_mode && inp.z - r < -depth {
+            // The wheel would crush the soil against the floor, and the guards
+            // would blame the step (the extremes sweep).
+            return Err(SceneError {
+                message: format!(
+                    "z = {} m puts the wheel's lowest point {:.4} m below the surface, through the floor of the dem.bed_depth = {depth} m \
+                     bin. Remedy: z >= {:.4} m (wheel.diameter / 2 - dem.bed_depth), better well above it",
+                    inp.z,
+                    r - inp.z,
+                    r - depth
+                ),
+                fatal: false,
+            });
+        }
         let dt = self.world.dt();
         let total = h + self.st.carry;
         let n = (total / dt + 1e-9).floor() as usize;
         self.st.carry = (total - n as f64 * dt).max(0.0);
-        let r = self.radius;
         let mut sum_f = Vector3::zeros();
         let mut sum_m = Vector3::zeros();
         let mut sum_t16 = 0.0;
@@ -558,13 +572,9 @@ impl WheelScene {
             });
         }
         if o.max_overlap_ratio > self.cfg.max_overlap_ratio {
-            return Err(SceneError {
-                message: format!(
-                    "the DEM went unstable: an overlap of {:.3} of a sphere radius (limit {}). Remedy: a smaller dem.dt_fraction, or lower wheel speeds; then restore an earlier FMU state or reset",
-                    o.max_overlap_ratio, self.cfg.max_overlap_ratio
-                ),
-                fatal: true,
-            });
+            let (c, ratio) = (&self.cfg, o.max_overlap_ratio);
+            let message = overlap_message(ratio, c.max_overlap_ratio, c.dt_fraction, c.load, c.position_mode);
+            return Err(SceneError { message, fatal: true });
         }
         let m_bed: f64 = self.tags.iter().map(|&t| self.world.body_template(t).mass).sum();
         if o.kinetic_energy > m_bed * G * self.radius * 10.0 {

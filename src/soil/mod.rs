@@ -216,6 +216,15 @@ fn resolve_bekker(values: &Values) -> Result<BekkerParams, String> {
     Ok(p)
 }
 
+/// A towed or self-propelled wheel without an equilibrium in bekker_janosi, in
+/// the FMU's names: the solver's reason alone names neither the inputs nor a way out.
+fn no_equilibrium(e: String, drive: &str, beta: f64, load: f64) -> String {
+    format!(
+        "drive_mode = {drive} at slip_angle = {beta} rad, wheel.load = {load} N: {e}. Remedy: a slip_angle nearer 0, \
+         drive_mode = prescribed (1) with the slip set by v_travel and omega, or soil_model = dem (2)"
+    )
+}
+
 impl Scene {
     /// Whether a restored scene is one [`WheelSoil::initialize`] could have made.
     fn check(&self) -> Result<(), String> {
@@ -254,19 +263,27 @@ impl Scene {
                     bekker::evaluate_load(&p, &w, self.load, i, beta)
                 }
                 .map_err(|e| {
+                    let (z, what) = if self.position_mode {
+                        let z = values.real(Z);
+                        (format!(", z = {z} m (sinkage r - z = {} m)", r - z), "within the limit above and z >= 0 m (the centre at or above the surface)")
+                    } else {
+                        (String::new(), "or wheel.load within the limit above")
+                    };
                     format!(
-                        "at v_travel = {v} m/s, omega = {omega} rad/s, slip_angle = {beta} rad (slip ratio {i}): {e}. \
-                         Remedy: inputs inside the model's range, or soil_model = dem (2)"
+                        "at v_travel = {v} m/s, omega = {omega} rad/s, slip_angle = {beta} rad{z} (slip ratio {i}): {e}. \
+                         Remedy: a slip ratio (v_travel, omega) {what}, or soil_model = dem (2)"
                     )
                 })?;
                 (o, v, omega, s)
             }
             Drive::Towed => {
-                let o = bekker::solve_towed(&p, &w, self.load, beta)?;
+                let o = bekker::solve_towed(&p, &w, self.load, beta)
+                    .map_err(|e| no_equilibrium(e, "towed (2)", beta, self.load))?;
                 (o, v, v * beta.cos() / (r * (1.0 - o.slip)), dir(v))
             }
             Drive::SelfPropelled => {
-                let o = bekker::solve_self_propelled(&p, &w, self.load, beta)?;
+                let o = bekker::solve_self_propelled(&p, &w, self.load, beta)
+                    .map_err(|e| no_equilibrium(e, "self_propelled (3)", beta, self.load))?;
                 (o, omega * r * (1.0 - o.slip) / beta.cos(), omega, dir(omega))
             }
         };

@@ -187,6 +187,25 @@ impl BekkerParams {
     fn bulldozing_factor(&self, slip: f64) -> f64 {
         self.d * slip * (-self.e * slip).exp()
     }
+
+    /// The slip ratio in [−1, 0] below which the bulldozing term cancels any
+    /// load (1 + D·i·exp(−E·i) <= 0), by bisection; −1 when it never does there.
+    fn lowest_slip(&self) -> f64 {
+        let g = |i: f64| 1.0 + self.bulldozing_factor(i);
+        if !(g(-1.0) <= 0.0) {
+            return -1.0;
+        }
+        let (mut lo, mut hi) = (-1.0_f64, 0.0_f64);
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if g(mid) <= 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        hi
+    }
 }
 
 /// The rigid wheel's geometry.
@@ -369,7 +388,11 @@ pub fn evaluate_load(p: &BekkerParams, w: &Wheel, load: f64, slip: f64, beta: f6
     }
     if target <= 0.0 {
         return Err(format!(
-            "no sinkage: W + Q = {target} N <= 0 at slip {slip} (the bulldozing term Q = D·i·exp(-E·i)·W = {q} N cancels the load {load} N)"
+            "no sinkage: W + Q = {target} N <= 0 at slip {slip} (the bulldozing term Q = D·i·exp(-E·i)·W = {q} N cancels the load {load} N); \
+             with bekker.d = {}, bekker.e = {} the model holds for slip ratios above {:.4}",
+            p.d,
+            p.e,
+            p.lowest_slip()
         ));
     }
     let r = w.radius;
@@ -377,7 +400,9 @@ pub fn evaluate_load(p: &BekkerParams, w: &Wheel, load: f64, slip: f64, beta: f6
     let top = support(k, p.n, r, a0, r);
     if top.is_nan() || top < target {
         return Err(format!(
-            "no sinkage in [0, r]: W + Q = {target} N exceeds the support sigma·A = {top} N of the wheel sunk to its centre (z = r = {r} m) at slip {slip}, side slip {beta} rad; outside the model"
+            "no sinkage in [0, r]: W + Q = {target} N exceeds the support sigma·A = {top} N of the wheel sunk to its centre (z = r = {r} m) at slip {slip}, side slip {beta} rad; outside the model: \
+             at this slip and side slip the wheel carries at most wheel.load = {:.1} N",
+            top / (1.0 + p.bulldozing_factor(slip))
         ));
     }
     // Bisection to the last representable bit; sigma·A rises monotonically on [0, r].
@@ -440,7 +465,11 @@ pub fn evaluate_sinkage(
     let denom = 1.0 + p.bulldozing_factor(slip);
     if !(denom > 0.0 && denom.is_finite()) {
         return Err(format!(
-            "no vertical force: 1 + D·i·exp(-E·i) = {denom} <= 0 at slip {slip} (bulldozing exceeds the load)"
+            "no vertical force: 1 + D·i·exp(-E·i) = {denom} <= 0 at slip {slip} (bulldozing exceeds the load); \
+             with bekker.d = {}, bekker.e = {} the model holds for slip ratios above {:.4}",
+            p.d,
+            p.e,
+            p.lowest_slip()
         ));
     }
     let a0 = w.width * beta.abs().cos() * (1.0 - slip).powf(p.alpha);

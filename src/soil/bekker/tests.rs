@@ -401,3 +401,23 @@ fn print_table_1311() {
         println!("towed {bd}: slip {:.17e} DBP {} ; self-propelled slip {:.17e}", t.slip, t.drawbar_pull, s.slip);
     }
 }
+
+#[test]
+fn range_errors_state_the_limit_the_inputs_must_meet() {
+    // The extremes sweep: slip -1 and 5 kN at 99 % slip were refused with
+    // "inputs inside the model's range" and no limit to meet.
+    let p = p1311();
+    let i0 = p.lowest_slip();
+    assert!((1.0 + p.bulldozing_factor(i0)).abs() < 1e-12, "{i0}");
+    let e = evaluate_load(&p, &WHEEL, LOAD, -1.0, 0.0).unwrap_err();
+    assert!(e.contains(&format!("above {i0:.4}")) && e.contains("bekker.d = 0.703"), "{e}");
+    assert!(evaluate_load(&p, &WHEEL, LOAD, i0 + 1e-3, 0.0).is_ok());
+    assert!(evaluate_load(&p, &WHEEL, LOAD, i0 - 1e-3, 0.0).is_err());
+    let e = evaluate_sinkage(&p, &WHEEL, 0.02, -1.0, 0.0).unwrap_err();
+    assert!(e.contains(&format!("above {i0:.4}")), "{e}");
+    // the largest load at 99 % slip: just below it carries, just above it does not
+    let e = evaluate_load(&p, &WHEEL, 5000.0, 0.99, 0.0).unwrap_err();
+    let w_max: f64 = e.split("at most wheel.load = ").nth(1).unwrap().trim_end_matches(" N").parse().unwrap();
+    assert!(evaluate_load(&p, &WHEEL, 0.999 * w_max, 0.99, 0.0).is_ok(), "{e}");
+    assert!(evaluate_load(&p, &WHEEL, 1.001 * w_max, 0.99, 0.0).is_err(), "{e}");
+}

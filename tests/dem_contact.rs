@@ -1,5 +1,6 @@
 //! Contact-law verification: Chung & Ooi (2011) tests T1–T4 against Hertz
-//! theory, rolling friction against the analytic rolling-sphere deceleration,
+//! theory, rolling friction against the analytic rolling-sphere deceleration
+//! and against each object's own spin (eq. 11),
 //! and the JKR pull-off.
 
 use nalgebra::{UnitQuaternion, Vector3};
@@ -258,8 +259,10 @@ fn jkr_pull_off_and_break_distance() {
         r_star,
         m_star: 1e-3,
         v_rel: zero(),
-        w_rel: zero(),
-        roll_response: 0.0,
+        w_i: zero(),
+        w_j: zero(),
+        resp_i: 0.0,
+        resp_j: 0.0,
     };
     // Not yet touching at negative overlap: no force.
     assert!(interact::<false, false, true>(&pc, &data(-1e-7), &mut h, 1e-6).is_none());
@@ -287,4 +290,89 @@ fn jkr_pull_off_and_break_distance() {
     assert!(rel(last_delta, brk) < 1e-3, "broke at {last_delta}, expected {brk}");
     assert!(rel(-last_f, 5.0 / 3.0 * PI * mat.surface_energy_pp * r_star) < 0.01);
     assert!(!h.touching);
+}
+
+/// A sphere standing on a turntable (a plane spinning about its normal at
+/// `table` rad/s, the sphere on the axis), starting with spin `w0` about z;
+/// returns the z spin after each step for `steps` steps, and the rolling
+/// deceleration eq. 11 predicts, μ_r m g d / I with d the contact lever.
+fn on_turntable(table: f64, w0: f64, steps: usize) -> (Vec<f64>, f64, f64) {
+    let mut mat = Material::resolve("1311").unwrap();
+    mat.friction_pg = 0.5;
+    let r = 0.0095;
+    let mut cfg = WorldConfig::new(mat.clone(), vec![ClumpTemplate::sphere(r, mat.density).unwrap()]);
+    cfg.gravity = Vector3::new(0.0, 0.0, -9.81);
+    let mut w = World::new(cfg).unwrap();
+    let mut plane = PlaneWall::new(zero(), Vector3::z());
+    plane.motion.angular_velocity = Vector3::new(0.0, 0.0, table);
+    w.add_geometry(Box::new(plane));
+    let m = mat.density * 4.0 / 3.0 * PI * r.powi(3);
+    let e_star = mat.pair_pg().e_star;
+    let d_eq = (m * 9.81 / (4.0 / 3.0 * e_star * r.sqrt())).powf(2.0 / 3.0);
+    let a = r - d_eq;
+    let s = w
+        .add_body(0, Vector3::new(0.0, 0.0, a), zero(), UnitQuaternion::identity(), Vector3::new(0.0, 0.0, w0))
+        .unwrap();
+    let spins = (0..steps)
+        .map(|_| {
+            w.step();
+            w.body(s).omega.z
+        })
+        .collect();
+    let alpha = mat.rolling_friction_pg * m * 9.81 * a / (0.4 * m * r * r);
+    (spins, alpha, w.dt())
+}
+
+/// Eq. 11 acts against each object's own spin Ω_i, not the pair's relative
+/// spin: a sphere at rest on a spinning turntable gets no couple (the old,
+/// relative law spun it up towards the table's rate), and a sphere turning
+/// with the table is braked at μ_r F_n d / I (the old law left it alone).
+#[test]
+fn rolling_friction_acts_against_own_spin_not_the_walls() {
+    let table = 20.0;
+    let (at_rest, alpha, dt) = on_turntable(table, 0.0, 400);
+    assert!(alpha > 100.0, "test needs a clear signal: alpha = {alpha}");
+    // The relative law would reach alpha * t = several rad/s here.
+    assert!(at_rest.iter().all(|w| w.abs() < 1e-9), "sphere at rest was spun: {}", at_rest.last().unwrap());
+    let (co, alpha, _) = on_turntable(table, table, 2000);
+    // Constant deceleration while it turns (after the contact has formed) ...
+    let (k1, k2) = (50, 400);
+    let decel = (co[k1] - co[k2]) / ((k2 - k1) as f64 * dt);
+    assert!(rel(decel, alpha) < 0.01, "deceleration {decel} vs eq. 11 {alpha}");
+    // ... it comes to rest at table / alpha, and the limiter keeps it there
+    // instead of reversing the spin every step (|w| stays below alpha dt).
+    let stop = table / alpha;
+    assert!(stop < 0.8 * 2000.0 * dt, "should have stopped: {stop} s");
+    let tail = &co[(1.2 * stop / dt) as usize..];
+    assert!(tail.iter().all(|w| w.abs() <= alpha * dt), "spin after stop: {:?}", &tail[..3]);
+}
+
+/// Two spheres turning together (relative spin zero, own spin not): eq. 11
+/// gives each a couple against its own spin, both in the same direction, so
+/// the pair's couples do not cancel.
+#[test]
+fn rolling_couple_with_equal_spins_is_not_zero() {
+    let mut mat = Material::resolve("1311").unwrap();
+    mat.rolling_friction_pp = 0.2;
+    let pc = mat.pair_pp();
+    assert!(pc.parts.rolling);
+    let spin = Vector3::new(0.3, -2.0, 0.5);
+    let c = ContactData {
+        n: Vector3::z(),
+        delta: 1e-5,
+        r_star: 0.005,
+        m_star: 1e-3,
+        v_rel: zero(),
+        w_i: spin,
+        w_j: spin,
+        resp_i: 0.0,
+        resp_j: 0.0,
+    };
+    let mut h = History::default();
+    let cf = interact::<true, true, false>(&pc, &c, &mut h, 1e-6).unwrap();
+    let want = -spin.normalize() * (pc.mu_r * cf.f_n);
+    assert!(cf.f_n > 0.0);
+    for (got, who) in [(cf.roll_i, "i"), (cf.roll_j, "j")] {
+        assert!((got - want).norm() <= 1e-12 * want.norm(), "{who}: {got} vs {want}");
+    }
 }

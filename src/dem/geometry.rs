@@ -37,6 +37,14 @@ pub trait GeometryBody: std::any::Any + Send + Sync {
     fn contacts(&self, centre: &Vector3<f64>, radius: f64, margin: f64, out: &mut Vec<SurfaceContact>);
     /// The body's current rigid velocity field.
     fn motion(&self) -> BodyMotion;
+    /// Whether a contact on feature `new` may be the continuation of last
+    /// step's contact on feature `old` (the engine then carries its tangential
+    /// history over). Exact equality by default; meshes accept neighbouring
+    /// features, so a sphere sliding from one facet across an edge onto the
+    /// next keeps its spring.
+    fn features_adjacent(&self, old: u64, new: u64) -> bool {
+        old == new
+    }
     /// Axis-aligned box outside which no sphere can touch it (None = unbounded);
     /// spheres outside skip the query.
     fn bounds(&self) -> Option<(Vector3<f64>, Vector3<f64>)> {

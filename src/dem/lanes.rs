@@ -240,18 +240,21 @@ pub fn pair_batch<const DAMP: bool, const ROLL: bool>(p: &PairCoeffs, b: &Batch,
         let dj_v = b.arm_j.add(&n.scale(&aj));
         let di = map(|l| di_v.dot(&di_v)[l].sqrt());
         let dj = map(|l| dj_v.dot(&dj_v)[l].sqrt());
-        let resp = map(|l| di[l] * b.ii[l] + dj[l] * b.ij[l]);
-        let w_rel = b.wi.sub(&b.wj);
-        let w2 = w_rel.dot(&w_rel);
-        let w = map(|l| w2[l].sqrt());
         let mag = map(|l| p.mu_r * f_lim[l]);
-        let dw = map(|l| dt * mag[l] * resp[l]);
-        // Limit so that this torque alone cannot reverse the relative spin in one step.
-        let lim = map(|l| if dw[l] > w[l] { w[l] / dw[l] } else { 1.0 });
-        let k = map(|l| if w2[l] > 0.0 { -mag[l] * lim[l] / w[l].max(f64::MIN_POSITIVE) } else { 0.0 });
-        let roll = w_rel.scale(&k);
-        ti = ti.add(&roll.scale(&di));
-        tj = tj.sub(&roll.scale(&dj));
+        // Eq. 11: each sphere's couple acts against its own spin, limited so
+        // that it alone cannot reverse that spin in one step (`rolling_couple`).
+        let couple = |w: &V3, d: &L, inv_i: &L| {
+            let w2 = w.dot(w);
+            let wn = map(|l| w2[l].sqrt());
+            let dw = map(|l| dt * mag[l] * (d[l] * inv_i[l]));
+            let lim = map(|l| if dw[l] > wn[l] { wn[l] / dw[l] } else { 1.0 });
+            let k = map(|l| if w2[l] > 0.0 { -mag[l] * lim[l] / wn[l].max(f64::MIN_POSITIVE) } else { 0.0 });
+            w.scale(&k)
+        };
+        let roll_i = couple(&b.wi, &di, &b.ii);
+        let roll_j = couple(&b.wj, &dj, &b.ij);
+        ti = ti.add(&roll_i.scale(&di));
+        tj = tj.add(&roll_j.scale(&dj));
     }
     let mut out = BatchOut {
         delta,
@@ -304,8 +307,10 @@ mod tests {
             r_star: ri * rj / (ri + rj),
             m_star: 1.0 / b.inv_m[l],
             v_rel: vi - vj,
-            w_rel: b.wi.get(l) - b.wj.get(l),
-            roll_response: di * b.ii[l] + dj * b.ij[l],
+            w_i: b.wi.get(l),
+            w_j: b.wj.get(l),
+            resp_i: di * b.ii[l],
+            resp_j: dj * b.ij[l],
         };
         interact::<D, R, false>(pc, &c, h, dt).map(|cf| pair_wrench::<R>(&nrm, &cf, (ai, aj), (di, dj)))
     }

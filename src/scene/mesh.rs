@@ -26,6 +26,10 @@ impl GeometryBody for MeshBody {
         }
     }
 
+    fn features_adjacent(&self, old: u64, new: u64) -> bool {
+        self.mesh.feature_ids_adjacent(old, new)
+    }
+
     fn bounds(&self) -> Option<(Vector3<f64>, Vector3<f64>)> {
         let [a, b] = self.world_aabb();
         Some((a, b))

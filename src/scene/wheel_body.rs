@@ -62,6 +62,9 @@ impl GeometryBody for WheelBody {
     fn motion(&self) -> BodyMotion {
         BodyMotion { reference: self.centre, velocity: self.velocity, angular_velocity: self.spin * self.axis() }
     }
+    fn features_adjacent(&self, old: u64, new: u64) -> bool {
+        self.mesh.feature_ids_adjacent(old, new)
+    }
     fn bounds(&self) -> Option<(Vector3<f64>, Vector3<f64>)> {
         let e = Vector3::repeat(self.extent);
         Some((self.centre - e, self.centre + e))

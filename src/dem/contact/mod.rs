@@ -36,25 +36,33 @@ pub struct ContactData {
     pub m_star: f64,
     /// Velocity of i's material point at the contact minus the partner's.
     pub v_rel: Vector3<f64>,
-    /// Angular velocity of i minus the partner's.
-    pub w_rel: Vector3<f64>,
+    /// Angular velocity Ω_i of body i (eq. 11 acts against each object's own spin).
+    pub w_i: Vector3<f64>,
+    /// Angular velocity of the partner (unused for a geometry partner, whose
+    /// rolling couple is not applied).
+    pub w_j: Vector3<f64>,
     /// Lever d_i of eq. 11 (contact point to i's centre of mass) times i's
-    /// inverse (scalar) inertia, plus the same for the partner: the spin
-    /// response of the pair per unit rolling torque per unit lever.
-    pub roll_response: f64,
+    /// inverse (scalar) inertia: i's spin response per unit rolling torque per
+    /// unit lever.
+    pub resp_i: f64,
+    /// The same for the partner (0 for a geometry).
+    pub resp_j: f64,
 }
 
-/// Result of a contact evaluation (all on body i; the partner gets the opposite
-/// force and the rolling couple scaled by its own lever).
+/// Result of a contact evaluation (forces on body i; the partner gets the
+/// opposite force, and its own rolling couple).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ContactForce {
     /// Total normal force on i, signed along `n` (negative: attraction).
     pub f_n: f64,
     /// Tangential force on i.
     pub f_t: Vector3<f64>,
-    /// Rolling torque per unit lever: the torque on i is `d_i * roll`, on the
-    /// partner `-d_j * roll`.
-    pub roll: Vector3<f64>,
+    /// Rolling torque on i per unit lever (eq. 11: −μ_r F_n Ω̂_i): the torque
+    /// on i is `d_i * roll_i`.
+    pub roll_i: Vector3<f64>,
+    /// The partner's, against its own spin: the torque on j is `d_j * roll_j`.
+    /// Not the opposite of `roll_i`: eq. 11 gives each object its own couple.
+    pub roll_j: Vector3<f64>,
 }
 
 /// Force on sphere i and the torques on i and on its partner j about their
@@ -72,8 +80,8 @@ pub fn pair_wrench<const ROLL: bool>(
     let nxf = n.cross(&cf.f_t);
     let (mut ti, mut tj) = (-nxf * ai, -nxf * aj);
     if ROLL {
-        ti += cf.roll * di;
-        tj -= cf.roll * dj;
+        ti += cf.roll_i * di;
+        tj += cf.roll_j * dj;
     }
     (f, ti, tj)
 }
@@ -188,20 +196,32 @@ pub fn interact<const DAMP: bool, const ROLL: bool, const JKR: bool>(
     xi = xi * (1.0 - slide) + xi_slide * slide;
     h.xi = xi.into();
     // --- rolling part (type A, eq. 11) --------------------------------------
-    let mut roll = Vector3::zeros();
+    let (mut roll_i, mut roll_j) = (Vector3::zeros(), Vector3::zeros());
     if ROLL {
-        let w2 = c.w_rel.norm_squared();
-        if w2 > 0.0 {
-            let w = w2.sqrt();
-            let mag = p.mu_r * f_lim;
-            // Limit so that this torque alone cannot reverse the relative spin
-            // within one step (the chatter of lethe#1433).
-            let dw = dt * mag * c.roll_response;
-            let scale = if dw > w { w / dw } else { 1.0 };
-            roll = c.w_rel * (-mag * scale / w);
-        }
+        let mag = p.mu_r * f_lim;
+        roll_i = rolling_couple(&c.w_i, mag, dt * mag * c.resp_i);
+        roll_j = rolling_couple(&c.w_j, mag, dt * mag * c.resp_j);
     }
-    Some(ContactForce { f_n, f_t, roll })
+    Some(ContactForce { f_n, f_t, roll_i, roll_j })
+}
+
+/// Eq. 11's couple per unit lever on an object spinning at `w`: −`mag` Ω̂,
+/// limited so that it alone cannot reverse the object's own spin within one
+/// step (`dw`: the change of |Ω| the full couple would make in a step). Below
+/// |Ω| = `dw` the couple is `mag` |Ω|/`dw`, proportional to the spin, so it
+/// goes to zero with Ω instead of flipping direction every step (the chatter
+/// of lethe#1433); at Ω = 0 there is no direction and no couple
+/// (docs/modelling.md, "Rolling friction").
+#[inline(always)]
+pub fn rolling_couple(w: &Vector3<f64>, mag: f64, dw: f64) -> Vector3<f64> {
+    let w2 = w.norm_squared();
+    if w2 > 0.0 {
+        let wn = w2.sqrt();
+        let scale = if dw > wn { wn / dw } else { 1.0 };
+        w * (-mag * scale / wn)
+    } else {
+        Vector3::zeros()
+    }
 }
 
 /// Call `f(args)` as `f::<D, R, J>(args)` with the const parameters matching `$parts`

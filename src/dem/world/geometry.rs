@@ -4,6 +4,7 @@
 use crate::dem::contact::{interact, ContactData, History};
 use crate::dem::geometry::{GeometryBody, PlaneWall};
 use crate::dem::material::PairCoeffs;
+use crate::geom::SurfaceContact;
 use crate::dem::neighbor::CHUNK;
 use crate::dem::particles::Particles;
 use nalgebra::Vector3;
@@ -98,10 +99,37 @@ impl GeomRef<'_> {
     }
 }
 
+/// Smallest cosine between last step's normal and this one's for a contact on
+/// a neighbouring feature to count as the same contact: the trimesh merge
+/// angle (30°), below which two facets are one smooth surface. It keeps a
+/// sphere arriving in a sharp valley (box floor–wall) from handing the floor's
+/// spring to the wall.
+const CARRY_COS: f64 = 0.866_025_403_784_438_6;
+
+/// The tangential history of contact `sc` of one sphere with body `g`, from
+/// the sphere's records of the last step (`prev`): the record on the same
+/// feature; else one on a feature the body calls adjacent
+/// ([`GeometryBody::features_adjacent`]) whose normal is within 30° (the most
+/// aligned, the first on a tie), so a contact sliding across a facet edge keeps
+/// its spring; else a fresh one.
+fn carried_history(prev: &[GeoContact], g: u32, body: &dyn GeometryBody, sc: &SurfaceContact) -> History {
+    if let Some(o) = prev.iter().find(|o| o.geometry == g && o.feature == sc.feature) {
+        return o.hist;
+    }
+    let mut best: Option<(f64, History)> = None;
+    for o in prev.iter().filter(|o| o.geometry == g) {
+        let c = o.normal.dot(&sc.normal);
+        if c > CARRY_COS && best.is_none_or(|b| c > b.0) && body.features_adjacent(o.feature, sc.feature) {
+            best = Some((c, o.hist));
+        }
+    }
+    best.map(|b| b.1).unwrap_or_default()
+}
+
 /// Contacts of every active sphere with the geometry bodies, one record
 /// buffer per chunk of spheres (`chunks`, concatenated by the caller in chunk
-/// order); tangential history comes from last step's record with the same
-/// (body, feature).
+/// order); tangential history comes from last step's record of the same
+/// contact ([`carried_history`]).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
     pc: &PairCoeffs,
@@ -155,11 +183,7 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
                     GeomRef::Other(g) => g.contacts(&x, r, margin, &mut buf),
                 }
                 for sc in &buf {
-                    let mut h = prev
-                        .iter()
-                        .find(|o| o.geometry == g as u32 && o.feature == sc.feature)
-                        .map(|o| o.hist)
-                        .unwrap_or_default();
+                    let mut h = carried_history(prev, g as u32, body.body(), sc);
                     let lever = sc.point - x;
                     let v_rel = p.s_vel[s] + p.s_omega[s].cross(&lever) - motions[g].velocity_at(&sc.point);
                     let mut di = 0.0;
@@ -172,14 +196,18 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
                         r_star: r,
                         m_star: 1.0 / p.s_inv_mass[s],
                         v_rel,
-                        w_rel: p.s_omega[s] - motions[g].angular_velocity,
-                        roll_response: di * p.s_inv_inertia[s],
+                        // Eq. 11: the particle's couple acts against its own
+                        // spin, whatever the surface's.
+                        w_i: p.s_omega[s],
+                        w_j: Vector3::zeros(),
+                        resp_i: di * p.s_inv_inertia[s],
+                        resp_j: 0.0,
                     };
                     if let Some(cf) = interact::<D, R, J>(pc, &c, &mut h, dt) {
                         let fnv = sc.normal * cf.f_n;
                         let mut torque = lever.cross(&(fnv + cf.f_t));
                         if R {
-                            torque += cf.roll * di;
+                            torque += cf.roll_i * di;
                         }
                         recs.push(GeoContact {
                             sphere: s as u32,

@@ -158,11 +158,10 @@ pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(
                 let (ai, aj) = (ri - 0.5 * delta, rj - 0.5 * delta);
                 let vi = p.s_vel[i] - p.s_omega[i].cross(&nrm) * ai;
                 let vj = p.s_vel[j] + p.s_omega[j].cross(&nrm) * aj;
-                let (mut di, mut dj, mut resp) = (0.0, 0.0, 0.0);
+                let (mut di, mut dj) = (0.0, 0.0);
                 if R {
                     di = (p.s_arm[i] - nrm * ai).norm();
                     dj = (p.s_arm[j] + nrm * aj).norm();
-                    resp = di * p.s_inv_inertia[i] + dj * p.s_inv_inertia[j];
                 }
                 let c = ContactData {
                     n: nrm,
@@ -170,8 +169,10 @@ pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(
                     r_star: ri * rj / sum,
                     m_star: 1.0 / (p.s_inv_mass[i] + p.s_inv_mass[j]),
                     v_rel: vi - vj,
-                    w_rel: p.s_omega[i] - p.s_omega[j],
-                    roll_response: resp,
+                    w_i: p.s_omega[i],
+                    w_j: p.s_omega[j],
+                    resp_i: di * p.s_inv_inertia[i],
+                    resp_j: dj * p.s_inv_inertia[j],
                 };
                 match interact::<D, R, J>(pc, &c, h, dt) {
                     None => unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() },

@@ -396,6 +396,15 @@ impl TriMesh {
             .sum()
     }
 
+    /// [`TriMesh::features_adjacent`] on [`Feature::id`]s (false when either
+    /// id is not a feature).
+    pub fn feature_ids_adjacent(&self, a: u64, b: u64) -> bool {
+        match (Feature::from_id(a), Feature::from_id(b)) {
+            (Some(a), Some(b)) => self.features_adjacent(a, b),
+            _ => false,
+        }
+    }
+
     /// True when two features touch (equal, a face and one of its edges or
     /// vertices, an edge and one of its vertices, two faces sharing an edge).
     /// The engine can use it to carry tangential history over when a rolling

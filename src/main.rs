@@ -2,7 +2,8 @@
 //!
 //! - `wheelsoil bed`: make (or load through the cache) a soil bed, print its
 //!   figures, optionally write it and VTK files.
-//! - `wheelsoil repose`: the lifted-cylinder angle-of-repose test.
+//! - `wheelsoil repose`: the angle of repose, by the lifted-cylinder test or
+//!   the draw-down box (`--protocol`); `--json` prints one JSON object.
 //!
 //! Examples:
 //!
@@ -11,6 +12,7 @@
 //!     wheelsoil bed --preset paper --length 0.603 --blocks 1      # one paper block
 //!     wheelsoil repose --material 1111
 //!     wheelsoil repose --material 1311 --shape tetrahedron   # equal-volume tetrahedron
+//!     wheelsoil repose --material 1311 --protocol drawdown --json
 
 use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -137,25 +139,39 @@ enum Cmd {
         #[arg(long, short)]
         quiet: bool,
     },
-    /// Angle of repose by the lifted-cylinder test.
+    /// Angle of repose by the lifted-cylinder test or the draw-down box.
     Repose {
-        /// Material(s) ("1311", "1111" or a material file); repeat for several.
-        #[arg(long, default_values_t = vec!["1311".to_string(), "1111".to_string()])]
+        /// Material(s) ("1311", "1111" or a material file); repeat for several
+        /// (default: 1311 and 1111; with --json: 1311).
+        #[arg(long)]
         material: Vec<String>,
+        /// Protocol: cylinder (a cylinder lifted off a fill) or drawdown (a
+        /// box's front gate removed, the slope left standing).
+        #[arg(long, value_parser = bed::repose::Protocol::parse, default_value = "cylinder")]
+        protocol: bed::repose::Protocol,
         #[command(flatten)]
         template: TemplateArgs,
-        /// Cylinder inner diameter [m].
+        /// Cylinder inner diameter [m] (cylinder).
         #[arg(long)]
         diameter: Option<f64>,
+        /// Box length from the back wall to the gate [m] (drawdown).
+        #[arg(long)]
+        box_length: Option<f64>,
+        /// Box width across, periodic [m] (drawdown).
+        #[arg(long)]
+        box_depth: Option<f64>,
         /// Settled fill height [m].
         #[arg(long)]
         fill_height: Option<f64>,
-        /// Lift speed [m/s].
+        /// Lift speed [m/s] (cylinder).
         #[arg(long)]
         lift_speed: Option<f64>,
         /// Seed.
         #[arg(long)]
         seed: Option<u64>,
+        /// Print exactly one JSON object on stdout (one material only).
+        #[arg(long)]
+        json: bool,
         /// Write the final heap as VTK into this folder.
         #[arg(long)]
         vtk: Option<PathBuf>,
@@ -280,19 +296,45 @@ fn run(cli: Cli) -> Result<(), String> {
             spec.validate()?;
             with_threads(threads, || bed_cmd(spec, shape, cache_dir, remake, load, out, vtk, every, quiet))
         }
-        Cmd::Repose { material, template, diameter, fill_height, lift_speed, seed, vtk, profile, threads, quiet } => {
+        Cmd::Repose {
+            material,
+            protocol,
+            template,
+            diameter,
+            box_length,
+            box_depth,
+            fill_height,
+            lift_speed,
+            seed,
+            json,
+            vtk,
+            profile,
+            threads,
+            quiet,
+        } => {
+            let materials = match (material.len(), json) {
+                (0, true) => vec!["1311".to_string()],
+                (0, false) => vec!["1311".to_string(), "1111".to_string()],
+                (n, true) if n > 1 => {
+                    return Err(format!("--json prints one object: give one --material, not {n}"));
+                }
+                _ => material,
+            };
             with_threads(threads, || {
-                for m in &material {
+                for m in &materials {
                     let mut spec = bed::repose::ReposeSpec::standard(m);
+                    spec.protocol = protocol;
                     spec.shape = template.apply(&mut spec.template)?;
-                    if let Some(v) = diameter {
-                        spec.diameter = v;
-                    }
-                    if let Some(v) = fill_height {
-                        spec.fill_height = v;
-                    }
-                    if let Some(v) = lift_speed {
-                        spec.lift_speed = v;
+                    for (f, v) in [
+                        (&mut spec.diameter, diameter),
+                        (&mut spec.box_length, box_length),
+                        (&mut spec.box_depth, box_depth),
+                        (&mut spec.fill_height, fill_height),
+                        (&mut spec.lift_speed, lift_speed),
+                    ] {
+                        if let Some(v) = v {
+                            *f = v;
+                        }
                     }
                     if let Some(v) = seed {
                         spec.seed = v;
@@ -300,53 +342,75 @@ fn run(cli: Cli) -> Result<(), String> {
                     let mut p = Progress::new(quiet);
                     let r = bed::repose::run(&spec, &mut |m, f| p.update(m, f))?;
                     p.finish();
-                    println!("repose material = {m}");
-                    println!(
-                        "  test             = lifted cylinder, D = {} m, fill {} m, lift {} m/s",
-                        spec.diameter, spec.fill_height, spec.lift_speed
-                    );
-                    println!(
-                        "  template         = {} {} spheres, r = {} m, distance {} r, volume {:.4e} m3",
-                        spec.shape.name(),
-                        spec.template.spheres,
-                        spec.template.radius,
-                        spec.template.distance,
-                        r.templates[0].volume
-                    );
-                    println!("  particles        = {}", r.particles);
-                    println!("  angle of repose  = {:.1} deg ({} rings fitted)", r.angle_deg, r.fit_rings);
-                    println!("  heap             = {:.3} m high, {:.3} m radius", r.heap_height, r.heap_radius);
-                    println!("  simulated        = {:.2} s in {:.1} s wall", r.simulated, r.seconds);
-                    if profile {
-                        for (x, z) in &r.profile {
-                            println!("  profile {x:.4} {z:.4}");
-                        }
+                    if json {
+                        println!("{}", r.to_json(&spec));
+                    } else {
+                        print_repose(m, &spec, &r, profile);
                     }
                     if let Some(d) = &vtk {
-                        let b = bed::Bed {
-                            spec: BedSpec::small(),
-                            templates: r.templates.clone(),
-                            bodies: r.bodies.clone(),
-                            stats: bed::BedStats {
-                                particles: r.particles,
-                                spheres: 0,
-                                bulk_density: f64::NAN,
-                                solid_fraction: f64::NAN,
-                                surface_mean: f64::NAN,
-                                surface_std: f64::NAN,
-                                max_overlap_ratio: f64::NAN,
-                                make_seconds: r.seconds,
-                            },
-                        };
-                        let path = d.join(format!("repose-{}.vtk", m.replace(['/', '#'], "_")));
-                        wheelsoil::io::vtk::write(&path, &bed::vtk::bed_points(&b, "repose heap")?)?;
-                        println!("  vtk              = {}", path.display());
+                        let path = repose_vtk(d, m, &r)?;
+                        if !json {
+                            println!("  vtk              = {}", path.display());
+                        }
                     }
                 }
                 Ok(())
             })
         }
     }
+}
+
+fn print_repose(m: &str, spec: &bed::repose::ReposeSpec, r: &bed::repose::ReposeResult, profile: bool) {
+    println!("repose material = {m}");
+    match r.protocol {
+        bed::repose::Protocol::Cylinder => println!(
+            "  test             = lifted cylinder, D = {} m, fill {} m, lift {} m/s",
+            spec.diameter, spec.fill_height, spec.lift_speed
+        ),
+        bed::repose::Protocol::DrawDown => println!(
+            "  test             = draw-down box, {} m long, {} m across (periodic), fill {} m",
+            spec.box_length, spec.box_depth, spec.fill_height
+        ),
+    }
+    println!(
+        "  template         = {} {} spheres, r = {} m, distance {} r, volume {:.4e} m3",
+        spec.shape.name(),
+        spec.template.spheres,
+        spec.template.radius,
+        spec.template.distance,
+        r.templates[0].volume
+    );
+    println!("  particles        = {} (of {} filled)", r.particles, r.filled);
+    println!("  bulk density     = {:.0} kg/m3 (fill before release)", r.bulk_density);
+    println!("  angle of repose  = {:.1} deg ({} profile points fitted)", r.angle_deg, r.fit.points);
+    println!("  heap             = {:.3} m high, {:.3} m extent", r.fit.height, r.fit.extent);
+    println!("  simulated        = {:.2} s in {:.1} s wall", r.simulated, r.seconds);
+    if profile {
+        for (x, z) in &r.fit.profile {
+            println!("  profile {x:.4} {z:.4}");
+        }
+    }
+}
+
+fn repose_vtk(d: &std::path::Path, m: &str, r: &bed::repose::ReposeResult) -> Result<PathBuf, String> {
+    let b = bed::Bed {
+        spec: BedSpec::small(),
+        templates: r.templates.clone(),
+        bodies: r.bodies.clone(),
+        stats: bed::BedStats {
+            particles: r.particles,
+            spheres: 0,
+            bulk_density: r.bulk_density,
+            solid_fraction: f64::NAN,
+            surface_mean: f64::NAN,
+            surface_std: f64::NAN,
+            max_overlap_ratio: f64::NAN,
+            make_seconds: r.seconds,
+        },
+    };
+    let path = d.join(format!("repose-{}-{}.vtk", r.protocol.name(), m.replace(['/', '#'], "_")));
+    wheelsoil::io::vtk::write(&path, &bed::vtk::bed_points(&b, "repose heap")?)?;
+    Ok(path)
 }
 
 fn with_threads(threads: Option<usize>, f: impl FnOnce() -> Result<(), String> + Send) -> Result<(), String> {

@@ -107,7 +107,14 @@ fn clump_on_incline_sticks_below_friction_angle_and_slides_above() {
 
 /// A periodic bed of mixed spheres and clumps, falling on a floor.
 fn mixed_bed(threads_seed: u64, reorder_every: u32) -> World {
-    let mat = Material::resolve("1311").unwrap();
+    mixed_bed_rolling(threads_seed, reorder_every, 0.0)
+}
+
+/// [`mixed_bed`] with particle–particle rolling friction `mu_r` (the paper's
+/// materials have none; eq. 11 then gives each sphere of a pair its own couple).
+fn mixed_bed_rolling(threads_seed: u64, reorder_every: u32, mu_r: f64) -> World {
+    let mut mat = Material::resolve("1311").unwrap();
+    mat.rolling_friction_pp = mu_r;
     let r = 0.005;
     let templates = vec![ClumpTemplate::sphere(r, mat.density).unwrap(), clump2(r, mat.density)];
     let mut cfg = WorldConfig::new(mat, templates);
@@ -164,6 +171,35 @@ fn one_and_two_threads_give_bitwise_identical_results() {
     assert!(!sa.non_finite && sa.max_overlap_ratio < 0.05);
     assert_eq!(sa, sb);
     assert!(a == b, "1 and 2 threads differ");
+}
+
+/// With particle–particle rolling friction the two spheres of a pair get
+/// couples that are not opposite (eq. 11, each against its own spin); each is
+/// still written by the pair's owner and summed in a fixed order.
+#[test]
+fn one_and_two_threads_agree_bitwise_with_per_object_rolling_couples() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut w = mixed_bed_rolling(0, 5, 0.1);
+            w.step_n(300);
+            (fingerprint(&w), w.stability())
+        })
+    };
+    let (a, sa) = run(1);
+    let (b, sb) = run(2);
+    assert!(sa.pair_contacts > 100 && !sa.non_finite, "{sa:?}");
+    assert_eq!(sa, sb);
+    assert!(a == b, "1 and 2 threads differ with rolling friction");
+    // And the couples act: the same bed without them ends elsewhere.
+    let (c, _) = run_plain();
+    assert!(a != c, "rolling friction changed nothing");
+}
+
+fn run_plain() -> (Vec<u64>, wheelsoil::dem::Stability) {
+    let mut w = mixed_bed_rolling(0, 5, 0.0);
+    w.step_n(300);
+    (fingerprint(&w), w.stability())
 }
 
 #[test]

@@ -4,9 +4,9 @@
 use crate::dem::contact::{interact, ContactData, History};
 use crate::dem::geometry::{GeometryBody, PlaneWall};
 use crate::dem::material::PairCoeffs;
-use crate::geom::SurfaceContact;
 use crate::dem::neighbor::CHUNK;
 use crate::dem::particles::Particles;
+use crate::geom::SurfaceContact;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};

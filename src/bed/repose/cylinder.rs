@@ -101,8 +101,9 @@ pub(super) fn run(
     let mut rng = Rng::new(spec.seed);
     // Base out to three cylinder radii, on a square grid through the axis.
     let r_base = 3.0 * rc;
-    let nb = (r_base / h).ceil() as f64 * h;
-    let mut bodies = base_layer(&tpl, r, h, ((-nb, -nb), (nb, nb)), |x, y| (x * x + y * y).sqrt() <= r_base, &mut rng);
+    let nb = (r_base / h).ceil() as i64;
+    let inside = |x: f64, y: f64| (x * x + y * y).sqrt() <= r_base;
+    let mut bodies = base_layer(&tpl, r, h, (0.0, 0.0), -nb..=nb, -nb..=nb, inside, &mut rng);
     let n_base = bodies.len();
     bodies.extend(fill(&sites, 2.0 * r + 0.5 * gap, h, gap, want, &mut rng));
     let top = bodies.iter().map(|b| b.pos[2]).fold(0.0, f64::max) + rb;

@@ -99,14 +99,8 @@ pub(super) fn run(
     let mut rng = Rng::new(spec.seed);
     let y_first = y0 + 0.5 * h;
     let x_first = 0.5 * gap + 0.5 * h;
-    let mut bodies = base_layer(
-        &tpl,
-        r,
-        h,
-        ((x_first, y_first), (x_first + (ni - 1) as f64 * h, y_first + (nj - 1) as f64 * h)),
-        |_, _| true,
-        &mut rng,
-    );
+    let (ii, jj) = (0..=ni as i64 - 1, 0..=nj as i64 - 1);
+    let mut bodies = base_layer(&tpl, r, h, (x_first, y_first), ii, jj, |_, _| true, &mut rng);
     let n_base = bodies.len();
     let sites: Vec<(f64, f64)> =
         (0..nj).flat_map(|j| (0..ni).map(move |i| (x_first + i as f64 * h, y_first + j as f64 * h))).collect();

@@ -209,22 +209,25 @@ fn settle(w: &mut World, t_min: f64, t_cap: f64, stage: &str, progress: &mut dyn
 }
 
 /// The base: one layer of particles lying flat (axis horizontal, random
-/// direction) at the lattice sites `h` apart for which `inside(x, y)`, resting
-/// on the plane z = 0 (centre at one sphere radius `r`); to be frozen.
+/// direction) at the lattice sites (x0 + i h, y0 + j h) for i in `is`, j in
+/// `js` for which `inside(x, y)`, resting on the plane z = 0 (centre at one
+/// sphere radius `r`); to be frozen.
+#[allow(clippy::too_many_arguments)]
 fn base_layer(
     tpl: &ClumpTemplate,
     r: f64,
     h: f64,
-    (lo, hi): ((f64, f64), (f64, f64)),
+    (x0, y0): (f64, f64),
+    is: std::ops::RangeInclusive<i64>,
+    js: std::ops::RangeInclusive<i64>,
     inside: impl Fn(f64, f64) -> bool,
     rng: &mut Rng,
 ) -> Vec<BedBody> {
     let axis = if tpl.offsets.len() > 1 { (tpl.offsets[1] - tpl.offsets[0]).normalize() } else { Vector3::x() };
     let mut out = Vec::new();
-    let (ni, nj) = (((hi.0 - lo.0) / h).floor() as i64, ((hi.1 - lo.1) / h).floor() as i64);
-    for j in 0..=nj {
-        for i in 0..=ni {
-            let (x, y) = (lo.0 + i as f64 * h, lo.1 + j as f64 * h);
+    for j in js {
+        for i in is.clone() {
+            let (x, y) = (x0 + i as f64 * h, y0 + j as f64 * h);
             if !inside(x, y) {
                 continue;
             }

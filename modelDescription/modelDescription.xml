@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{03300e6a-6538-16af-fd3f-a6df2091a114}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{53af3ecc-b1e4-8ce7-cb7a-00f55a51bf7c}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WheelSoil" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -104,6 +104,12 @@
         <Item name="position" value="2" description="the wheel centre height z is an input"/>
       </Enumeration>
     </SimpleType>
+    <SimpleType name="Kinematics">
+      <Enumeration>
+        <Item name="slip" value="1" description="v_travel, omega, slip_angle and z drive the wheel along ground x"/>
+        <Item name="wheel_state" value="2" description="the wheel state (wheel_state.pos, .rot, .lin_vel, .ang_vel; world frame) drives the wheel along any path in the ground plane; outputs wheel_load.force and .moment"/>
+      </Enumeration>
+    </SimpleType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logStatusError" description="Errors: bad input, illegal calls, failed steps"/>
@@ -136,6 +142,9 @@
     </ScalarVariable>
     <ScalarVariable name="output.filter_window" valueReference="8" description="Moving-average window for the force and moment outputs; 0 = no filter" causality="parameter" variability="fixed">
       <Real declaredType="Time" min="0.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="kinematics" valueReference="9" description="Kinematic interface: 1 slip (v_travel, omega, slip_angle, z), 2 wheel_state (the wheel&apos;s position, orientation and velocities in the world frame; needs vertical_mode = position and drive_mode = prescribed)" causality="parameter" variability="fixed">
+      <Enumeration declaredType="Kinematics" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="bekker.source" valueReference="19" description="Where the bekker.* parameters come from: 1 material_preset (Table 4 of the chosen material; bekker.* values are ignored), 2 parameters (the bekker.* values as set)" causality="parameter" variability="fixed">
       <Enumeration declaredType="BekkerSource" start="1"/>
@@ -242,6 +251,45 @@
     <ScalarVariable name="z" valueReference="103" description="Wheel centre height above the undisturbed soil surface (vertical_mode = position)" causality="input" variability="continuous">
       <Real declaredType="Length" start="0.25"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel_state.pos.x" valueReference="110" description="Wheel centre x, world frame (kinematics = wheel_state)" causality="input" variability="continuous">
+      <Real declaredType="Length" start="0.4"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_state.pos.y" valueReference="111" description="Wheel centre y, world frame (kinematics = wheel_state)" causality="input" variability="continuous">
+      <Real declaredType="Length" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_state.pos.z" valueReference="112" description="Wheel centre z above the undisturbed soil surface, world frame (kinematics = wheel_state)" causality="input" variability="continuous">
+      <Real declaredType="Length" start="0.25"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_state.rot.e0" valueReference="113" description="Unit quaternion wheel body frame -&gt; world, scalar part (body x forward, y the spin axis to the left, z up)" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_state.rot.e1" valueReference="114" description="Unit quaternion wheel body frame -&gt; world, x part" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_state.rot.e2" valueReference="115" description="Unit quaternion wheel body frame -&gt; world, y part" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_state.rot.e3" valueReference="116" description="Unit quaternion wheel body frame -&gt; world, z part" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_state.lin_vel.x" valueReference="117" description="Velocity of the wheel centre, world x" causality="input" variability="continuous">
+      <Real declaredType="Velocity" start="0.07651840000000001"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_state.lin_vel.y" valueReference="118" description="Velocity of the wheel centre, world y" causality="input" variability="continuous">
+      <Real declaredType="Velocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_state.lin_vel.z" valueReference="119" description="Velocity of the wheel centre, world z" causality="input" variability="continuous">
+      <Real declaredType="Velocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_state.ang_vel.x" valueReference="120" description="Angular velocity of the wheel body, world x" causality="input" variability="continuous">
+      <Real declaredType="AngularVelocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_state.ang_vel.y" valueReference="121" description="Angular velocity of the wheel body, world y (its component along the spin axis is the spin, positive rolling forward)" causality="input" variability="continuous">
+      <Real declaredType="AngularVelocity" start="0.36492802392970647"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_state.ang_vel.z" valueReference="122" description="Angular velocity of the wheel body, world z" causality="input" variability="continuous">
+      <Real declaredType="AngularVelocity" start="0.0"/>
+    </ScalarVariable>
     <ScalarVariable name="Fx" valueReference="200" description="Soil force on the wheel along wheel x (heading)" causality="output" variability="continuous">
       <Real declaredType="Force"/>
     </ScalarVariable>
@@ -290,6 +338,30 @@
     <ScalarVariable name="exit_angle" valueReference="215" description="Angle from the bottom of the wheel, backward, at which the rim leaves the soil" causality="output" variability="continuous">
       <Real declaredType="Angle"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel_load.force.x" valueReference="230" description="Soil force on the wheel, world x (both interfaces; the world frame is the ground frame)" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_load.force.y" valueReference="231" description="Soil force on the wheel, world y" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_load.force.z" valueReference="232" description="Soil force on the wheel, world z" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_load.moment.x" valueReference="233" description="Soil moment on the wheel about the wheel centre, world x" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_load.moment.y" valueReference="234" description="Soil moment on the wheel about the wheel centre, world y" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_load.moment.z" valueReference="235" description="Soil moment on the wheel about the wheel centre, world z" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="slip_angle_wheel" valueReference="236" description="Side-slip angle in use: the input slip_angle, or derived from wheel_state (heading yaw from the travel direction, positive left)" causality="output" variability="continuous">
+      <Real declaredType="Angle"/>
+    </ScalarVariable>
+    <ScalarVariable name="camber" valueReference="237" description="Camber in use: tilt of the spin axis out of the ground plane, positive with the wheel top to the right (0 in kinematics = slip)" causality="output" variability="continuous">
+      <Real declaredType="Angle"/>
+    </ScalarVariable>
     <ScalarVariable name="dem.contacts" valueReference="220" description="Number of wheel-particle contacts (DEM)" causality="output" variability="discrete">
       <Integer/>
     </ScalarVariable>
@@ -308,20 +380,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
-      <Unknown index="52"/>
-      <Unknown index="53"/>
-      <Unknown index="54"/>
-      <Unknown index="55"/>
-      <Unknown index="56"/>
-      <Unknown index="57"/>
       <Unknown index="58"/>
       <Unknown index="59"/>
       <Unknown index="60"/>
@@ -329,22 +387,30 @@
       <Unknown index="62"/>
       <Unknown index="63"/>
       <Unknown index="64"/>
+      <Unknown index="65"/>
+      <Unknown index="66"/>
+      <Unknown index="67"/>
+      <Unknown index="68"/>
+      <Unknown index="69"/>
+      <Unknown index="70"/>
+      <Unknown index="71"/>
+      <Unknown index="72"/>
+      <Unknown index="73"/>
+      <Unknown index="74"/>
+      <Unknown index="75"/>
+      <Unknown index="76"/>
+      <Unknown index="77"/>
+      <Unknown index="78"/>
+      <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
+      <Unknown index="84"/>
+      <Unknown index="85"/>
+      <Unknown index="86"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
-      <Unknown index="52"/>
-      <Unknown index="53"/>
-      <Unknown index="54"/>
-      <Unknown index="55"/>
-      <Unknown index="56"/>
-      <Unknown index="57"/>
       <Unknown index="58"/>
       <Unknown index="59"/>
       <Unknown index="60"/>
@@ -352,6 +418,28 @@
       <Unknown index="62"/>
       <Unknown index="63"/>
       <Unknown index="64"/>
+      <Unknown index="65"/>
+      <Unknown index="66"/>
+      <Unknown index="67"/>
+      <Unknown index="68"/>
+      <Unknown index="69"/>
+      <Unknown index="70"/>
+      <Unknown index="71"/>
+      <Unknown index="72"/>
+      <Unknown index="73"/>
+      <Unknown index="74"/>
+      <Unknown index="75"/>
+      <Unknown index="76"/>
+      <Unknown index="77"/>
+      <Unknown index="78"/>
+      <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
+      <Unknown index="84"/>
+      <Unknown index="85"/>
+      <Unknown index="86"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

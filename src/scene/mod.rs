@@ -1,6 +1,7 @@
 //! Scenes built from the DEM engine and the geometry: the wheel in the soil
 //! bed. Knows nothing of FMI.
 
+pub mod config;
 pub mod guard;
 pub mod kinematics;
 pub mod mesh;

@@ -32,6 +32,7 @@
 //!   (always less than one DEM step), so the DEM step stays at its stable value.
 //! - **Outputs** are averages over the DEM steps of the communication step.
 
+pub use super::config::{Bin, Inputs, Outputs, Placed, SceneConfig};
 use super::guard::{ForceGuard, FORCE_GUARD_TAU, FORCE_LIMIT_LOAD, FORCE_LIMIT_POSITION};
 use super::kinematics::Drive;
 pub use super::stress::StressProfile;
@@ -47,157 +48,6 @@ const G: f64 = 9.81;
 const SETTLE_SPEED: f64 = 0.2;
 /// Gap between the wheel's lowest point and the surface at the start.
 const START_GAP: f64 = 0.002;
-/// The soil bin: x in [0, length], y in [−width/2, width/2], floor at −depth.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Bin {
-    /// Length along x.
-    pub length: f64,
-    /// Width along y.
-    pub width: f64,
-    /// Soil depth.
-    pub depth: f64,
-}
-
-/// How to build the scene.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SceneConfig {
-    /// Wheel diameter.
-    pub diameter: f64,
-    /// Wheel width.
-    pub width: f64,
-    /// Rim facets.
-    pub facets: usize,
-    /// Vertical load [N]; also sets the wheel mass (load/g).
-    pub load: f64,
-    /// Drive mode.
-    pub drive: Drive,
-    /// `true`: z is an input; `false`: z free under the load.
-    pub position_mode: bool,
-    /// DEM step as a fraction of the Rayleigh step.
-    pub dt_fraction: f64,
-    /// Worker threads (None: all cores).
-    pub threads: Option<usize>,
-    /// Active-zone half-size in wheel radii (infinite: the whole bed is active).
-    pub active_zone: f64,
-    /// Start position of the wheel centre along x.
-    pub x0: f64,
-    /// Settling time before the velocities ramp up.
-    pub settle_time: f64,
-    /// Ramp time of the velocities.
-    pub ramp_time: f64,
-    /// Bins of the stress profile over [−90°, 90°] from the bottom.
-    pub stress_bins: usize,
-    /// Largest overlap over radius before a step counts as unstable.
-    pub max_overlap_ratio: f64,
-}
-
-impl SceneConfig {
-    /// Check the configuration against the bin before anything is built.
-    pub fn validate(&self, bin: &Bin) -> Result<(), String> {
-        let cfg = self;
-        let r = cfg.diameter / 2.0;
-        for (name, v) in [
-            ("wheel diameter", cfg.diameter),
-            ("wheel width", cfg.width),
-            ("load", cfg.load),
-            ("settle time", cfg.settle_time + 1.0),
-            ("ramp time", cfg.ramp_time + 1.0),
-            ("active zone", cfg.active_zone),
-        ] {
-            if !(v.is_finite() || (name == "active zone" && v == f64::INFINITY)) || v <= 0.0 {
-                return Err(format!("{name} = {v} must be finite and > 0"));
-            }
-        }
-        if cfg.x0 - r < 0.0 || cfg.x0 + r > bin.length {
-            return Err(format!(
-                "wheel start x0 = {} m does not fit the {} m bin with radius {r} m",
-                cfg.x0, bin.length
-            ));
-        }
-        if cfg.width >= bin.width {
-            return Err(format!("wheel width {} m does not fit the {} m wide bin", cfg.width, bin.width));
-        }
-        crate::dem::check_dt_fraction("dem.dt_fraction", cfg.dt_fraction)?;
-        if cfg.facets < 8 {
-            return Err(format!("wheel facets = {} must be at least 8", cfg.facets));
-        }
-        Ok(())
-    }
-
-    /// Defaults for the paper's wheel.
-    pub fn paper() -> Self {
-        SceneConfig {
-            diameter: 0.5349,
-            width: 0.1699,
-            facets: 72,
-            load: 980.33,
-            drive: Drive::Prescribed,
-            position_mode: false,
-            dt_fraction: crate::dem::DT_FRACTION_DEFAULT,
-            threads: None,
-            active_zone: 2.5,
-            x0: 0.5,
-            settle_time: 0.5,
-            ramp_time: 0.5,
-            stress_bins: 36,
-            max_overlap_ratio: 0.6,
-        }
-    }
-}
-
-/// Inputs of one communication step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Inputs {
-    /// Travel speed along ground x.
-    pub v_travel: f64,
-    /// Spin rate.
-    pub omega: f64,
-    /// Side-slip angle.
-    pub beta: f64,
-    /// Wheel centre height (position mode).
-    pub z: f64,
-}
-
-/// What the scene reports after a communication step.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Outputs {
-    /// Soil force on the wheel, wheel frame.
-    pub force: [f64; 3],
-    /// Soil moment on the wheel about its centre, wheel frame.
-    pub moment: [f64; 3],
-    /// Soil force along travel.
-    pub drawbar_pull: f64,
-    /// Soil force across travel (left).
-    pub side_force: f64,
-    /// Depth of the lowest point below the undisturbed surface.
-    pub sinkage: f64,
-    /// Slip ratio from the velocities in use.
-    pub slip: f64,
-    /// Spin rate in use.
-    pub omega: f64,
-    /// Travel speed in use.
-    pub v_travel: f64,
-    /// −My/r.
-    pub gross_traction: f64,
-    /// Eq. 16: rim-tangential contact forces times lever arm, over r.
-    pub gross_traction_eq16: f64,
-    /// Entry angle from the bottom, forward.
-    pub entry_angle: f64,
-    /// Exit angle from the bottom, backward.
-    pub exit_angle: f64,
-    /// Wheel contacts (last DEM step).
-    pub contacts: usize,
-    /// Active particles.
-    pub active: usize,
-    /// Kinetic energy of the active soil.
-    pub kinetic_energy: f64,
-    /// Largest overlap over radius.
-    pub max_overlap_ratio: f64,
-    /// Wheel centre height.
-    pub z: f64,
-    /// Wheel centre along x.
-    pub x: f64,
-}
 
 /// Everything of the scene that is not in the world.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -212,6 +62,8 @@ struct SceneState {
     free: f64,
     /// Wheel x at the last active-zone update (NaN: never).
     zone_x: f64,
+    /// Wheel y at the last active-zone update.
+    zone_y: f64,
     /// Running mean of the wheel force.
     guard: ForceGuard,
     stress: StressProfile,
@@ -271,8 +123,11 @@ impl WheelScene {
         let extent = mesh.vertices().iter().map(|v| v.norm()).fold(0.0, f64::max);
         let mut body = WheelBody {
             mesh,
-            centre: Vector3::new(cfg.x0, 0.0, r),
-            heading: 0.0,
+            centre: Vector3::new(cfg.x0, cfg.y0, r),
+            heading: cfg.heading0,
+            camber: cfg.camber0,
+            heading_rate: 0.0,
+            camber_rate: 0.0,
             velocity: Vector3::zeros(),
             spin: 0.0,
             extent,
@@ -287,6 +142,7 @@ impl WheelScene {
             vz: 0.0,
             free: 0.0,
             zone_x: f64::NAN,
+            zone_y: 0.0,
             guard: ForceGuard::default(),
             stress: StressProfile { normal: vec![0.0; cfg.stress_bins], shear: vec![0.0; cfg.stress_bins], steps: 0 },
             last: Outputs::default(),
@@ -356,10 +212,11 @@ impl WheelScene {
             return;
         }
         let c = self.wheel().centre;
-        if !force && (c.x - self.st.zone_x).abs() < 0.1 * self.radius {
+        if !force && (c.x - self.st.zone_x).abs() < 0.1 * self.radius && (c.y - self.st.zone_y).abs() < 0.1 * self.radius {
             return;
         }
         self.st.zone_x = c.x;
+        self.st.zone_y = c.y;
         let half = self.cfg.active_zone * self.radius;
         let mut changes = Vec::new();
         for &tag in &self.tags {
@@ -373,6 +230,22 @@ impl WheelScene {
 
     fn ramp(&self) -> f64 {
         ((self.st.t - self.cfg.settle_time) / self.cfg.ramp_time.max(1e-12)).clamp(0.0, 1.0)
+    }
+
+    /// Set the wheel's velocities for the next DEM step from a multibody
+    /// state: the state's velocities plus what takes the wheel from where it
+    /// is to the state's pose over the communication step (`vel`, `rates`:
+    /// set once per communication step). During `settle_time` the height
+    /// approaches pos.z at most [`SETTLE_SPEED`], as in position mode.
+    fn control_placed(&mut self, p: &Placed, vel: Vector3<f64>, rates: (f64, f64)) {
+        let dt = self.world.dt();
+        let settling = self.st.t < self.cfg.settle_time;
+        let z_now = self.wheel().centre.z;
+        let vz = if settling { ((p.pos.z - z_now) / dt).clamp(-SETTLE_SPEED, SETTLE_SPEED) } else { vel.z };
+        let wb = self.wheel_mut();
+        wb.velocity = Vector3::new(vel.x, vel.y, vz);
+        wb.spin = p.omega;
+        (wb.heading_rate, wb.camber_rate) = rates;
     }
 
     /// Set the wheel's velocities for the next DEM step from the inputs, the
@@ -426,7 +299,29 @@ impl WheelScene {
 
     /// Advance by the communication step `h` with `inp`.
     pub fn advance(&mut self, h: f64, inp: &Inputs) -> Result<Outputs, SceneError> {
+        self.run(h, Command::Slip(inp))
+    }
+
+    /// Advance by the communication step `h` with the wheel following a
+    /// multibody state (the wheel-state interface; position-driven).
+    pub fn advance_placed(&mut self, h: f64, p: &Placed) -> Result<Outputs, SceneError> {
+        self.run(h, Command::Placed(p))
+    }
+
+    fn run(&mut self, h: f64, cmd: Command) -> Result<Outputs, SceneError> {
         let dt = self.world.dt();
+        // The wheel-state interface: the velocities and rates that take the
+        // wheel to the state's pose over the step (set once per step, so the
+        // pose the DEM reaches is the state's, not a lagging one).
+        let placed = if let Command::Placed(p) = cmd {
+            let wb = self.wheel();
+            let hh = h.max(dt);
+            let turn = (p.heading - wb.heading + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+            let vel = p.vel + (p.pos - wb.centre) / hh;
+            Some((vel, (p.heading_rate + turn / hh, p.camber_rate + (p.camber - wb.camber) / hh)))
+        } else {
+            None
+        };
         let total = h + self.st.carry;
         let n = (total / dt + 1e-9).floor() as usize;
         self.st.carry = (total - n as f64 * dt).max(0.0);
@@ -437,7 +332,13 @@ impl WheelScene {
         let mut load = self.world.geometry_load(self.wheel);
         let mut guard_peak: f64 = 0.0;
         for _ in 0..n {
-            self.control(inp, load.force, load.moment, h);
+            match cmd {
+                Command::Placed(p) => {
+                    let (vel, rates) = placed.expect("set for a placed command");
+                    self.control_placed(p, vel, rates)
+                }
+                Command::Slip(inp) => self.control(inp, load.force, load.moment, h),
+            }
             self.world.step_n(1);
             self.st.t += dt;
             load = self.world.geometry_load(self.wheel);
@@ -461,6 +362,8 @@ impl WheelScene {
         let out = Outputs {
             force: [fw.x, fw.y, fw.z],
             moment: [mw.x, mw.y, mw.z],
+            force_world: [f.x, f.y, f.z],
+            moment_world: [mo.x, mo.y, mo.z],
             drawbar_pull: f.x,
             side_force: f.y,
             sinkage: -wb.lowest_z(),
@@ -477,8 +380,14 @@ impl WheelScene {
             max_overlap_ratio: stab.max_overlap_ratio,
             z: wb.centre.z,
             x: wb.centre.x,
+            y: wb.centre.y,
         };
         self.check(&out, stab.non_finite, guard_peak)?;
+        if let Command::Placed(_) = cmd {
+            self.check_in_bin()?;
+        } else {
+            self.check_bin_ends()?;
+        }
         self.st.last = out;
         Ok(out)
     }
@@ -590,6 +499,37 @@ impl WheelScene {
                 fatal: true,
             });
         }
+        Ok(())
+    }
+
+    /// The wheel-state interface: the whole mesh must stay 1 cm inside the bin's walls.
+    fn check_in_bin(&self) -> Result<(), SceneError> {
+        let wb = self.wheel();
+        let [x0, x1, y0, y1] = wb.footprint();
+        let (l, w) = (self.bin.length, self.bin.width);
+        let m = 0.01;
+        if x0 < m || x1 > l - m || y0 < -w / 2.0 + m || y1 > w / 2.0 - m {
+            return Err(SceneError {
+                message: format!(
+                    "the wheel left the soil bin: at centre ({:.3}, {:.3}) m, heading {:.1} deg, it spans x {x0:.3} .. {x1:.3} m and y \
+                     {y0:.3} .. {y1:.3} m, while the bin (world frame, fixed) spans x {m} .. {:.3} m and y {:.3} .. {:.3} m (dem.bed_length \
+                     x dem.bed_width, 1 cm kept from the walls). Remedy: a path inside the bin (wheel_state.pos), a longer dem.bed_length or \
+                     a wider dem.bed_width, a shorter run, or soil_model = bekker_janosi (1), which has no bin",
+                    wb.centre.x,
+                    wb.centre.y,
+                    wb.heading.to_degrees(),
+                    l - m,
+                    -w / 2.0 + m,
+                    w / 2.0 - m
+                ),
+                fatal: false,
+            });
+        }
+        Ok(())
+    }
+
+    /// The slip interface: the wheel travels along x and stops at the bin's ends.
+    fn check_bin_ends(&self) -> Result<(), SceneError> {
         let wb = self.wheel();
         let (r, l, x0) = (self.radius, self.bin.length, self.cfg.x0);
         if wb.centre.x + r > l - 0.01 {
@@ -658,6 +598,15 @@ impl WheelScene {
         s.st = full.st;
         Ok(s)
     }
+}
+
+/// What drives the wheel over a communication step.
+#[derive(Clone, Copy)]
+enum Command<'a> {
+    /// The slip interface.
+    Slip(&'a Inputs),
+    /// A multibody state.
+    Placed(&'a Placed),
 }
 
 /// Serialised form of a scene.

@@ -1,6 +1,6 @@
 //! The wheel as a geometry body of the DEM world: a faceted mesh that keeps
-//! its heading, with the spin in its velocity field (docs/modelling.md, "The
-//! mesh does not spin").
+//! its heading and camber (both may turn at a given rate), with the spin in
+//! its velocity field (docs/modelling.md, "The mesh does not spin").
 
 use crate::dem::geometry::BodyMotion;
 use crate::dem::{GeometryBody, World};
@@ -17,6 +17,13 @@ pub struct WheelBody {
     pub centre: Vector3<f64>,
     /// Heading yaw from ground x [rad] (the side-slip angle).
     pub heading: f64,
+    /// Camber: tilt of the spin axis about the heading [rad]
+    /// ([`crate::scene::kinematics::wheel_frame`]).
+    pub camber: f64,
+    /// Rate at which the heading turns [rad/s].
+    pub heading_rate: f64,
+    /// Rate at which the camber turns [rad/s].
+    pub camber_rate: f64,
     /// Velocity of the centre.
     pub velocity: Vector3<f64>,
     /// Spin rate about the wheel's y axis [rad/s].
@@ -28,7 +35,7 @@ pub struct WheelBody {
 impl WheelBody {
     /// The wheel frame's rotation.
     pub fn rotation(&self) -> UnitQuaternion<f64> {
-        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.heading)
+        super::kinematics::wheel_frame(self.heading, self.camber)
     }
     /// Placement of the mesh.
     pub fn pose(&self) -> Pose {
@@ -47,6 +54,29 @@ impl WheelBody {
         let pose = self.pose();
         self.mesh.vertices().iter().map(|v| pose.transform_point(v).z).fold(f64::INFINITY, f64::min)
     }
+    /// The mesh's extent in the ground plane: (x min, x max, y min, y max).
+    pub fn footprint(&self) -> [f64; 4] {
+        let pose = self.pose();
+        let mut b = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+        for v in self.mesh.vertices() {
+            let p = pose.transform_point(v);
+            b = [b[0].min(p.x), b[1].max(p.x), b[2].min(p.y), b[3].max(p.y)];
+        }
+        b
+    }
+    /// The angular velocity of the wheel: the spin about its axis, plus the
+    /// turning of its heading and camber where they turn.
+    pub fn angular_velocity(&self) -> Vector3<f64> {
+        let mut w = self.spin * self.axis();
+        // Only where they turn, so that the slip interface's motion stays bitwise as it was.
+        if self.heading_rate != 0.0 {
+            w += self.heading_rate * Vector3::z();
+        }
+        if self.camber_rate != 0.0 {
+            w += self.camber_rate * (UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.heading) * Vector3::x());
+        }
+        w
+    }
 }
 
 impl GeometryBody for WheelBody {
@@ -60,7 +90,7 @@ impl GeometryBody for WheelBody {
         }
     }
     fn motion(&self) -> BodyMotion {
-        BodyMotion { reference: self.centre, velocity: self.velocity, angular_velocity: self.spin * self.axis() }
+        BodyMotion { reference: self.centre, velocity: self.velocity, angular_velocity: self.angular_velocity() }
     }
     fn bounds(&self) -> Option<(Vector3<f64>, Vector3<f64>)> {
         let e = Vector3::repeat(self.extent);
@@ -68,23 +98,33 @@ impl GeometryBody for WheelBody {
     }
     fn advance(&mut self, dt: f64) {
         self.centre += self.velocity * dt;
+        if self.heading_rate != 0.0 {
+            self.heading += self.heading_rate * dt;
+        }
+        if self.camber_rate != 0.0 {
+            self.camber += self.camber_rate * dt;
+        }
     }
     fn state(&self) -> Vec<f64> {
-        let mut v = Vec::with_capacity(8);
+        let mut v = Vec::with_capacity(11);
         v.extend_from_slice(self.centre.as_slice());
         v.push(self.heading);
         v.extend_from_slice(self.velocity.as_slice());
         v.push(self.spin);
+        v.extend_from_slice(&[self.camber, self.heading_rate, self.camber_rate]);
         v
     }
     fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
-        if s.len() != 8 {
-            return Err(format!("wheel state has {} numbers, expected 8", s.len()));
+        if s.len() != 11 {
+            return Err(format!("wheel state has {} numbers, expected 11", s.len()));
         }
         self.centre = Vector3::new(s[0], s[1], s[2]);
         self.heading = s[3];
         self.velocity = Vector3::new(s[4], s[5], s[6]);
         self.spin = s[7];
+        self.camber = s[8];
+        self.heading_rate = s[9];
+        self.camber_rate = s[10];
         Ok(())
     }
 }

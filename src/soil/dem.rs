@@ -8,7 +8,9 @@ use crate::bed::{self, BedSpec, TemplateSpec};
 use crate::dem::Material;
 use crate::fmi2::model::{Log, LogCategory, StepError, Values};
 use crate::io::container::CacheOutcome;
-use crate::scene::wheel::{Bin, Inputs, SceneConfig, WheelScene};
+use crate::scene::kinematics::{slip_ratio, SlipKinematics, WheelState};
+use crate::scene::wheel::{Bin, Inputs, Placed, SceneConfig, WheelScene};
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -147,7 +149,7 @@ impl Throttle {
 
 /// The scene's outputs in the FMU's shape.
 fn outputs_of(o: &crate::scene::wheel::Outputs) -> StepOutputs {
-    let (f, m) = (o.force, o.moment);
+    let (f, m, fw, mw) = (o.force, o.moment, o.force_world, o.moment_world);
     StepOutputs {
         forces: [
             f[0],
@@ -160,11 +162,19 @@ fn outputs_of(o: &crate::scene::wheel::Outputs) -> StepOutputs {
             o.side_force,
             o.gross_traction,
             o.gross_traction_eq16,
+            fw[0],
+            fw[1],
+            fw[2],
+            mw[0],
+            mw[1],
+            mw[2],
         ],
         sinkage: o.sinkage,
         slip: o.slip,
         omega: o.omega,
         v_travel: o.v_travel,
+        beta: 0.0,
+        camber: 0.0,
         entry_angle: o.entry_angle,
         exit_angle: o.exit_angle,
         contacts: o.contacts as i32,
@@ -202,15 +212,47 @@ struct Checked {
     spec: BedSpec,
     material: Material,
     x0: f64,
+    y0: f64,
     threads: Option<usize>,
     particles: u64,
+}
+
+/// The start along x of the slip interface: `dem.wheel_x0`, or automatic.
+fn slip_x0(values: &Values, lo: f64, hi: f64, rw: f64) -> Result<f64, String> {
+    let (length, dia) = (values.real(DEM_BED_LENGTH), values.real(WHEEL_DIAMETER));
+    Ok(match values.real(DEM_WHEEL_X0) {
+        x if x > 0.0 => {
+            if !(lo..=hi).contains(&x) {
+                return Err(format!(
+                    "dem.wheel_x0 = {x} m puts the wheel (radius {rw} m from wheel.diameter) outside the dem.bed_length = {length} m bin: \
+                     it must lie in [{lo:.3}, {hi:.3}] m. Remedy: a dem.wheel_x0 in that range, 0 for the automatic start, or a longer dem.bed_length"
+                ));
+            }
+            x
+        }
+        _ => {
+            let x = auto_x0(length, rw, values.real(V_TRAVEL) < 0.0);
+            if !(lo..=hi).contains(&x) {
+                return Err(format!(
+                    "dem.bed_length = {length} m is too short for the wheel (wheel.diameter = {dia} m): the automatic start needs at least {:.3} m. \
+                     Remedy: a longer dem.bed_length",
+                    2.0 * (rw + 0.05)
+                ));
+            }
+            x
+        }
+    })
 }
 
 /// Check every DEM parameter before anything is built or allocated. Each
 /// error names the FMU variable the user sets, its value, the limit and the
 /// remedy; the engine's own checks (in the bed and scene modules) stay as a
 /// second line that a user should never reach.
-fn check(values: &Values, log: &mut dyn FnMut(LogCategory, &str)) -> Result<Checked, String> {
+fn check(
+    values: &Values,
+    state: Option<&(WheelState, SlipKinematics)>,
+    log: &mut dyn FnMut(LogCategory, &str),
+) -> Result<Checked, String> {
     let spec = bed_spec(values);
     let material = Material::resolve(values.string(MATERIAL)).map_err(|e| {
         format!(
@@ -281,27 +323,24 @@ fn check(values: &Values, log: &mut dyn FnMut(LogCategory, &str)) -> Result<Chec
         ));
     }
     let (lo, hi) = (rw + END_MARGIN, length - rw - END_MARGIN);
-    let x0 = match values.real(DEM_WHEEL_X0) {
-        x if x > 0.0 => {
-            if !(lo..=hi).contains(&x) {
-                return Err(format!(
-                    "dem.wheel_x0 = {x} m puts the wheel (radius {rw} m from wheel.diameter) outside the dem.bed_length = {length} m bin: \
-                     it must lie in [{lo:.3}, {hi:.3}] m. Remedy: a dem.wheel_x0 in that range, 0 for the automatic start, or a longer dem.bed_length"
-                ));
-            }
-            x
+    let (x0, y0) = if let Some((st, _)) = state {
+        // The wheel-state interface: the wheel starts where the state puts it.
+        let (x, y) = (st.pos[0], st.pos[1]);
+        let yhi = width / 2.0 - wheel_w / 2.0 - END_MARGIN;
+        if !(lo..=hi).contains(&x) || y.abs() > yhi {
+            return Err(format!(
+                "wheel_state.pos = ({x}, {y}) m at the start puts the wheel (radius {rw} m, width {wheel_w} m) outside the dem.bed_length x \
+                 dem.bed_width = {length} x {width} m soil bin, which is fixed in the world frame with x from 0 to {length} m and y from \
+                 {:.3} to {:.3} m: the start must lie in x [{lo:.3}, {hi:.3}] m, y [{:.3}, {yhi:.3}] m. Remedy: a start position in \
+                 that range (dem.wheel_x0 is not used with kinematics = wheel_state), or a larger bin",
+                -width / 2.0,
+                width / 2.0,
+                -yhi
+            ));
         }
-        _ => {
-            let x = auto_x0(length, rw, values.real(V_TRAVEL) < 0.0);
-            if !(lo..=hi).contains(&x) {
-                return Err(format!(
-                    "dem.bed_length = {length} m is too short for the wheel (wheel.diameter = {dia} m): the automatic start needs at least {:.3} m. \
-                     Remedy: a longer dem.bed_length",
-                    2.0 * (rw + 0.05)
-                ));
-            }
-            x
-        }
+        (x, y)
+    } else {
+        (slip_x0(values, lo, hi, rw)?, 0.0)
     };
     let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     let threads = match values.int(DEM_THREADS) {
@@ -358,13 +397,18 @@ fn check(values: &Values, log: &mut dyn FnMut(LogCategory, &str)) -> Result<Chec
             }
         }
     }
-    Ok(Checked { spec, material, x0, threads, particles })
+    Ok(Checked { spec, material, x0, y0, threads, particles })
 }
 
 impl DemSoil {
     /// Build the scene from the parameters.
-    pub fn new(values: &Values, resources: Option<&Path>, log: Log) -> Result<DemSoil, String> {
-        let Checked { spec, material, x0, threads, particles } = check(values, log)?;
+    pub fn new(
+        values: &Values,
+        resources: Option<&Path>,
+        state: Option<&(WheelState, SlipKinematics)>,
+        log: Log,
+    ) -> Result<DemSoil, String> {
+        let Checked { spec, material, x0, y0, threads, particles } = check(values, state, log)?;
         let r = values.real(WHEEL_DIAMETER) / 2.0;
         let zone = values.real(DEM_ACTIVE_ZONE);
         let cfg = SceneConfig {
@@ -378,6 +422,9 @@ impl DemSoil {
             threads,
             active_zone: if zone == 0.0 { f64::INFINITY } else { zone },
             x0,
+            y0,
+            heading0: state.map_or(0.0, |(_, k)| k.heading),
+            camber0: state.map_or(0.0, |(_, k)| k.camber),
             settle_time: values.real(DEM_SETTLE_TIME),
             ramp_time: values.real(DEM_RAMP_TIME),
             stress_bins: 36,
@@ -426,6 +473,50 @@ impl DemSoil {
             z: values.real(Z),
         };
         let o = self.scene.advance(h, &inp).map_err(|e| StepError { message: e.message, fatal: e.fatal })?;
+        self.write_stress(values, t, h)?;
+        Ok(StepOutputs { beta: inp.beta, ..outputs_of(&o) })
+    }
+
+    /// One communication step of the wheel-state interface: the wheel
+    /// follows the state (position-driven; the bin fixed in the world), the
+    /// load comes back in the world frame, and the derived kinematics are
+    /// reported as the wheel's.
+    pub fn step_state(
+        &mut self,
+        values: &Values,
+        st: &WheelState,
+        k: &SlipKinematics,
+        t: f64,
+        h: f64,
+    ) -> Result<StepOutputs, StepError> {
+        let p = Placed {
+            pos: Vector3::from(st.pos),
+            vel: Vector3::from(st.lin_vel),
+            heading: k.heading,
+            camber: k.camber,
+            heading_rate: k.heading_rate,
+            camber_rate: k.camber_rate,
+            omega: k.omega,
+        };
+        let o = self.scene.advance_placed(h, &p).map_err(|e| StepError { message: e.message, fatal: e.fatal })?;
+        self.write_stress(values, t, h)?;
+        let mut out = outputs_of(&o);
+        // Drawbar pull and side force in the slip interface's ground frame,
+        // whose x is the travel direction (reversed when reversing).
+        let (sn, cs) = k.travel_yaw.sin_cos();
+        let f = Vector3::from(o.force_world);
+        out.forces[6] = f.x * cs + f.y * sn;
+        out.forces[7] = -f.x * sn + f.y * cs;
+        out.slip = slip_ratio(k.v_travel, k.omega, k.beta, self.scene.radius());
+        out.v_travel = k.v_travel;
+        out.omega = k.omega;
+        out.beta = k.beta;
+        out.camber = k.camber;
+        Ok(out)
+    }
+
+    /// Stress profiles to the CSV file when one is due.
+    fn write_stress(&mut self, values: &Values, t: f64, h: f64) -> Result<(), StepError> {
         if let Some(s) = &mut self.stress {
             if t + h >= s.next - 1e-12 {
                 let prof = self.scene.take_stress();
@@ -449,7 +540,7 @@ impl DemSoil {
                 s.next += s.interval;
             }
         }
-        Ok(outputs_of(&o))
+        Ok(())
     }
 
     /// The whole state.

@@ -11,27 +11,49 @@
 pub mod bekker;
 pub mod dem;
 pub mod variables;
+pub mod wheel_state;
 
 use crate::fmi2::model::{Log, LogCategory, Model, ModelInfo, RealVar, StepError, Values};
 use crate::materials::MaterialFile;
-use crate::scene::kinematics::{is_locked, slip_ratio, Drive};
+use crate::scene::kinematics::{is_locked, slip_ratio, Drive, SlipKinematics, WheelState};
 use bekker::{BekkerOutput, BekkerParams, Wheel};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::path::PathBuf;
 use variables::*;
 
+/// Number of force and moment outputs ([`FILTERED`]).
+pub const N_FORCES: usize = 16;
+
 /// The force and moment outputs, in the order of [`StepOutputs::forces`]; the
 /// moving-average filter acts on these.
-const FILTERED: [RealVar; 10] = [FX, FY, FZ, MX, MY, MZ, DRAWBAR_PULL, SIDE_FORCE, GROSS_TRACTION, GROSS_TRACTION_EQ16];
+const FILTERED: [RealVar; N_FORCES] = [
+    FX,
+    FY,
+    FZ,
+    MX,
+    MY,
+    MZ,
+    DRAWBAR_PULL,
+    SIDE_FORCE,
+    GROSS_TRACTION,
+    GROSS_TRACTION_EQ16,
+    WHEEL_LOAD_FORCE_X,
+    WHEEL_LOAD_FORCE_Y,
+    WHEEL_LOAD_FORCE_Z,
+    WHEEL_LOAD_MOMENT_X,
+    WHEEL_LOAD_MOMENT_Y,
+    WHEEL_LOAD_MOMENT_Z,
+];
 
 /// What either soil model gives for a step: the one shape in which both hand
 /// their outputs to [`write_outputs`], the one place that writes them.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StepOutputs {
-    /// Fx, Fy, Fz, Mx, My, Mz, drawbar pull, side force, gross traction and
-    /// gross traction by eq. 16 ([`FILTERED`] order).
-    pub forces: [f64; 10],
+    /// Fx, Fy, Fz, Mx, My, Mz, drawbar pull, side force, gross traction,
+    /// gross traction by eq. 16, and the world-frame force and moment
+    /// (`wheel_load.*`) ([`FILTERED`] order).
+    pub forces: [f64; N_FORCES],
     /// Sinkage [m].
     pub sinkage: f64,
     /// Slip ratio in use.
@@ -40,6 +62,10 @@ pub struct StepOutputs {
     pub omega: f64,
     /// Travel speed in use [m/s].
     pub v_travel: f64,
+    /// Side-slip angle in use [rad].
+    pub beta: f64,
+    /// Camber in use [rad].
+    pub camber: f64,
     /// Entry angle [rad].
     pub entry_angle: f64,
     /// Exit angle [rad].
@@ -56,7 +82,7 @@ pub struct StepOutputs {
 
 /// Write a step's outputs, with the forces as filtered, and the wall time per
 /// simulated second.
-fn write_outputs(values: &mut Values, o: &StepOutputs, forces: &[f64; 10], wall_per_sim: f64) {
+fn write_outputs(values: &mut Values, o: &StepOutputs, forces: &[f64; N_FORCES], wall_per_sim: f64) {
     for (h, x) in FILTERED.iter().zip(forces) {
         values.set_real(*h, *x);
     }
@@ -64,6 +90,8 @@ fn write_outputs(values: &mut Values, o: &StepOutputs, forces: &[f64; 10], wall_
     values.set_real(SLIP_RATIO, o.slip);
     values.set_real(OMEGA_WHEEL, o.omega);
     values.set_real(V_WHEEL, o.v_travel);
+    values.set_real(SLIP_ANGLE_WHEEL, o.beta);
+    values.set_real(CAMBER, o.camber);
     values.set_real(ENTRY_ANGLE, o.entry_angle);
     values.set_real(EXIT_ANGLE, o.exit_angle);
     values.set_int(DEM_CONTACTS, o.contacts);
@@ -78,11 +106,11 @@ fn write_outputs(values: &mut Values, o: &StepOutputs, forces: &[f64; 10], wall_
 struct Filter {
     window: f64,
     /// (end time, step length, values) of past steps, oldest first.
-    history: VecDeque<(f64, f64, [f64; 10])>,
+    history: VecDeque<(f64, f64, [f64; N_FORCES])>,
 }
 
 impl Filter {
-    fn push(&mut self, t_end: f64, h: f64, x: [f64; 10]) -> [f64; 10] {
+    fn push(&mut self, t_end: f64, h: f64, x: [f64; N_FORCES]) -> [f64; N_FORCES] {
         if self.window <= 0.0 {
             return x;
         }
@@ -91,7 +119,7 @@ impl Filter {
         while self.history.front().is_some_and(|(te, _, _)| *te <= from) {
             self.history.pop_front();
         }
-        let mut sum = [0.0; 10];
+        let mut sum = [0.0; N_FORCES];
         let mut wsum = 0.0;
         for (te, hh, v) in &self.history {
             let w = hh.min(te - from);
@@ -160,17 +188,19 @@ enum Soil {
     Dem(Box<dem::DemSoil>),
 }
 
-/// The initialized model: its soil and the output filter.
+/// The initialized model: its soil, the output filter, and the wheel-state
+/// track (kinematics = wheel_state only).
 struct Active {
     soil: Soil,
     filter: Filter,
+    track: Option<wheel_state::Track>,
 }
 
 /// Serialised form of [`Active`].
 #[derive(Serialize, Deserialize)]
 enum Saved {
-    Bekker(Scene, Filter),
-    Dem(Vec<u8>, Filter),
+    Bekker(Scene, Filter, Option<wheel_state::Track>),
+    Dem(Vec<u8>, Filter, Option<wheel_state::Track>),
 }
 
 /// The wheel–soil FMU model.
@@ -227,12 +257,54 @@ impl Scene {
     }
 
     fn evaluate(&self, values: &Values) -> Result<StepOutputs, String> {
+        self.evaluate_at(values.real(V_TRAVEL), values.real(OMEGA), values.real(SLIP_ANGLE), values.real(Z))
+    }
+
+    /// The wheel-state interface: the slip interface at the derived
+    /// kinematics (camber ignored: the wheel is taken upright at pos.z), its
+    /// load rotated into the world. `track` holds the one-time camber warning.
+    fn evaluate_state(
+        &self,
+        st: &WheelState,
+        k: &SlipKinematics,
+        track: &mut wheel_state::Track,
+        log: Log,
+    ) -> Result<StepOutputs, String> {
+        if k.camber.abs() > wheel_state::BEKKER_CAMBER_MAX {
+            return Err(format!(
+                "the wheel state's camber {:.4} rad ({:.2} deg, from wheel_state.rot) exceeds {:.1} deg, the most bekker_janosi takes: it \
+                 ignores camber and models the wheel upright, which at this tilt is no model of the wheel. Remedy: soil_model = dem (2), \
+                 which tilts the wheel, or a smaller camber",
+                k.camber,
+                k.camber.to_degrees(),
+                wheel_state::BEKKER_CAMBER_MAX.to_degrees()
+            ));
+        }
+        if k.camber.abs() > wheel_state::BEKKER_CAMBER_WARN && !track.camber_warned {
+            log(LogCategory::Warning, &format!(
+                "bekker_janosi ignores camber: the wheel state's camber {:.4} rad ({:.2} deg) is taken as 0 (the wheel upright at \
+                 wheel_state.pos.z, sinkage = r - pos.z); logged once. soil_model = dem (2) tilts the wheel",
+                k.camber,
+                k.camber.to_degrees()
+            ));
+            track.camber_warned = true;
+        }
+        let mut o = self.evaluate_at(k.v_travel, k.omega, k.beta, st.pos[2]).map_err(|e| {
+            format!(
+                "kinematics = wheel_state, derived travel speed {} m/s, spin {} rad/s, slip angle {} rad (camber {} rad ignored): {e}",
+                k.v_travel, k.omega, k.beta, k.camber
+            )
+        })?;
+        wheel_state::slip_frame_to_world(&mut o, k.travel_yaw);
+        o.camber = k.camber;
+        Ok(o)
+    }
+
+    /// The slip interface at travel speed `v`, spin `omega`, side slip `beta`, height `z` (position mode).
+    fn evaluate_at(&self, v: f64, omega: f64, beta: f64, z: f64) -> Result<StepOutputs, String> {
         let p = BekkerParams::from(self.bekker);
         let w = Wheel { radius: self.radius, width: self.width };
         let r = self.radius;
-        let v = values.real(V_TRAVEL);
-        let omega = values.real(OMEGA);
-        let beta = values.real(SLIP_ANGLE);
         // Reversing is the forward case turned by 180° about z: solved with the
         // speeds' signs flipped, then Fx, Fy, My and the ground-frame forces
         // flipped back (Fz, sinkage, slip and the angles are unchanged).
@@ -249,7 +321,7 @@ impl Scene {
                 let s = if omega != 0.0 { dir(omega) } else { dir(v) };
                 let i = slip_ratio(v, omega, beta, r);
                 let o = if self.position_mode {
-                    bekker::evaluate_sinkage(&p, &w, r - values.real(Z), i, beta)
+                    bekker::evaluate_sinkage(&p, &w, r - z, i, beta)
                 } else {
                     bekker::evaluate_load(&p, &w, self.load, i, beta)
                 }
@@ -276,12 +348,34 @@ impl Scene {
         out.drawbar_pull *= s;
         out.side_force *= s;
         let gte = -out.my / r;
+        // The load in the ground frame: the wheel frame turned by the heading β.
+        let q = wheel_state::yaw(beta);
+        let fw = q * nalgebra::Vector3::new(out.fx, out.fy, out.fz);
+        let mw = q * nalgebra::Vector3::new(0.0, out.my, 0.0);
         Ok(StepOutputs {
-            forces: [out.fx, out.fy, out.fz, 0.0, out.my, 0.0, out.drawbar_pull, out.side_force, gte, gte],
+            forces: [
+                out.fx,
+                out.fy,
+                out.fz,
+                0.0,
+                out.my,
+                0.0,
+                out.drawbar_pull,
+                out.side_force,
+                gte,
+                gte,
+                fw.x,
+                fw.y,
+                fw.z,
+                mw.x,
+                mw.y,
+                mw.z,
+            ],
             sinkage: out.sinkage.max(0.0),
             slip: out.slip,
             omega: omega_use,
             v_travel: v_use,
+            beta,
             entry_angle: out.entry_angle,
             exit_angle: 0.0,
             ..StepOutputs::default()
@@ -298,15 +392,35 @@ impl Model for WheelSoil {
         WheelSoil { resources, active: None }
     }
 
-    fn initialize(&mut self, values: &mut Values, _start_time: f64, log: Log) -> Result<(), String> {
+    fn initialize(&mut self, values: &mut Values, start_time: f64, log: Log) -> Result<(), String> {
         let drive: Drive = values.enumeration(DRIVE_MODE)?;
         let position_mode = values.enumeration(VERTICAL_MODE)? == VerticalMode::Position;
         let filter = Filter { window: values.real(OUTPUT_FILTER_WINDOW), history: VecDeque::new() };
+        let state = match values.enumeration(KINEMATICS)? {
+            Kinematics::Slip => None,
+            Kinematics::WheelState => {
+                if !position_mode {
+                    return Err("kinematics = wheel_state needs vertical_mode = position (2): the wheel state sets the wheel's height \
+                                (wheel_state.pos.z), so it cannot also be free under wheel.load. Remedy: vertical_mode = 2, or kinematics = slip (1) \
+                                for a wheel under a load"
+                        .into());
+                }
+                if drive != Drive::Prescribed {
+                    return Err(format!(
+                        "kinematics = wheel_state needs drive_mode = prescribed (1), not {drive:?}: the wheel state sets both the travel \
+                         velocity and the spin. Remedy: drive_mode = 1, or kinematics = slip (1) for a towed or self-propelled wheel"
+                    ));
+                }
+                let (st, k) = wheel_state::read_checked(values).map_err(|e| format!("at the start inputs: {e}"))?;
+                Some((st, k))
+            }
+        };
+        let track = state.as_ref().map(|(st, _)| wheel_state::Track::new(start_time, st));
         if values.enumeration(SOIL_MODEL)? == SoilModel::Dem {
-            let soil = dem::DemSoil::new(values, self.resources.as_deref(), log)?;
+            let soil = dem::DemSoil::new(values, self.resources.as_deref(), state.as_ref(), log)?;
             let o = soil.initial_outputs();
             write_outputs(values, &o, &o.forces, 0.0);
-            self.active = Some(Active { soil: Soil::Dem(Box::new(soil)), filter });
+            self.active = Some(Active { soil: Soil::Dem(Box::new(soil)), filter, track });
             return Ok(());
         }
         if position_mode && drive != Drive::Prescribed {
@@ -334,21 +448,40 @@ impl Model for WheelSoil {
             load: values.real(WHEEL_LOAD),
             bekker: BekkerRecord::from(&bekker),
         };
-        let o = scene.evaluate(values).map_err(|e| format!("at the start inputs: {e}"))?;
+        let mut track = track;
+        let o = match (&state, &mut track) {
+            (Some((st, k)), Some(tr)) => scene.evaluate_state(st, k, tr, log),
+            _ => scene.evaluate(values),
+        }
+        .map_err(|e| format!("at the start inputs: {e}"))?;
         write_outputs(values, &o, &o.forces, 0.0);
-        self.active = Some(Active { soil: Soil::Bekker(scene), filter });
+        self.active = Some(Active { soil: Soil::Bekker(scene), filter, track });
         Ok(())
     }
 
-    fn do_step(&mut self, values: &mut Values, t: f64, h: f64, _log: Log) -> Result<(), StepError> {
+    fn do_step(&mut self, values: &mut Values, t: f64, h: f64, log: Log) -> Result<(), StepError> {
         let wall = std::time::Instant::now();
         let active = self
             .active
             .as_mut()
             .ok_or_else(|| StepError { message: "model is not initialized".into(), fatal: true })?;
-        let o = match &mut active.soil {
-            Soil::Bekker(scene) => scene.evaluate(values).map_err(|e| StepError { message: e, fatal: false })?,
-            Soil::Dem(d) => d.step(values, t, h)?,
+        let refuse = |message: String| StepError { message, fatal: false };
+        let o = match &mut active.track {
+            None => match &mut active.soil {
+                Soil::Bekker(scene) => scene.evaluate(values).map_err(refuse)?,
+                Soil::Dem(d) => d.step(values, t, h)?,
+            },
+            Some(track) => {
+                // Checked before anything moves, so a refused step leaves the state as it was.
+                let (st, k) = wheel_state::read_checked(values).map_err(refuse)?;
+                track.check_jump(t, &st).map_err(refuse)?;
+                let o = match &mut active.soil {
+                    Soil::Bekker(scene) => scene.evaluate_state(&st, &k, track, log).map_err(refuse)?,
+                    Soil::Dem(d) => d.step_state(values, &st, &k, t, h)?,
+                };
+                track.advance(t, &st);
+                o
+            }
         };
         let f = active.filter.push(t + h, h, o.forces);
         // A subnormal h (a valid step) would make the ratio infinite.
@@ -359,8 +492,8 @@ impl Model for WheelSoil {
 
     fn save_state(&self) -> Result<Vec<u8>, String> {
         let saved = self.active.as_ref().map(|a| match &a.soil {
-            Soil::Bekker(s) => Saved::Bekker(s.clone(), a.filter.clone()),
-            Soil::Dem(d) => Saved::Dem(d.save(), a.filter.clone()),
+            Soil::Bekker(s) => Saved::Bekker(s.clone(), a.filter.clone(), a.track.clone()),
+            Soil::Dem(d) => Saved::Dem(d.save(), a.filter.clone(), a.track.clone()),
         });
         bincode::serialize(&saved).map_err(|e| e.to_string())
     }
@@ -372,14 +505,16 @@ impl Model for WheelSoil {
         // the outputs after a restore stay finite.
         let active = match saved {
             None => None,
-            Some(Saved::Bekker(s, filter)) => {
+            Some(Saved::Bekker(s, filter, track)) => {
                 filter.check()?;
                 s.check()?;
-                Some(Active { soil: Soil::Bekker(s), filter })
+                track.as_ref().map_or(Ok(()), |t| t.check())?;
+                Some(Active { soil: Soil::Bekker(s), filter, track })
             }
-            Some(Saved::Dem(b, filter)) => {
+            Some(Saved::Dem(b, filter, track)) => {
                 filter.check()?;
-                Some(Active { soil: Soil::Dem(Box::new(dem::DemSoil::from_bytes(&b)?)), filter })
+                track.as_ref().map_or(Ok(()), |t| t.check())?;
+                Some(Active { soil: Soil::Dem(Box::new(dem::DemSoil::from_bytes(&b)?)), filter, track })
             }
         };
         self.active = active;
@@ -396,7 +531,7 @@ mod tests {
     #[test]
     fn moving_average_weights_by_time_and_forgets_old_steps() {
         let mut f = Filter { window: 1.0, history: VecDeque::new() };
-        let mut x = [0.0; 10];
+        let mut x = [0.0; N_FORCES];
         x[0] = 1.0;
         assert_eq!(f.push(0.5, 0.5, x)[0], 1.0);
         x[0] = 3.0;

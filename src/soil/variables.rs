@@ -136,6 +136,19 @@ fmi_enum!(VerticalMode, VERTICAL_MODES {
     Position = 2, "position", "the wheel centre height z is an input";
 });
 
+/// Enumeration `Kinematics`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kinematics {
+    /// v_travel, omega, slip_angle and z drive the wheel along ground x.
+    Slip,
+    /// The wheel's multibody state (wheel_state.*) drives it along any path.
+    WheelState,
+}
+fmi_enum!(Kinematics, KINEMATICS_ITEMS {
+    Slip = 1, "slip", "v_travel, omega, slip_angle and z drive the wheel along ground x";
+    WheelState = 2, "wheel_state", "the wheel state (wheel_state.pos, .rot, .lin_vel, .ang_vel; world frame) drives the wheel along any path in the ground plane; outputs wheel_load.force and .moment";
+});
+
 /// The table and a typed handle per row from one list: `HANDLE: Type =
 /// row`. The handles' kinds are checked against the rows' types by a test.
 macro_rules! variables {
@@ -170,6 +183,8 @@ variables! {
       "Vertical mode: 1 load (z free under wheel.load), 2 position (z is an input)"),
     OUTPUT_FILTER_WINDOW: RealVar = par("output.filter_window", 8, 0.0, "Time", POS, None,
       "Moving-average window for the force and moment outputs; 0 = no filter"),
+    KINEMATICS: EnumVar<Kinematics> = v("kinematics", 9, VarType::Enumeration("Kinematics"), Causality::Parameter, Start::Integer(1), None, None, None,
+      "Kinematic interface: 1 slip (v_travel, omega, slip_angle, z), 2 wheel_state (the wheel's position, orientation and velocities in the world frame; needs vertical_mode = position and drive_mode = prescribed)"),
     // --- Bekker/Janosi (start values: Table 4 for 1311) ---
     BEKKER_SOURCE: EnumVar<BekkerSource> = v("bekker.source", 19, VarType::Enumeration("BekkerSource"), Causality::Parameter, Start::Integer(1), None, None, None,
       "Where the bekker.* parameters come from: 1 material_preset (Table 4 of the chosen material; bekker.* values are ignored), 2 parameters (the bekker.* values as set)"),
@@ -216,6 +231,33 @@ variables! {
       "Side-slip angle beta: yaw of the wheel heading from the travel direction, positive to the left (|beta| <= 89 deg)"),
     Z: RealVar = v("z", 103, VarType::Real, Causality::Input, Start::Real(0.25), Some("Length"), None, None,
       "Wheel centre height above the undisturbed soil surface (vertical_mode = position)"),
+    // --- wheel state (kinematics = wheel_state; world frame, ISO 8855: x forward along the bin, y left, z up, origin on the undisturbed surface at the bin's start) ---
+    WHEEL_STATE_POS_X: RealVar = v("wheel_state.pos.x", 110, VarType::Real, Causality::Input, Start::Real(0.4), Some("Length"), None, None,
+      "Wheel centre x, world frame (kinematics = wheel_state)"),
+    WHEEL_STATE_POS_Y: RealVar = v("wheel_state.pos.y", 111, VarType::Real, Causality::Input, Start::Real(0.0), Some("Length"), None, None,
+      "Wheel centre y, world frame (kinematics = wheel_state)"),
+    WHEEL_STATE_POS_Z: RealVar = v("wheel_state.pos.z", 112, VarType::Real, Causality::Input, Start::Real(0.25), Some("Length"), None, None,
+      "Wheel centre z above the undisturbed soil surface, world frame (kinematics = wheel_state)"),
+    WHEEL_STATE_ROT_E0: RealVar = v("wheel_state.rot.e0", 113, VarType::Real, Causality::Input, Start::Real(1.0), Some("Dimensionless"), None, None,
+      "Unit quaternion wheel body frame -> world, scalar part (body x forward, y the spin axis to the left, z up)"),
+    WHEEL_STATE_ROT_E1: RealVar = v("wheel_state.rot.e1", 114, VarType::Real, Causality::Input, Start::Real(0.0), Some("Dimensionless"), None, None,
+      "Unit quaternion wheel body frame -> world, x part"),
+    WHEEL_STATE_ROT_E2: RealVar = v("wheel_state.rot.e2", 115, VarType::Real, Causality::Input, Start::Real(0.0), Some("Dimensionless"), None, None,
+      "Unit quaternion wheel body frame -> world, y part"),
+    WHEEL_STATE_ROT_E3: RealVar = v("wheel_state.rot.e3", 116, VarType::Real, Causality::Input, Start::Real(0.0), Some("Dimensionless"), None, None,
+      "Unit quaternion wheel body frame -> world, z part"),
+    WHEEL_STATE_LIN_VEL_X: RealVar = v("wheel_state.lin_vel.x", 117, VarType::Real, Causality::Input, Start::Real(V0), Some("Velocity"), None, None,
+      "Velocity of the wheel centre, world x"),
+    WHEEL_STATE_LIN_VEL_Y: RealVar = v("wheel_state.lin_vel.y", 118, VarType::Real, Causality::Input, Start::Real(0.0), Some("Velocity"), None, None,
+      "Velocity of the wheel centre, world y"),
+    WHEEL_STATE_LIN_VEL_Z: RealVar = v("wheel_state.lin_vel.z", 119, VarType::Real, Causality::Input, Start::Real(0.0), Some("Velocity"), None, None,
+      "Velocity of the wheel centre, world z"),
+    WHEEL_STATE_ANG_VEL_X: RealVar = v("wheel_state.ang_vel.x", 120, VarType::Real, Causality::Input, Start::Real(0.0), Some("AngularVelocity"), None, None,
+      "Angular velocity of the wheel body, world x"),
+    WHEEL_STATE_ANG_VEL_Y: RealVar = v("wheel_state.ang_vel.y", 121, VarType::Real, Causality::Input, Start::Real(OMEGA0), Some("AngularVelocity"), None, None,
+      "Angular velocity of the wheel body, world y (its component along the spin axis is the spin, positive rolling forward)"),
+    WHEEL_STATE_ANG_VEL_Z: RealVar = v("wheel_state.ang_vel.z", 122, VarType::Real, Causality::Input, Start::Real(0.0), Some("AngularVelocity"), None, None,
+      "Angular velocity of the wheel body, world z"),
     // --- outputs ---
     FX: RealVar = out("Fx", 200, "Force", "Soil force on the wheel along wheel x (heading)"),
     FY: RealVar = out("Fy", 201, "Force", "Soil force on the wheel along wheel y (spin axis, left)"),
@@ -233,6 +275,14 @@ variables! {
     GROSS_TRACTION_EQ16: RealVar = out("gross_traction_eq16", 213, "Force", "Gross tractive effort by the paper's eq. 16 (sum of rim-tangential contact forces times lever arm, over r)"),
     ENTRY_ANGLE: RealVar = out("entry_angle", 214, "Angle", "Angle from the bottom of the wheel, forward, at which the rim enters the soil"),
     EXIT_ANGLE: RealVar = out("exit_angle", 215, "Angle", "Angle from the bottom of the wheel, backward, at which the rim leaves the soil"),
+    WHEEL_LOAD_FORCE_X: RealVar = out("wheel_load.force.x", 230, "Force", "Soil force on the wheel, world x (both interfaces; the world frame is the ground frame)"),
+    WHEEL_LOAD_FORCE_Y: RealVar = out("wheel_load.force.y", 231, "Force", "Soil force on the wheel, world y"),
+    WHEEL_LOAD_FORCE_Z: RealVar = out("wheel_load.force.z", 232, "Force", "Soil force on the wheel, world z"),
+    WHEEL_LOAD_MOMENT_X: RealVar = out("wheel_load.moment.x", 233, "Torque", "Soil moment on the wheel about the wheel centre, world x"),
+    WHEEL_LOAD_MOMENT_Y: RealVar = out("wheel_load.moment.y", 234, "Torque", "Soil moment on the wheel about the wheel centre, world y"),
+    WHEEL_LOAD_MOMENT_Z: RealVar = out("wheel_load.moment.z", 235, "Torque", "Soil moment on the wheel about the wheel centre, world z"),
+    SLIP_ANGLE_WHEEL: RealVar = out("slip_angle_wheel", 236, "Angle", "Side-slip angle in use: the input slip_angle, or derived from wheel_state (heading yaw from the travel direction, positive left)"),
+    CAMBER: RealVar = out("camber", 237, "Angle", "Camber in use: tilt of the spin axis out of the ground plane, positive with the wheel top to the right (0 in kinematics = slip)"),
     DEM_CONTACTS: IntVar = iout("dem.contacts", 220, "Number of wheel-particle contacts (DEM)"),
     DEM_ACTIVE_PARTICLES: IntVar = iout("dem.active_particles", 221, "Number of particles integrated this step (DEM)"),
     DEM_KINETIC_ENERGY: RealVar = out("dem.kinetic_energy", 222, "Energy", "Kinetic energy of the soil bed (DEM)"),
@@ -279,6 +329,7 @@ pub static ENUMS: &[EnumType] = &[
     EnumType { name: "DriveMode", items: DRIVE_MODES },
     EnumType { name: "BekkerSource", items: BEKKER_SOURCES },
     EnumType { name: "VerticalMode", items: VERTICAL_MODES },
+    EnumType { name: "Kinematics", items: KINEMATICS_ITEMS },
 ];
 
 /// The model's static description.
@@ -315,6 +366,7 @@ mod tests {
             ("BekkerSource", BEKKER_SOURCES, |v| BekkerSource::try_from(v).is_ok()),
             ("DriveMode", DRIVE_MODES, |v| Drive::try_from(v).is_ok()),
             ("VerticalMode", VERTICAL_MODES, |v| VerticalMode::try_from(v).is_ok()),
+            ("Kinematics", KINEMATICS_ITEMS, |v| Kinematics::try_from(v).is_ok()),
         ] {
             for (_, v, _) in items {
                 assert!(check(*v), "{name} item {v}");
@@ -324,6 +376,29 @@ mod tests {
         }
         assert_eq!(Drive::try_from(2), Ok(Drive::Towed));
         assert_eq!(VerticalMode::try_from(2), Ok(VerticalMode::Position));
+        assert_eq!(Kinematics::try_from(2), Ok(Kinematics::WheelState));
+    }
+
+    #[test]
+    fn wheel_state_variables_are_chronos_names_in_fmi_order() {
+        // The wheel state's 13 inputs and the load's 6 outputs under the names a
+        // multibody master uses (Chrono's tire FMUs), with consecutive value references.
+        let names = |vrs: std::ops::Range<u32>| -> Vec<&str> {
+            vrs.map(|vr| VARIABLES.iter().find(|v| v.vr == vr).map(|v| v.name).unwrap_or("?")).collect()
+        };
+        let mut want = vec![];
+        for (g, cs) in [("pos", "xyz"), ("rot", "0123"), ("lin_vel", "xyz"), ("ang_vel", "xyz")] {
+            for c in cs.chars() {
+                want.push(if g == "rot" { format!("wheel_state.rot.e{c}") } else { format!("wheel_state.{g}.{c}") });
+            }
+        }
+        assert_eq!(names(110..123), want);
+        let want: Vec<String> =
+            ["force", "moment"].iter().flat_map(|g| "xyz".chars().map(move |c| format!("wheel_load.{g}.{c}"))).collect();
+        assert_eq!(names(230..236), want);
+        for vr in 110..123 {
+            assert_eq!(VARIABLES.iter().find(|v| v.vr == vr).unwrap().causality, Causality::Input);
+        }
     }
 
     #[test]

@@ -1,0 +1,164 @@
+//! The wheel-state interface (`kinematics = wheel_state`): the wheel's
+//! multibody state in (`wheel_state.pos`, `.rot`, `.lin_vel`, `.ang_vel`,
+//! world frame), checked, turned into the slip kinematics both soil models
+//! run on ([`crate::scene::kinematics::derive`]), and the load out in the
+//! world frame (`wheel_load.force`, `.moment`). README, "Wheel-state
+//! interface"; docs/conventions.md, "Wheel state".
+
+use super::variables::*;
+use super::StepOutputs;
+use crate::fmi2::model::{RealVar, Values};
+use crate::scene::kinematics::{self, quaternion_norm, SlipKinematics, WheelState};
+use nalgebra::{UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// Largest |‖q‖ − 1| of `wheel_state.rot` accepted.
+pub const QUATERNION_TOLERANCE: f64 = 1e-6;
+/// A step's position change may differ from the trapezoidal prediction
+/// (v0 + v1)/2·Δt by at most `JUMP_ABS + JUMP_REL·(|v0| + |v1|)·Δt` [m].
+pub const JUMP_ABS: f64 = 1e-3;
+/// See [`JUMP_ABS`].
+pub const JUMP_REL: f64 = 0.25;
+/// Camber above which Bekker/Janosi logs (once) that it ignores it [rad].
+pub const BEKKER_CAMBER_WARN: f64 = 1e-3;
+/// Camber above which Bekker/Janosi refuses the state [rad] (30°): its
+/// upright contact patch is then no model of the wheel.
+pub const BEKKER_CAMBER_MAX: f64 = std::f64::consts::FRAC_PI_6;
+
+const POS: [RealVar; 3] = [WHEEL_STATE_POS_X, WHEEL_STATE_POS_Y, WHEEL_STATE_POS_Z];
+const ROT: [RealVar; 4] = [WHEEL_STATE_ROT_E0, WHEEL_STATE_ROT_E1, WHEEL_STATE_ROT_E2, WHEEL_STATE_ROT_E3];
+const LIN_VEL: [RealVar; 3] = [WHEEL_STATE_LIN_VEL_X, WHEEL_STATE_LIN_VEL_Y, WHEEL_STATE_LIN_VEL_Z];
+const ANG_VEL: [RealVar; 3] = [WHEEL_STATE_ANG_VEL_X, WHEEL_STATE_ANG_VEL_Y, WHEEL_STATE_ANG_VEL_Z];
+
+/// The wheel state as set.
+pub fn read(values: &Values) -> WheelState {
+    WheelState {
+        pos: POS.map(|h| values.real(h)),
+        rot: ROT.map(|h| values.real(h)),
+        lin_vel: LIN_VEL.map(|h| values.real(h)),
+        ang_vel: ANG_VEL.map(|h| values.real(h)),
+    }
+}
+
+/// The wheel state as set, checked (finite, unit quaternion, a heading), and its slip kinematics.
+pub fn read_checked(values: &Values) -> Result<(WheelState, SlipKinematics), String> {
+    let st = read(values);
+    for (group, hs, xs) in [
+        ("pos", &POS[..], &st.pos[..]),
+        ("rot", &ROT[..], &st.rot[..]),
+        ("lin_vel", &LIN_VEL[..], &st.lin_vel[..]),
+        ("ang_vel", &ANG_VEL[..], &st.ang_vel[..]),
+    ] {
+        if let Some((h, x)) = hs.iter().zip(xs).find(|(_, x)| !x.is_finite()) {
+            return Err(format!(
+                "{} = {x} is not finite (wheel_state.{group}). Remedy: set every wheel_state input to a finite number",
+                VARIABLES[h.row()].name
+            ));
+        }
+    }
+    let n = quaternion_norm(&st.rot);
+    if (n - 1.0).abs() > QUATERNION_TOLERANCE {
+        return Err(format!(
+            "wheel_state.rot.{{e0,e1,e2,e3}} = ({}, {}, {}, {}) has norm {n}, not 1 (tolerance {QUATERNION_TOLERANCE}): it is no rotation. \
+             Remedy: pass the wheel body's unit orientation quaternion (e0 the scalar part), normalised",
+            st.rot[0], st.rot[1], st.rot[2], st.rot[3]
+        ));
+    }
+    let k = kinematics::derive(&st).map_err(|e| {
+        format!("wheel_state.rot: {e}. Remedy: an orientation whose spin axis (body y) is not vertical")
+    })?;
+    Ok((st, k))
+}
+
+/// What the model remembers of the wheel state between steps: the last
+/// state (for the jump check) and whether the camber warning was given.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Track {
+    /// Time of the last state [s].
+    t: f64,
+    /// Its position [m].
+    pos: [f64; 3],
+    /// Its velocity [m/s].
+    vel: [f64; 3],
+    /// Bekker/Janosi has logged that it ignores the camber.
+    pub camber_warned: bool,
+}
+
+impl Track {
+    /// The track of the state at time `t`.
+    pub fn new(t: f64, st: &WheelState) -> Track {
+        Track { t, pos: st.pos, vel: st.lin_vel, camber_warned: false }
+    }
+
+    /// Refuse a state at time `t` whose position did not follow from the
+    /// last one and the two velocities (see [`JUMP_ABS`]).
+    pub fn check_jump(&self, t: f64, st: &WheelState) -> Result<(), String> {
+        let dt = t - self.t;
+        let (p0, p1) = (Vector3::from(self.pos), Vector3::from(st.pos));
+        let (v0, v1) = (Vector3::from(self.vel), Vector3::from(st.lin_vel));
+        let moved = p1 - p0;
+        let predicted = (v0 + v1) * (0.5 * dt);
+        let off = (moved - predicted).norm();
+        let allowed = JUMP_ABS + JUMP_REL * (v0.norm() + v1.norm()) * dt.abs();
+        if off > allowed {
+            return Err(format!(
+                "wheel_state.pos jumped: from ({:.6}, {:.6}, {:.6}) m at t = {} s to ({:.6}, {:.6}, {:.6}) m at t = {t} s, a change of \
+                 {:.6} m, while wheel_state.lin_vel ({:.4}, {:.4}, {:.4}) -> ({:.4}, {:.4}, {:.4}) m/s accounts for {:.6} m (trapezoidal \
+                 rule): {off:.6} m apart, more than the {allowed:.6} m allowed ({JUMP_ABS} m + {JUMP_REL} x (|v0| + |v1|) x step). \
+                 Remedy: send positions and velocities of one consistent motion, in metres and m/s, every communication step",
+                p0.x,
+                p0.y,
+                p0.z,
+                self.t,
+                p1.x,
+                p1.y,
+                p1.z,
+                moved.norm(),
+                v0.x,
+                v0.y,
+                v0.z,
+                v1.x,
+                v1.y,
+                v1.z,
+                predicted.norm()
+            ));
+        }
+        Ok(())
+    }
+
+    /// Move on to the state at `t`.
+    pub fn advance(&mut self, t: f64, st: &WheelState) {
+        self.t = t;
+        self.pos = st.pos;
+        self.vel = st.lin_vel;
+    }
+
+    /// Whether a restored track is one this model could have made.
+    pub fn check(&self) -> Result<(), String> {
+        if [self.t].iter().chain(&self.pos).chain(&self.vel).all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err("model state is corrupt: its wheel-state track holds a non-finite number".into())
+        }
+    }
+}
+
+/// The yaw rotation about world z.
+pub fn yaw(angle: f64) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), angle)
+}
+
+/// Rotate the load outputs (`wheel_load.*`, indices 10–15) of `o` from the
+/// slip interface's ground frame into the world, whose x is at `travel_yaw`.
+/// The wheel-frame (Fx … Mz) and travel-frame (drawbar pull, side force)
+/// outputs stay as they are.
+pub fn slip_frame_to_world(o: &mut StepOutputs, travel_yaw: f64) {
+    if travel_yaw == 0.0 {
+        return;
+    }
+    let q = yaw(travel_yaw);
+    for at in [10, 13] {
+        let v = q * Vector3::new(o.forces[at], o.forces[at + 1], o.forces[at + 2]);
+        o.forces[at..at + 3].copy_from_slice(v.as_slice());
+    }
+}

@@ -129,8 +129,9 @@ pub fn derive(state: &WheelState) -> Result<SlipKinematics, String> {
             y.x, y.y, y.z
         ));
     }
-    let heading = h.y.atan2(h.x);
-    let camber = y.z.clamp(-1.0, 1.0).asin();
+    let heading = h.y.atan2(h.x) + 0.0;
+    // + 0.0 here and below: a zero angle is 0, not −0 (signed zeros of the rotation).
+    let camber = y.z.clamp(-1.0, 1.0).asin() + 0.0;
     let omega = w.dot(&y);
     // Rates: y turns with the angular velocity (its spin part drops out).
     let dy = w.cross(&y);
@@ -156,7 +157,7 @@ pub fn derive(state: &WheelState) -> Result<SlipKinematics, String> {
     // Travel direction = heading turned by −β (docs/conventions.md); when
     // reversing, the slip interface's x axis is the reversed travel direction.
     let s = if along < 0.0 { -1.0 } else { 1.0 };
-    let beta = (-s * across).atan2(s * along);
+    let beta = (-s * across).atan2(s * along) + 0.0;
     Ok(SlipKinematics {
         heading,
         camber,

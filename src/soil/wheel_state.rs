@@ -15,7 +15,12 @@ use serde::{Deserialize, Serialize};
 /// Largest |‖q‖ − 1| of `wheel_state.rot` accepted.
 pub const QUATERNION_TOLERANCE: f64 = 1e-6;
 /// A step's position change may differ from the trapezoidal prediction
-/// (v0 + v1)/2·Δt by at most `JUMP_ABS + JUMP_REL·(|v0| + |v1|)·Δt` [m].
+/// (v0 + v1)/2·Δt by at most `JUMP_ABS + JUMP_REL·(|v0| + |v1|)·Δt +
+/// |v1 − v0|·Δt/2` [m]: the last term is the most a velocity that moves
+/// monotonically from v0 to v1 within the step (a step change included) can
+/// take the position off the trapezoid, the middle one room for any smooth
+/// motion. A position that stands still while both velocities say 1 m/s is
+/// refused once (|v|·Δt)/2 exceeds 1 mm.
 pub const JUMP_ABS: f64 = 1e-3;
 /// See [`JUMP_ABS`].
 pub const JUMP_REL: f64 = 0.25;
@@ -99,12 +104,12 @@ impl Track {
         let moved = p1 - p0;
         let predicted = (v0 + v1) * (0.5 * dt);
         let off = (moved - predicted).norm();
-        let allowed = JUMP_ABS + JUMP_REL * (v0.norm() + v1.norm()) * dt.abs();
+        let allowed = JUMP_ABS + (JUMP_REL * (v0.norm() + v1.norm()) + 0.5 * (v1 - v0).norm()) * dt.abs();
         if off > allowed {
             return Err(format!(
                 "wheel_state.pos jumped: from ({:.6}, {:.6}, {:.6}) m at t = {} s to ({:.6}, {:.6}, {:.6}) m at t = {t} s, a change of \
                  {:.6} m, while wheel_state.lin_vel ({:.4}, {:.4}, {:.4}) -> ({:.4}, {:.4}, {:.4}) m/s accounts for {:.6} m (trapezoidal \
-                 rule): {off:.6} m apart, more than the {allowed:.6} m allowed ({JUMP_ABS} m + {JUMP_REL} x (|v0| + |v1|) x step). \
+                 rule): {off:.6} m apart, more than the {allowed:.6} m allowed ({JUMP_ABS} m + ({JUMP_REL} x (|v0| + |v1|) + |v1 - v0|/2) x step). \
                  Remedy: send positions and velocities of one consistent motion, in metres and m/s, every communication step",
                 p0.x,
                 p0.y,
@@ -160,5 +165,58 @@ pub fn slip_frame_to_world(o: &mut StepOutputs, travel_yaw: f64) {
     for at in [10, 13] {
         let v = q * Vector3::new(o.forces[at], o.forces[at + 1], o.forces[at + 2]);
         o.forces[at..at + 3].copy_from_slice(v.as_slice());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn values_with(rot: [f64; 4]) -> Values {
+        let mut v = Values::from_table(VARIABLES);
+        for (h, x) in ROT.iter().zip(rot) {
+            v.set_real(*h, x);
+        }
+        v
+    }
+
+    #[test]
+    fn a_quaternion_off_unit_norm_is_refused_naming_the_variable_and_the_norm() {
+        let e = read_checked(&values_with([1.001, 0.0, 0.0, 0.0])).unwrap_err();
+        assert!(e.contains("wheel_state.rot") && e.contains("norm 1.001"), "{e}");
+        // within the tolerance it is taken (normalised)
+        let (_, k) = read_checked(&values_with([1.0 + 0.5e-6, 0.0, 0.0, 0.0])).unwrap();
+        assert_eq!(k.heading, 0.0);
+        let e = read_checked(&values_with([0.0; 4])).unwrap_err();
+        assert!(e.contains("norm 0"), "{e}");
+        let mut v = values_with([1.0, 0.0, 0.0, 0.0]);
+        v.set_real(WHEEL_STATE_LIN_VEL_Y, f64::NAN);
+        let e = read_checked(&v).unwrap_err();
+        assert!(e.contains("wheel_state.lin_vel.y = NaN"), "{e}");
+    }
+
+    #[test]
+    fn the_start_values_are_the_slip_interfaces_default_kinematics() {
+        let v = Values::from_table(VARIABLES);
+        let (_, k) = read_checked(&v).unwrap();
+        assert_eq!((k.v_travel, k.omega, k.beta), (v.real(V_TRAVEL), v.real(OMEGA), v.real(SLIP_ANGLE)));
+    }
+
+    #[test]
+    fn a_position_that_jumps_is_refused_and_smooth_motion_is_not() {
+        let st = |x: f64, v: f64| WheelState { pos: [x, 0.0, 0.25], rot: [1.0, 0.0, 0.0, 0.0], lin_vel: [v, 0.0, 0.0], ..Default::default() };
+        let h = 0.01;
+        let tr = Track::new(0.0, &st(0.4, 1.0));
+        // constant speed, a velocity step from rest, uniform acceleration: accepted
+        assert!(tr.check_jump(h, &st(0.4 + h, 1.0)).is_ok());
+        assert!(Track::new(0.0, &st(0.4, 0.0)).check_jump(h, &st(0.4 + 1.0 * h, 1.0)).is_ok());
+        assert!(tr.check_jump(h, &st(0.4 + 1.0 * h + 0.5 * 20.0 * h * h, 1.2)).is_ok());
+        // a position that stands still while the velocity says 1 m/s
+        let e = tr.check_jump(h, &st(0.4, 1.0)).unwrap_err();
+        assert!(e.contains("wheel_state.pos jumped") && e.contains("0.400000") && e.contains("0.010000"), "{e}");
+        // a position sent in millimetres
+        assert!(tr.check_jump(h, &st(410.0, 1.0)).is_err());
+        // a step backward against the velocity
+        assert!(tr.check_jump(h, &st(0.4 - h, 1.0)).is_err());
     }
 }

@@ -288,3 +288,160 @@ def test_state_get_set_and_serialize_are_bitwise_in_wheel_state_mode(slave_facto
     from fmpy.fmi1 import FMICallException
     with pytest.raises(FMICallException):
         b.fmu.doStep(b.time, H)
+
+
+# --- DEM (the small default scene, its bed prebuilt in the FMU; position mode) ----------
+
+DEM_S = 0.15          # dem.settle_time: the wheel sinks to pos.z, at rest
+DEM_N = 40            # 0.4 s: settle, then 0.25 s rolling
+DEM_F = ["Fx", "Fy", "Fz", "Mx", "My", "Mz", "drawbar_pull", "side_force", "gross_traction",
+         "gross_traction_eq16", "sinkage", "entry_angle", "exit_angle"] + LOAD
+VC, I_DEM = 0.3, 0.2
+Z_DEM = R - 0.02      # 2 cm below the surface
+
+
+@pytest.fixture(scope="module")
+def bed_cache(tmp_path_factory):
+    return str(tmp_path_factory.mktemp("beds"))
+
+
+def dem_params(bed_cache, **kw):
+    p = {"soil_model": 2, "vertical_mode": 2, "dem.settle_time": DEM_S, "dem.ramp_time": 0.0,
+         "dem.bed_cache": bed_cache}
+    p.update({k.replace("__", "."): v for k, v in kw.items()})
+    return p
+
+
+def dem_path(k, x0=0.4, heading=0.0, camber=0.0):
+    """The slip interface's motion along x as a wheel state: at rest at x0 through the
+    settle, then v and omega at once (dem.ramp_time = 0 makes the slip interface do the same)."""
+    v, omega = speeds(I_DEM, 0.0, VC * (1 - I_DEM))
+    t = k * H
+    moving = t >= DEM_S - 1e-12
+    d = v * max(0, k - int(round(DEM_S / H))) * H
+    c, s = math.cos(heading), math.sin(heading)
+    pos = [x0 + d * c, d * s, Z_DEM]
+    vel = [v * c, v * s, 0.0] if moving else [0.0, 0.0, 0.0]
+    q = yaw_q(heading)
+    if camber:
+        g = (math.cos(camber / 2), math.sin(camber / 2), 0.0, 0.0)
+        q = (q[0] * g[0] - q[3] * g[3], q[0] * g[1] - q[3] * g[2], q[0] * g[2] + q[3] * g[1], q[3] * g[0] + q[0] * g[3])
+    axis = (-s * math.cos(camber), c * math.cos(camber), math.sin(camber))
+    w = [omega * a for a in axis] if moving else [0.0, 0.0, 0.0]
+    out = {f"wheel_state.rot.e{j}": q[j] for j in range(4)}
+    for j, comp in enumerate("xyz"):
+        out[f"wheel_state.pos.{comp}"] = pos[j]
+        out[f"wheel_state.lin_vel.{comp}"] = vel[j]
+        out[f"wheel_state.ang_vel.{comp}"] = w[j]
+    return out
+
+
+def dem_run(s, ks, path=None):
+    rows = []
+    for k in ks:
+        if path:
+            s.set(**path(k))
+        s.step(H)
+        rows.append(s.getd(DEM_F + ["slip_ratio", "camber"]))
+    return rows
+
+
+def bits(rows, keys=DEM_F):
+    return [tuple(struct.pack("d", r[k]) for k in keys) for r in rows]
+
+
+def test_dem_along_x_is_the_slip_interface_bitwise_through_the_settle_and_within_noise_after(
+        unzipdir, md, bed_cache):
+    """Through the settle both wheels are at rest at x0 and sink at the same rate: the same
+    DEM steps, so every output is bitwise the same. From the first rolling step on they
+    differ: the slip interface starts rolling at the first DEM step after dem.settle_time,
+    the wheel state at the communication point, up to one DEM step apart; the DEM is chaotic
+    and the difference grows to the noise within a few steps. So the rolling part is
+    compared as means, within 4 standard errors (per-step samples taken as independent,
+    which understates the error: a strict bound)."""
+    v = VC * (1 - I_DEM)
+    a = Slave(unzipdir, md, name="slip").init(params=dem_params(bed_cache, dem__wheel_x0=0.4),
+                                              inputs={"v_travel": v, "omega": VC / R, "z": Z_DEM})
+    ra = dem_run(a, range(DEM_N))
+    a.free()
+    b = Slave(unzipdir, md, name="ws").init(params=dem_params(bed_cache, kinematics=2), inputs=dem_path(0))
+    rb = dem_run(b, range(DEM_N), dem_path)
+    b.free()
+    ns = int(round(DEM_S / H))
+    assert bits(ra[:ns]) == bits(rb[:ns])
+    assert max(r["Fz"] for r in ra[:ns]) > 50.0  # the wheel is in the soil before it rolls
+    for k in ("Fz", "drawbar_pull", "My", "Fy"):
+        x = np.array([r[k] for r in ra[ns + 3:]])
+        y = np.array([r[k] for r in rb[ns + 3:]])
+        se = math.hypot(x.std(ddof=1) / math.sqrt(len(x)), y.std(ddof=1) / math.sqrt(len(y)))
+        assert abs(x.mean() - y.mean()) < 4 * se, (k, x.mean(), y.mean(), se)
+    for r in rb[ns:]:
+        assert r["slip_ratio"] == pytest.approx(I_DEM, abs=1e-12)
+        # heading 0, no camber: the world frame is the wheel frame
+        for f, w in zip(("Fx", "Fy", "Fz"), LOAD[:3]):
+            assert r[w] == pytest.approx(r[f], rel=1e-12, abs=1e-9)
+        assert r["sinkage"] == pytest.approx(0.02, abs=2e-3)
+
+
+def test_dem_yawed_and_cambered_wheel_reports_its_load_in_the_world(unzipdir, md, bed_cache):
+    """Heading 20 deg along its heading, 5 deg of camber (the mesh is tilted): runs, and the
+    world load is the wheel-frame (TYDEX C axes) load turned by the heading and the camber."""
+    psi, g = 20 * DEG, 5 * DEG
+    path = lambda k: dem_path(k, heading=psi, camber=g)  # noqa: E731
+    s = Slave(unzipdir, md, name="yawed").init(params=dem_params(bed_cache, kinematics=2), inputs=path(0))
+    rows = dem_run(s, range(25), path)
+    s.free()
+    c, sg = math.cos(g), math.sin(g)
+    for r in rows:
+        assert r["camber"] == pytest.approx(g, abs=1e-12)
+        f = [r["Fx"], r["Fy"] * c - r["Fz"] * sg, r["Fy"] * sg + r["Fz"] * c]
+        np.testing.assert_allclose([r[k] for k in LOAD[:3]], rotz(psi, f), rtol=1e-9, atol=1e-6)
+    assert np.mean([r["wheel_load.force.z"] for r in rows[-10:]]) > 50.0
+
+
+def test_dem_state_rollback_and_serialization_are_bitwise_in_wheel_state_mode(unzipdir, md, bed_cache):
+    a = Slave(unzipdir, md, name="a").init(params=dem_params(bed_cache, kinematics=2), inputs=dem_path(0))
+    dem_run(a, range(18), dem_path)
+    st = a.fmu.getFMUstate()
+    blob = a.fmu.serializeFMUstate(st)
+    t = a.time
+    first = dem_run(a, range(18, 26), dem_path)
+    a.fmu.setFMUstate(st)
+    a.time = t
+    assert bits(dem_run(a, range(18, 26), dem_path)) == bits(first)
+    a.fmu.freeFMUstate(st)
+    a.free()
+    b = Slave(unzipdir, md, name="b").init(params=dem_params(bed_cache, kinematics=2), inputs=dem_path(0))
+    st2 = b.fmu.deSerializeFMUstate(blob)
+    b.fmu.setFMUstate(st2)
+    b.time = t
+    assert bits(dem_run(b, range(18, 26), dem_path)) == bits(first)
+    b.fmu.freeFMUstate(st2)
+    b.free()
+
+
+def test_dem_wheel_leaving_the_bin_is_an_error_naming_the_remedy(unzipdir, md, bed_cache):
+    """Sideways towards the wall at y = +0.24 m, the wheel above the soil."""
+    def path(k):
+        p = state([0.4, 0.1 + 0.5 * k * H, R + 0.01], 0.0, [0.0, 0.5, 0.0], 0.0)
+        return p
+    s = Slave(unzipdir, md, name="exit", logging_on=True).init(
+        params=dem_params(bed_cache, kinematics=2, dem__settle_time=0.0), inputs=path(0))
+    from fmpy.fmi1 import FMICallException
+    with pytest.raises(FMICallException):
+        for k in range(20):
+            s.set(**path(k))
+            s.step(H)
+    assert 3 <= k < 20
+    text = "\n".join(s.log.errors())
+    assert "left the soil bin" in text and "dem.bed_width" in text, text
+    s.free()
+
+
+def test_dem_start_outside_the_bin_is_refused_at_initialization(unzipdir, md, bed_cache):
+    from fmpy.fmi1 import FMICallException
+    s = Slave(unzipdir, md, name="out", logging_on=True)
+    with pytest.raises(FMICallException):
+        s.init(params=dem_params(bed_cache, kinematics=2), inputs=dem_path(0, x0=0.1))
+    assert any("wheel_state.pos" in m and "dem.bed_length" in m for m in s.log.errors()), s.log.records
+    s.free()

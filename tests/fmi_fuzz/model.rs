@@ -182,12 +182,21 @@ pub(crate) fn physics_safe(vals: &[Mv]) -> bool {
     if int("vertical_mode") == 2 && int("drive_mode") != 1 {
         return false;
     }
+    // The wheel-state interface refuses states that jump or are not unit
+    // quaternions: random inputs are not safe there. The slip interface
+    // ignores the wheel_state.* inputs.
+    if int("kinematics") != 1 {
+        return false;
+    }
     let from_parameters = int("bekker.source") == 2;
     for (i, v) in VARIABLES.iter().enumerate() {
         if v.ty != VarType::Real || v.causality == Causality::Output || is_dem(v) {
             continue;
         }
         if v.name.starts_with("bekker.") && !from_parameters {
+            continue;
+        }
+        if v.name.starts_with("wheel_state.") {
             continue;
         }
         let Mv::R(x) = vals[i] else { unreachable!() };

@@ -243,7 +243,9 @@ mod tests {
             * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), g);
         let k = derive(&state(q, [0.0; 3], [0.0; 3])).unwrap();
         assert!((k.camber - g).abs() < 1e-12 && (k.heading - 0.7).abs() < 1e-12, "{k:?}");
-        assert!((q * Vector3::z()).dot(&(UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.7) * Vector3::y())) < 0.0);
+        assert!(
+            (q * Vector3::z()).dot(&(UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.7) * Vector3::y())) < 0.0
+        );
         // the wheel frame of that heading and camber is the body frame
         assert!(wheel_frame(k.heading, k.camber).angle_to(&q) < 1e-12);
     }

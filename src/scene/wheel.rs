@@ -212,7 +212,10 @@ impl WheelScene {
             return;
         }
         let c = self.wheel().centre;
-        if !force && (c.x - self.st.zone_x).abs() < 0.1 * self.radius && (c.y - self.st.zone_y).abs() < 0.1 * self.radius {
+        if !force
+            && (c.x - self.st.zone_x).abs() < 0.1 * self.radius
+            && (c.y - self.st.zone_y).abs() < 0.1 * self.radius
+        {
             return;
         }
         self.st.zone_x = c.x;
@@ -316,7 +319,8 @@ impl WheelScene {
         let placed = if let Command::Placed(p) = cmd {
             let wb = self.wheel();
             let hh = h.max(dt);
-            let turn = (p.heading - wb.heading + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+            let turn = (p.heading - wb.heading + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
             let vel = p.vel + (p.pos - wb.centre) / hh;
             Some((vel, (p.heading_rate + turn / hh, p.camber_rate + (p.camber - wb.camber) / hh)))
         } else {

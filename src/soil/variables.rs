@@ -393,8 +393,10 @@ mod tests {
             }
         }
         assert_eq!(names(110..123), want);
-        let want: Vec<String> =
-            ["force", "moment"].iter().flat_map(|g| "xyz".chars().map(move |c| format!("wheel_load.{g}.{c}"))).collect();
+        let want: Vec<String> = ["force", "moment"]
+            .iter()
+            .flat_map(|g| "xyz".chars().map(move |c| format!("wheel_load.{g}.{c}")))
+            .collect();
         assert_eq!(names(230..236), want);
         for vr in 110..123 {
             assert_eq!(VARIABLES.iter().find(|v| v.vr == vr).unwrap().causality, Causality::Input);

@@ -204,7 +204,12 @@ mod tests {
 
     #[test]
     fn a_position_that_jumps_is_refused_and_smooth_motion_is_not() {
-        let st = |x: f64, v: f64| WheelState { pos: [x, 0.0, 0.25], rot: [1.0, 0.0, 0.0, 0.0], lin_vel: [v, 0.0, 0.0], ..Default::default() };
+        let st = |x: f64, v: f64| WheelState {
+            pos: [x, 0.0, 0.25],
+            rot: [1.0, 0.0, 0.0, 0.0],
+            lin_vel: [v, 0.0, 0.0],
+            ..Default::default()
+        };
         let h = 0.01;
         let tr = Track::new(0.0, &st(0.4, 1.0));
         // constant speed, a velocity step from rest, uniform acceleration: accepted

@@ -9,3 +9,6 @@ pub mod run;
 pub mod stress;
 pub mod wheel;
 pub mod wheel_body;
+
+#[cfg(test)]
+mod placed_tests;

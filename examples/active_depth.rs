@@ -121,10 +121,22 @@ fn main() -> Result<(), String> {
     println!();
     println!(
         "{:<18} {:>8} {:>9} {:>7} {:>8} {:>7} {:>9} {:>7} {:>8} {:>8} {:>8} {:>8}",
-        "active depth", "active", "DBP[N]", "±sem", "GTE[N]", "±sem", "sink[mm]", "±sem", "Fz[N]", "wall[s]", "cpu[s]", "cpu gain"
+        "active depth",
+        "active",
+        "DBP[N]",
+        "±sem",
+        "GTE[N]",
+        "±sem",
+        "sink[mm]",
+        "±sem",
+        "Fz[N]",
+        "wall[s]",
+        "cpu[s]",
+        "cpu gain"
     );
     let mut base: Option<(SteadyResult, f64)> = None;
-    let mut rows: Vec<(String, f64)> = vec![("full (0.40 m)".replace("0.40", &format!("{:.2}", spec.depth)), f64::INFINITY)];
+    let mut rows: Vec<(String, f64)> =
+        vec![("full (0.40 m)".replace("0.40", &format!("{:.2}", spec.depth)), f64::INFINITY)];
     rows.extend(a.depths.iter().map(|&d| (format!("{d} r ({:.3} m)", d * r), d)));
     for (name, d) in rows {
         let mut c = cfg.clone();

@@ -298,7 +298,9 @@ impl NeighborList {
         // active ones, so it skips every other cell, and soil frozen far from
         // any active sphere costs 27 flag reads per build, not a search.
         let cell_active: Vec<bool> = (0..grid.start.len() - 1)
-            .map(|c| grid.items[grid.start[c] as usize..grid.start[c + 1] as usize].iter().any(|&j| p.s_active[j as usize]))
+            .map(|c| {
+                grid.items[grid.start[c] as usize..grid.start[c + 1] as usize].iter().any(|&j| p.s_active[j as usize])
+            })
             .collect();
         let nch = n.div_ceil(CHUNK);
         let rows: Vec<(Vec<u32>, Vec<u32>)> = (0..nch)

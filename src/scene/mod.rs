@@ -1,6 +1,7 @@
 //! Scenes built from the DEM engine and the geometry: the wheel in the soil
 //! bed. Knows nothing of FMI.
 
+pub mod config;
 pub mod guard;
 pub mod kinematics;
 pub mod mesh;
@@ -8,3 +9,6 @@ pub mod run;
 pub mod stress;
 pub mod wheel;
 pub mod wheel_body;
+
+#[cfg(test)]
+mod placed_tests;

@@ -185,7 +185,10 @@ mod tests {
         v.set_real(DEM_BED_DEPTH, 0.3);
         v.set_by_user[DEM_BED_DEPTH.0] = true;
         let e = effective(&v).unwrap_err();
-        assert!(e.contains("dem.fidelity = 2 (preview)") && e.contains("dem.bed_depth (set to 0.3, the preset's 0.15)"), "{e}");
+        assert!(
+            e.contains("dem.fidelity = 2 (preview)") && e.contains("dem.bed_depth (set to 0.3, the preset's 0.15)"),
+            "{e}"
+        );
         assert!(e.contains("Remedy"), "{e}");
         // Knobs a preset does not own stay the user's.
         let mut v = with_fidelity(2);

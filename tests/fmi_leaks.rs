@@ -13,14 +13,29 @@ use std::time::Instant;
 
 struct Counting;
 
-/// Bytes and blocks allocated and not yet freed, by anyone in this process.
+/// Bytes and blocks allocated and not yet freed by the counted thread (the
+/// test's own, which makes every FMI call). Other threads of the test
+/// process (the harness's) allocate while the test runs, at moments that
+/// depend on scheduling: a process-wide count saw 4 extra blocks of 900
+/// bytes in the 50-cycle window in about half the runs on a loaded machine,
+/// and none in 8 of 8 runs once only this thread was counted.
 static LIVE_BYTES: AtomicIsize = AtomicIsize::new(0);
 static LIVE_BLOCKS: AtomicIsize = AtomicIsize::new(0);
+
+thread_local! {
+    static COUNTED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Whether the calling thread's allocations are counted (false while its
+/// thread-locals are being torn down).
+fn counted() -> bool {
+    COUNTED.try_with(|c| c.get()).unwrap_or(false)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
         let p = System.alloc(l);
-        if !p.is_null() {
+        if !p.is_null() && counted() {
             LIVE_BYTES.fetch_add(l.size() as isize, Relaxed);
             LIVE_BLOCKS.fetch_add(1, Relaxed);
         }
@@ -28,7 +43,7 @@ unsafe impl GlobalAlloc for Counting {
     }
     unsafe fn alloc_zeroed(&self, l: Layout) -> *mut u8 {
         let p = System.alloc_zeroed(l);
-        if !p.is_null() {
+        if !p.is_null() && counted() {
             LIVE_BYTES.fetch_add(l.size() as isize, Relaxed);
             LIVE_BLOCKS.fetch_add(1, Relaxed);
         }
@@ -36,12 +51,14 @@ unsafe impl GlobalAlloc for Counting {
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
         System.dealloc(p, l);
-        LIVE_BYTES.fetch_sub(l.size() as isize, Relaxed);
-        LIVE_BLOCKS.fetch_sub(1, Relaxed);
+        if counted() {
+            LIVE_BYTES.fetch_sub(l.size() as isize, Relaxed);
+            LIVE_BLOCKS.fetch_sub(1, Relaxed);
+        }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
         let q = System.realloc(p, l, new);
-        if !q.is_null() {
+        if !q.is_null() && counted() {
             LIVE_BYTES.fetch_add(new as isize - l.size() as isize, Relaxed);
         }
         q
@@ -108,6 +125,7 @@ fn cycle(k: usize, leak_blob: bool) -> usize {
 /// src/fmi2/step.rs forgotten, after the FMI layer's split.
 #[test]
 fn thousand_instantiate_step_serialize_free_cycles_leak_nothing() {
+    COUNTED.with(|c| c.set(true));
     cycle(0, false);
 
     let before = live();

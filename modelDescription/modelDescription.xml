@@ -220,7 +220,7 @@
     <ScalarVariable name="dem.active_zone" valueReference="49" description="Half-size (along x and y) of the active soil zone around the wheel, in wheel radii; 0 = the whole bed is active" causality="parameter" variability="fixed">
       <Real declaredType="Dimensionless" min="0.0" start="2.5"/>
     </ScalarVariable>
-    <ScalarVariable name="dem.fidelity" valueReference="71" description="DEM fidelity preset: 1 custom (the dem.* knobs as set), 2 preview, 3 standard, 4 paper; a preset sets particle size, bed, active zone and step (README, Fidelity presets)" causality="parameter" variability="fixed">
+    <ScalarVariable name="dem.fidelity" valueReference="71" description="DEM fidelity preset: 1 custom (the dem.* knobs as set), 2 preview, 3 standard, 4 paper; a preset sets particle size, bed, active zone and step, and a knob set as well wins (README, Fidelity presets)" causality="parameter" variability="fixed">
       <Enumeration declaredType="Fidelity" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="dem.active_depth" valueReference="70" description="Depth of the active soil below the undisturbed surface, in wheel radii (deeper soil stays frozen, a rough rigid floor); 0 = the full depth is active" causality="parameter" variability="fixed">

@@ -2,7 +2,7 @@
 and record, per point, whether it finished with finite, sane outputs or with a clear
 fmi2Error (one that names the FMU variable and a remedy).
 
-    python -m wheelsoil.extremes [--soil bekker,dem] [--out DIR] [--only NAME,...]
+    python -m wheelsoil.extremes [--soil bekker,dem] [--fidelity preview,standard,paper] [--out DIR] [--only NAME,...]
 
 writes ``DIR/extremes.csv`` (one row per point: inputs, outcome, error message, wall
 time, summary outputs) and ``DIR/extremes.md`` (the outcome tables). Each point runs in
@@ -196,6 +196,41 @@ def dem_points():
                      rim_speed=3.0))
     pts.append(Point("default scene position lifted and dropped", 2, bed=d, vertical_mode=2,
                      z_schedule=[(0.0, deep), (t_up, clear), (t_up + 0.1, deep)], stop_time=t_up + 0.3))
+    return pts
+
+
+#: The fidelity presets of ``dem.fidelity`` (src/soil/fidelity.rs) and the cost of a
+#: simulated second at each on one core, for the points' timeouts [s].
+FIDELITY = {"preview": (2, 30.0), "standard": (3, 400.0), "paper": (4, 1500.0)}
+
+
+def fidelity_points(levels=("preview", "standard")):
+    """The edges at each fidelity preset: its base point, the corners of slip, side
+    slip, load and rim speed, a step above the preset's (a knob set as well wins over
+    the preset), and the wheel lifted clear and dropped back. ``paper`` gets its base
+    point only (a simulated second costs minutes there)."""
+    pts = []
+    deep, clear = RADIUS - 0.02, RADIUS + 0.05
+    t_up = DEM_SETTLE + DEM_RAMP
+    for level in levels:
+        code, cost = FIDELITY[level]
+        bed = {"dem.fidelity": code, "dem.threads": 1}
+
+        def pt(name, **kw):
+            p = Point(f"{level} {name}", 2, bed=bed, **kw)
+            p["timeout"] = 120.0 + cost * p["stop_time"]
+            pts.append(p)
+
+        pt("base")
+        if level == "paper":
+            continue
+        pt("slip -1 beta 60 vc 3", slip=-1.0, beta_deg=60.0, rim_speed=3.0)
+        pt("slip 0.99 W 5000 vc 3", slip=0.99, load=5000.0, rim_speed=3.0)
+        pt("W 100 vc 3", load=100.0, rim_speed=3.0)
+        for f in (0.45, 0.5):
+            pt(f"dt_fraction {f:g}", params={"dem.dt_fraction": f})
+        pt("position lifted and dropped", vertical_mode=2,
+           z_schedule=[(0.0, deep), (t_up, clear), (t_up + 0.1, deep)], stop_time=t_up + 0.3)
     return pts
 
 
@@ -531,6 +566,8 @@ def main(argv=None):
     ap.add_argument("--fmu", default=os.environ.get("WHEELSOIL_FMU", "target/fmu/WheelSoil.fmu"),
                     help="the FMU (default $WHEELSOIL_FMU or target/fmu/WheelSoil.fmu)")
     ap.add_argument("--soil", default="bekker,dem", help="bekker, dem or both (default)")
+    ap.add_argument("--fidelity", default="",
+                    help="also the edges at these dem.fidelity presets (comma-separated: preview, standard, paper)")
     ap.add_argument("--only", default="", help="comma-separated point names to run (default all)")
     ap.add_argument("--out", default="out/extremes", help="folder of extremes.csv and extremes.md")
     ap.add_argument("--list", action="store_true", help="list the points and exit")
@@ -549,6 +586,11 @@ def main(argv=None):
     if unknown:
         ap.error(f"--soil {a.soil}: {', '.join(sorted(unknown))} is not a soil; use bekker, dem or both")
     points = (bekker_points() if "bekker" in soils else []) + (dem_points() if "dem" in soils else [])
+    levels = [x.strip() for x in a.fidelity.split(",") if x.strip()]
+    bad = [x for x in levels if x not in FIDELITY]
+    if bad:
+        ap.error(f"--fidelity {a.fidelity}: {bad[0]!r} is not a preset; use {', '.join(FIDELITY)}")
+    points += fidelity_points(levels)
     if a.only:
         want = [s.strip() for s in a.only.split(",")]
         missing = [w for w in want if w not in {p["name"] for p in points}]

@@ -410,12 +410,12 @@ impl DemSoil {
     ) -> Result<DemSoil, String> {
         let (effective, preset) = super::fidelity::effective(values)?;
         let values = &effective;
-        if let Some(p) = preset {
+        if let Some((p, own)) = preset {
             log(
                 LogCategory::Event,
                 &format!(
                     "dem.fidelity = {}: dem.particle_radius {} m, bed {} x {} x {} m in {} blocks, dem.active_zone {} r, \
-                     dem.active_depth {}, dem.dt_fraction {}",
+                     dem.active_depth {}, dem.dt_fraction {}{}",
                     p.name,
                     p.particle_radius,
                     p.bed_length,
@@ -424,7 +424,8 @@ impl DemSoil {
                     p.bed_blocks,
                     p.active_zone,
                     if p.active_depth == 0.0 { "full".to_string() } else { format!("{} r", p.active_depth) },
-                    p.dt_fraction
+                    p.dt_fraction,
+                    if own.is_empty() { String::new() } else { format!("; set as well, and used: {}", own.join(", ")) }
                 ),
             );
         }

@@ -4,8 +4,8 @@
 //! the user's. What each preset costs and how far it lies from `paper` is
 //! measured by `examples/fidelity.rs` (README, "Fidelity presets").
 //!
-//! A preset owns its knobs: setting one of them as well is refused, naming
-//! both, rather than one silently winning.
+//! A knob the user set as well wins over the preset's value (a preview at a
+//! larger step, say), and the log line of the preset names each such knob.
 
 use super::variables::*;
 use crate::fmi2::model::Values;
@@ -89,8 +89,9 @@ pub fn preset(f: Fidelity) -> Option<Preset> {
 }
 
 /// The values the DEM runs with: `values` itself for `custom`, else a copy
-/// with the preset's knobs filled in. Refuses a knob the user also set.
-pub fn effective(values: &Values) -> Result<(Values, Option<Preset>), String> {
+/// with the preset's knobs filled in where the user did not set them, and
+/// the knobs the user set (as "name = value (the preset's x)").
+pub fn effective(values: &Values) -> Result<(Values, Option<(Preset, Vec<String>)>), String> {
     let f: Fidelity = values.enumeration(DEM_FIDELITY)?;
     let Some(p) = preset(f) else {
         return Ok((values.clone(), None));
@@ -104,29 +105,21 @@ pub fn effective(values: &Values) -> Result<(Values, Option<Preset>), String> {
         (DEM_ACTIVE_DEPTH, p.active_depth),
         (DEM_DT_FRACTION, p.dt_fraction),
     ];
-    let mut clash: Vec<String> = reals
-        .iter()
-        .filter(|(h, _)| values.was_set(h.0))
-        .map(|(h, x)| format!("{} (set to {}, the preset's {x})", VARIABLES[h.0].name, values.real(*h)))
-        .collect();
-    if values.was_set(DEM_BED_BLOCKS.0) {
-        clash.push(format!("dem.bed_blocks (set to {}, the preset's {})", values.int(DEM_BED_BLOCKS), p.bed_blocks));
-    }
-    if !clash.is_empty() {
-        return Err(format!(
-            "dem.fidelity = {} ({}) sets {}, which were set as well. Remedy: leave them unset, or set dem.fidelity = 1 (custom) \
-             and choose every knob yourself",
-            FIDELITIES.iter().find(|x| x.0 == p.name).map_or(0, |x| x.1),
-            p.name,
-            clash.join(", ")
-        ));
-    }
     let mut v = values.clone();
+    let mut own = Vec::new();
     for (h, x) in reals {
-        v.set_real(h, x);
+        if values.was_set(h.0) {
+            own.push(format!("{} = {} (the preset's {x})", VARIABLES[h.0].name, values.real(h)));
+        } else {
+            v.set_real(h, x);
+        }
     }
-    v.set_int(DEM_BED_BLOCKS, p.bed_blocks);
-    Ok((v, Some(p)))
+    if values.was_set(DEM_BED_BLOCKS.0) {
+        own.push(format!("dem.bed_blocks = {} (the preset's {})", values.int(DEM_BED_BLOCKS), p.bed_blocks));
+    } else {
+        v.set_int(DEM_BED_BLOCKS, p.bed_blocks);
+    }
+    Ok((v, Some((p, own))))
 }
 
 #[cfg(test)]
@@ -156,7 +149,8 @@ mod tests {
         for (item, value, desc) in FIDELITIES.iter().skip(1) {
             let v = with_fidelity(*value);
             let (e, p) = effective(&v).unwrap();
-            let p = p.unwrap();
+            let (p, own) = p.unwrap();
+            assert!(own.is_empty());
             assert_eq!(p.name, *item);
             assert_eq!(e.real(DEM_PARTICLE_RADIUS), p.particle_radius);
             assert_eq!(e.real(DEM_BED_LENGTH), p.bed_length);
@@ -180,16 +174,15 @@ mod tests {
     }
 
     #[test]
-    fn a_preset_refuses_a_knob_that_was_also_set() {
+    fn a_knob_set_as_well_wins_over_the_preset_and_is_named() {
         let mut v = with_fidelity(2);
-        v.set_real(DEM_BED_DEPTH, 0.3);
-        v.set_by_user[DEM_BED_DEPTH.0] = true;
-        let e = effective(&v).unwrap_err();
-        assert!(
-            e.contains("dem.fidelity = 2 (preview)") && e.contains("dem.bed_depth (set to 0.3, the preset's 0.15)"),
-            "{e}"
-        );
-        assert!(e.contains("Remedy"), "{e}");
+        v.set_real(DEM_DT_FRACTION, 0.4);
+        v.set_by_user[DEM_DT_FRACTION.0] = true;
+        let (e, p) = effective(&v).unwrap();
+        let (p, own) = p.unwrap();
+        assert_eq!(e.real(DEM_DT_FRACTION), 0.4);
+        assert_eq!(e.real(DEM_PARTICLE_RADIUS), p.particle_radius);
+        assert_eq!(own, vec!["dem.dt_fraction = 0.4 (the preset's 0.3)".to_string()]);
         // Knobs a preset does not own stay the user's.
         let mut v = with_fidelity(2);
         v.set_real(WHEEL_LOAD, 500.0);

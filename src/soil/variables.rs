@@ -230,7 +230,7 @@ variables! {
     DEM_BED_DEPTH: RealVar = par("dem.bed_depth", 48, 0.12, "Length", Some(0.01), None, "Soil depth (paper: 0.60 m)"),
     DEM_ACTIVE_ZONE: RealVar = par("dem.active_zone", 49, 2.5, "Dimensionless", POS, None, "Half-size (along x and y) of the active soil zone around the wheel, in wheel radii; 0 = the whole bed is active"),
     DEM_FIDELITY: EnumVar<Fidelity> = v("dem.fidelity", 71, VarType::Enumeration("Fidelity"), Causality::Parameter, Start::Integer(1), None, None, None,
-      "DEM fidelity preset: 1 custom (the dem.* knobs as set), 2 preview, 3 standard, 4 paper; a preset sets particle size, bed, active zone and step (README, Fidelity presets)"),
+      "DEM fidelity preset: 1 custom (the dem.* knobs as set), 2 preview, 3 standard, 4 paper; a preset sets particle size, bed, active zone and step, and a knob set as well wins (README, Fidelity presets)"),
     DEM_ACTIVE_DEPTH: RealVar = par("dem.active_depth", 70, 0.0, "Dimensionless", POS, None, "Depth of the active soil below the undisturbed surface, in wheel radii (deeper soil stays frozen, a rough rigid floor); 0 = the full depth is active"),
     DEM_BED_CACHE: StrVar = v("dem.bed_cache", 50, VarType::String, Causality::Parameter, Start::String(""), None, None, None,
       "Folder of the bed cache; empty = the FMU's resources or the system cache folder"),

@@ -127,3 +127,18 @@ def test_command_writes_csv_and_markdown(fmu_path, tmp_path):
     assert "| bekker_janosi | 3 | 1 | 2 | 0 |" in md and names[2] in md
     with pytest.raises(SystemExit):
         ex.main(["--soil", "clay"])
+
+
+def test_fidelity_preset_edges_run_at_the_preset_and_a_step_set_as_well_wins(fmu_path):
+    pts = {p["name"]: p for p in ex.fidelity_points(["preview"])}
+    assert all(p["params"]["dem.fidelity"] == 2 for p in pts.values())
+    out, msg, res = run(fmu_path, pts["preview base"])
+    assert out == "ok", msg
+    assert 0.5 < res["fz_mean_over_load"] < 2.0
+    # dem.dt_fraction set beside the preset is used: 1.0 (the Rayleigh step itself,
+    # against the preset's 0.3) goes unstable and is stopped by the guard, which it
+    # would not if the preset's 0.3 had won.
+    p = ex.Point("preview dt 1", 2, bed={"dem.fidelity": 2, "dem.threads": 1}, params={"dem.dt_fraction": 1.0})
+    out, msg, _ = run(fmu_path, p)
+    assert out == "error", msg
+    assert_clear(msg, "dem.dt_fraction")

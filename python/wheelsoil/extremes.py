@@ -204,6 +204,17 @@ def dem_points():
 FIDELITY = {"preview": (2, 30.0), "standard": (3, 400.0), "paper": (4, 1500.0)}
 
 
+#: dem.dt_fraction of each dem.fidelity value (1 = custom: the FMU's default).
+PRESET_DT = {1: 0.2, 2: 0.3, 3: 0.2, 4: 0.2}
+
+
+def _default_dt(p):
+    """The step fraction a DEM point runs at when it does not set one."""
+    if p["soil_model"] != 2:
+        return ""
+    return PRESET_DT[int(p["params"].get("dem.fidelity", 1))]
+
+
 def fidelity_points(levels=("preview", "standard")):
     """The edges at each fidelity preset: its base point, the corners of slip, side
     slip, load and rim speed, a step above the preset's (a knob set as well wins over
@@ -459,7 +470,7 @@ def _row(p, res):
     row = {"name": p["name"], "soil_model": p["soil_model"], "bed_m": bed, "drive_mode": p["drive_mode"],
            "vertical_mode": p["vertical_mode"], "slip": p["slip"] if p["drive_mode"] == 1 else "",
            "beta_deg": p["beta_deg"], "load_N": p["load"], "rim_speed": p["rim_speed"],
-           "dt_fraction": p["params"].get("dem.dt_fraction", 0.2 if p["soil_model"] == 2 else ""),
+           "dt_fraction": p["params"].get("dem.dt_fraction", _default_dt(p)),
            "z_schedule": json.dumps(p["z_schedule"]) if p["z_schedule"] else "",
            "stop_time": round(p["stop_time"], 6)}
     row.update({k: res.get(k, "") for k in COLUMNS if k not in row})

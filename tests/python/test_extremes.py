@@ -142,3 +142,14 @@ def test_fidelity_preset_edges_run_at_the_preset_and_a_step_set_as_well_wins(fmu
     out, msg, _ = run(fmu_path, p)
     assert out == "error", msg
     assert_clear(msg, "dem.dt_fraction")
+
+
+def test_preset_steps_of_the_table_match_the_fmus_presets(fmu_path):
+    from fmpy import read_model_description
+
+    md = read_model_description(str(fmu_path))
+    items = {int(i.value): i.description for t in md.typeDefinitions if t.name == "Fidelity" for i in t.items}
+    assert set(items) == set(ex.PRESET_DT)
+    for v, desc in items.items():
+        if v != 1:  # custom: the knobs as set
+            assert f"step {ex.PRESET_DT[v]:g} of Rayleigh" in desc, (v, desc)

@@ -39,9 +39,16 @@ pub unsafe fn do_step<M: Model>(c: Fmi2Component, t: f64, h: f64, no_prior: Fmi2
             }
         }
         let logger = &inst.logger;
-        let mut log = |cat: LogCategory, m: &str| logger.log(cat, m);
+        // A step the model completes with a warning returns fmi2Warning (FMI 2.0:
+        // the computation goes on, and the logger has said what is not right).
+        let mut warned = false;
+        let mut log = |cat: LogCategory, m: &str| {
+            warned |= cat == LogCategory::Warning;
+            logger.log(cat, m)
+        };
         let mut values = inst.values.clone();
-        match inst.model.do_step(&mut values, t, h, &mut log) {
+        let result = inst.model.do_step(&mut values, t, h, &mut log);
+        match result {
             Ok(()) => {
                 inst.values = values;
                 inst.time = t + h;
@@ -52,7 +59,11 @@ pub unsafe fn do_step<M: Model>(c: Fmi2Component, t: f64, h: f64, no_prior: Fmi2
                 if inst.logger.is_enabled(LogCategory::Debug) {
                     inst.log(LogCategory::Debug, &format!("fmi2DoStep: stepped from t = {t} by h = {h}"));
                 }
-                OK
+                if warned {
+                    WARNING
+                } else {
+                    OK
+                }
             }
             Err(e) => {
                 if e.fatal {

@@ -9,6 +9,7 @@
 //! heading has i = 0 whatever the side slip.
 
 pub mod bekker;
+pub mod coupling;
 pub mod dem;
 pub mod fidelity;
 pub mod variables;
@@ -178,6 +179,8 @@ enum Saved {
 pub struct WheelSoil {
     resources: Option<PathBuf>,
     active: Option<Active>,
+    /// The watch on the master's coupling in position mode.
+    coupling: coupling::CouplingWatch,
 }
 
 /// The Bekker parameters in the table, in [`BekkerRecord`] order.
@@ -296,13 +299,14 @@ impl Model for WheelSoil {
     }
 
     fn new(resources: Option<PathBuf>) -> Self {
-        WheelSoil { resources, active: None }
+        WheelSoil { resources, active: None, coupling: Default::default() }
     }
 
     fn initialize(&mut self, values: &mut Values, _start_time: f64, log: Log) -> Result<(), String> {
         let drive: Drive = values.enumeration(DRIVE_MODE)?;
         let position_mode = values.enumeration(VERTICAL_MODE)? == VerticalMode::Position;
         let filter = Filter { window: values.real(OUTPUT_FILTER_WINDOW), history: VecDeque::new() };
+        self.coupling = Default::default();
         if values.enumeration(SOIL_MODEL)? == SoilModel::Dem {
             let soil = dem::DemSoil::new(values, self.resources.as_deref(), log)?;
             let o = soil.initial_outputs();
@@ -341,7 +345,7 @@ impl Model for WheelSoil {
         Ok(())
     }
 
-    fn do_step(&mut self, values: &mut Values, t: f64, h: f64, _log: Log) -> Result<(), StepError> {
+    fn do_step(&mut self, values: &mut Values, t: f64, h: f64, log: Log) -> Result<(), StepError> {
         let wall = std::time::Instant::now();
         let active = self
             .active
@@ -355,6 +359,12 @@ impl Model for WheelSoil {
         // A subnormal h (a valid step) would make the ratio infinite.
         let wall_per_sim = (wall.elapsed().as_secs_f64() / h).min(f64::MAX);
         write_outputs(values, &o, &f, wall_per_sim);
+        // After the step, so that a refused step the master retries is not counted twice.
+        if values.enumeration(VERTICAL_MODE) == Ok(VerticalMode::Position) {
+            if let Some(m) = self.coupling.observe(values.real(Z), t, h) {
+                log(LogCategory::Warning, &format!("fmi2DoStep at t = {t}: {m}"));
+            }
+        }
         Ok(())
     }
 
@@ -363,11 +373,12 @@ impl Model for WheelSoil {
             Soil::Bekker(s) => Saved::Bekker(s.clone(), a.filter.clone()),
             Soil::Dem(d) => Saved::Dem(d.save(), a.filter.clone()),
         });
-        bincode::serialize(&saved).map_err(|e| e.to_string())
+        bincode::serialize(&(saved, self.coupling)).map_err(|e| e.to_string())
     }
 
     fn restore_state(&mut self, bytes: &[u8]) -> Result<(), String> {
-        let saved: Option<Saved> = bincode::deserialize(bytes).map_err(|e| format!("model state is corrupt: {e}"))?;
+        let (saved, coupling): (Option<Saved>, coupling::CouplingWatch) =
+            bincode::deserialize(bytes).map_err(|e| format!("model state is corrupt: {e}"))?;
         // A blob can decode and still hold what this model never makes (a
         // rewritten payload behind a valid checksum): check before use, so
         // the outputs after a restore stay finite.
@@ -384,6 +395,7 @@ impl Model for WheelSoil {
             }
         };
         self.active = active;
+        self.coupling = coupling;
         Ok(())
     }
 }

@@ -14,8 +14,10 @@ hold). Jacobi (--scheme jacobi) integrates with the Fz of the step before instea
 The run: the master holds the wheel at z0 for dem.settle_time (the FMU lowers it there), then
 releases it: the soil, relaxed under the held wheel, carries less than the load, and the wheel
 sinks to its equilibrium while v_travel and omega ramp up and the wheel rolls at 21.6 % slip.
-Stable: the FMU never failed, Fz and z stayed finite, and over the last rolling window the wheel
-height oscillates by less than STABLE_PP and the mean Fz is within 30 % of the load.
+Stable: the FMU never failed, Fz and z stayed finite, and over the last rolling window the fast
+part of the wheel height (z less its centred 0.1 s moving mean, so that the slow sinkage under
+slip does not count) swings by less than STABLE_PP and the mean Fz is within 30 % of the load.
+This verdict is the master's own; the FMU's warnings are reported beside it, not used.
 
 For each fidelity and each step of the ladder the script runs without and with the FMU's force
 filter (output.filter_window = two communication steps), prints a table with the largest stable
@@ -28,6 +30,7 @@ import ctypes
 import json
 import math
 import os
+import re
 import pathlib
 import shutil
 import sys
@@ -53,7 +56,8 @@ F_SUSP = 1.5             # body bounce frequency on the suspension [Hz]
 ZETA = 0.3               # suspension damping ratio
 V_C, SLIP = 0.3, 0.216   # rim speed [m/s], slip ratio
 Z0 = R - 0.040           # where the master holds the wheel during settle: 40 mm deep [m]
-STABLE_PP = 0.010        # largest peak-to-peak of z over the last window of a stable run [m]
+STABLE_PP = 0.005        # largest peak-to-peak of z's fast part over the last window of a stable run [m]
+FAST = 0.1               # z's fast part: z less its centred moving mean over this [s]
 DIVERGED = 0.10          # |z - Z0| beyond this ends a run as diverged [m]
 LADDER = (0.001, 0.002, 0.005, 0.01, 0.02, 0.05)  # communication steps [s]
 
@@ -106,7 +110,7 @@ def run(fmu, h, params=None, settle=0.3, ramp=0.2, roll=0.3, window=0.15, filter
     records = []
     slave = FMU2Slave(guid=md.guid, unzipDirectory=d,
                       modelIdentifier=md.coSimulation.modelIdentifier, instanceName="quarter_car")
-    slave.instantiate(callbacks=_callbacks(records), loggingOn=False)
+    slave.instantiate(callbacks=_callbacks(records), loggingOn=True)
     slave.setupExperiment(startTime=0.0)
     slave.enterInitializationMode()
     p = {"soil_model": 2, "drive_mode": 1, "vertical_mode": 2, "dem.settle_time": settle,
@@ -175,7 +179,7 @@ def run(fmu, h, params=None, settle=0.3, ramp=0.2, roll=0.3, window=0.15, filter
         shutil.rmtree(d, ignore_errors=True)
     t, z, f = np.array(ts), np.array(zus), np.array(fzs)
     last = t > t_end - window
-    pp = float(np.ptp(z[last])) if last.sum() >= 2 and verdict is None else float("nan")
+    pp = fast_pp(t, z, t_end - window) if verdict is None else float("nan")
     fmean = float(np.mean(f[last])) if last.sum() >= 1 and verdict is None else float("nan")
     if verdict is None:
         verdict = "stable" if pp < STABLE_PP and abs(fmean - LOAD) < 0.3 * LOAD else "oscillating"
@@ -190,14 +194,23 @@ def run(fmu, h, params=None, settle=0.3, ramp=0.2, roll=0.3, window=0.15, filter
             "t": t, "z": z, "fz": f, "zs": np.array(zss)}
 
 
+def fast_pp(t, z, t_from):
+    """Peak-to-peak from t_from on of z less its centred moving mean over FAST (where the mean's
+    window lies inside the run): an oscillation of the wheel, without the slow sinkage."""
+    if len(t) < 2:
+        return float("nan")
+    n = max(1, int(round(FAST / (t[1] - t[0])))) | 1
+    mean = np.convolve(z, np.ones(n) / n, mode="same")
+    i = np.arange(len(z))
+    ok = (i >= n // 2) & (i < len(z) - n // 2) & (t > t_from - FAST / 2)
+    return float(np.ptp((z - mean)[ok])) if ok.sum() >= 2 else float("nan")
+
+
 def _first_warning_time(warnings):
     for w in warnings:
-        i = w.find("t = ")
-        if i >= 0:
-            try:
-                return float(w[i + 4:].split()[0])
-            except ValueError:
-                pass
+        m = re.search(r"up to t = ([0-9.eE+-]+) s", w)
+        if m:
+            return float(m.group(1))
     return None
 
 

@@ -187,11 +187,20 @@ def run(fmu, h, params=None, settle=0.3, ramp=0.2, roll=0.3, window=0.15, filter
     return {"h": h, "filter_window": filter_window, "scheme": scheme, "predict": predict, "m_u": m_u,
             "verdict": verdict,
             "stable": verdict == "stable", "z_pp_mm": 1e3 * pp, "fz_mean": fmean,
-            "fz_sem": float(np.std(f[last]) / math.sqrt(max(1, last.sum()))) if verdict == "stable" else float("nan"),
+            "fz_sem": block_sem(f[last]) if verdict == "stable" else float("nan"),
             "z_end": float(z[-1]) if len(z) else float("nan"),
             "warnings": warnings, "warned_status": any(s == 1 for s in status),
             "first_warning_t": _first_warning_time(warnings), "error": error, "wall_s": wall,
             "t": t, "z": z, "fz": f, "zs": np.array(zss)}
+
+
+def block_sem(x, blocks=5):
+    """Standard error of the mean of x from the means of `blocks` consecutive blocks (single steps'
+    forces are correlated, so their own spread would understate it)."""
+    if len(x) < blocks:
+        return float("nan")
+    m = [b.mean() for b in np.array_split(np.asarray(x), blocks)]
+    return float(np.std(m, ddof=1) / math.sqrt(blocks))
 
 
 def fast_pp(t, z, t_from):

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """A quarter-car on DEM sand through the FMU: how long a communication step the coupling takes.
 
-    .venv/bin/python examples/quarter_car.py
+    .venv/bin/python examples/quarter_car.py                   # custom and preview, 1-2 minutes
+    .venv/bin/python examples/quarter_car.py --fidelities 3    # standard, about 10x costlier
 
 The master is plain Python/NumPy: a body (sprung mass m_s) on a suspension spring k and damper c
 over the wheel (unsprung mass m_u); (m_s + m_u) g = wheel.load, so the soil carries the same load
@@ -59,7 +60,7 @@ Z0 = R - 0.040           # where the master holds the wheel during settle: 40 mm
 STABLE_PP = 0.005        # largest peak-to-peak of z's fast part over the last window of a stable run [m]
 FAST = 0.1               # z's fast part: z less its centred moving mean over this [s]
 DIVERGED = 0.10          # |z - Z0| beyond this ends a run as diverged [m]
-LADDER = (0.001, 0.002, 0.005, 0.01, 0.02, 0.05)  # communication steps [s]
+LADDER = (0.001, 0.002, 0.003, 0.005, 0.007, 0.01, 0.02, 0.05)  # communication steps [s]
 
 #: Logger callbacks, kept alive for the life of the process (fmpy's own proxy keeps one global).
 _KEEP = []

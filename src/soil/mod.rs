@@ -362,7 +362,7 @@ impl Model for WheelSoil {
         // After the step, so that a refused step the master retries is not counted twice.
         if values.enumeration(VERTICAL_MODE) == Ok(VerticalMode::Position) {
             if let Some(m) = self.coupling.observe(values.real(Z), t, h) {
-                log(LogCategory::Warning, &format!("fmi2DoStep at t = {t}: {m}"));
+                log(LogCategory::Warning, &format!("fmi2DoStep: {m}"));
             }
         }
         Ok(())

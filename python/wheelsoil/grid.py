@@ -7,7 +7,8 @@ A *point* is one FMU run: the named axes ``material``, ``side_slip_deg``, ``slip
 ``[grid.params]`` (a value, or a list of values: another axis). The *protocol* is how
 each point is run: ``stop_time``, ``average_window`` (the means and standard errors are
 over the last ``average_window`` seconds), ``step`` (communication step), ``rim_speed``
-(omega * r), ``stress_profiles`` / ``stress_interval`` (DEM stress CSVs) and
+(omega * r), ``stress_profiles`` / ``stress_interval`` (DEM stress CSVs),
+``velocity_fields`` / ``velocity_interval`` (DEM velocity-field CSVs) and
 ``dem_threads``. A file may hold several grids as ``[[grid]]`` tables (each with its
 own ``[grid.params]``): the sweep runs the union of their points under one protocol.
 
@@ -74,6 +75,8 @@ DEFAULT_PROTOCOL = {
     "rim_speed": 0.0976,
     "stress_profiles": False,
     "stress_interval": 0.1,
+    "velocity_fields": False,
+    "velocity_interval": 0.1,
     "dem_threads": 1,
 }
 
@@ -163,7 +166,8 @@ def merge_grids(file_cfg=None, grid=None, params=None, protocol=None, output=Non
 
 
 def _check_protocol(pr):
-    for k in ("stop_time", "average_window", "step", "rim_speed", "stress_interval"):
+    for k in ("stop_time", "average_window", "step", "rim_speed", "stress_interval",
+              "velocity_interval"):
         v = pr[k]
         if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v <= 0:
             raise SweepConfigError(f"protocol {k} = {v!r} must be a finite number > 0")

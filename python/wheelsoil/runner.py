@@ -141,7 +141,7 @@ def _log_text(limit=4):
     return " | ".join(" ".join(m.split()) for m in msgs)
 
 
-def run_point(fmu_path, point, protocol, stress_csv=None):
+def run_point(fmu_path, point, protocol, stress_csv=None, velocity_csv=None):
     """Run one point; returns {output_mean, output_sem, n_samples, wall_s, wall_per_sim,
     worker, error}. Never raises for a failure of the FMU: the row's ``error`` says what
     failed (the call, the time, the FMU's logged message)."""
@@ -180,6 +180,9 @@ def run_point(fmu_path, point, protocol, stress_csv=None):
         if dem and stress_csv:
             params["dem.stress_csv"] = stress_csv
             params["dem.stress_interval"] = float(protocol["stress_interval"])
+        if dem and velocity_csv:
+            params["dem.velocity_csv"] = velocity_csv
+            params["dem.velocity_interval"] = float(protocol["velocity_interval"])
         radius = float(params.get("wheel.diameter", _start(mv["wheel.diameter"]))) / 2.0
         v, omega, beta = kinematics(point, protocol, radius)
         params.update({"v_travel": v, "omega": omega, "slip_angle": beta})

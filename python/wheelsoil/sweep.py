@@ -57,7 +57,7 @@ def _sha256(path):
 
 
 PROTOCOL_COLUMNS = ["stop_time", "average_window", "step", "rim_speed"]
-META_COLUMNS = ["n_samples", "wall_s", "wall_per_sim", "stress_csv", "git_commit", "fmu_guid",
+META_COLUMNS = ["n_samples", "wall_s", "wall_per_sim", "stress_csv", "velocity_csv", "git_commit", "fmu_guid",
                 "fmu_sha256", "finished_utc", "worker", "error"]
 
 
@@ -121,6 +121,9 @@ def parser():
     r.add_argument("--stress", action="store_true", default=None,
                    help="DEM points write a stress-profile CSV beside the table")
     r.add_argument("--stress-interval", type=float)
+    r.add_argument("--velocity", action="store_true", default=None,
+                   help="DEM points write a velocity-field CSV (dem.velocity_csv) beside the table")
+    r.add_argument("--velocity-interval", type=float)
     r.add_argument("--dem-threads", type=int, help="dem.threads of each DEM run (default 1)")
     o = p.add_argument_group("run")
     o.add_argument("--table", help="results CSV (default out/sweep.csv)")
@@ -180,7 +183,8 @@ def run_sweep(args):
     }
     prot_flags = {"stop_time": args.stop_time, "average_window": args.window, "step": args.step,
                   "rim_speed": args.rim_speed, "stress_profiles": args.stress,
-                  "stress_interval": args.stress_interval, "dem_threads": args.dem_threads}
+                  "stress_interval": args.stress_interval, "velocity_fields": args.velocity,
+                  "velocity_interval": args.velocity_interval, "dem_threads": args.dem_threads}
     grids, protocol, output = G.merge_grids(cfg, grid_flags, _param_flag(args.param),
                                             prot_flags, {"table": args.table})
     fmu = args.fmu or output.get("fmu") or default_fmu()
@@ -212,11 +216,14 @@ def run_sweep(args):
     if not todo:
         return 0
 
-    stress_dir = None
+    stem = os.path.splitext(os.path.basename(table_path))[0]
+    stress_dir = velocity_dir = None
     if protocol["stress_profiles"]:
-        stem = os.path.splitext(os.path.basename(table_path))[0]
         stress_dir = os.path.join(os.path.dirname(os.path.abspath(table_path)), f"{stem}_stress")
         os.makedirs(stress_dir, exist_ok=True)
+    if protocol.get("velocity_fields"):
+        velocity_dir = os.path.join(os.path.dirname(os.path.abspath(table_path)), f"{stem}_velocity")
+        os.makedirs(velocity_dir, exist_ok=True)
     meta = {"git_commit": _git_id(), "fmu_guid": md.guid, "fmu_sha256": _sha256(fmu)}
     prot_cols = {k: protocol[k] for k in PROTOCOL_COLUMNS}
 
@@ -237,16 +244,20 @@ def run_sweep(args):
         from .runner import run_point
 
         for p in todo:
-            stress = None
+            stress = velocity = None
             if stress_dir and p.values["soil_model"] == "dem":
                 stress = os.path.join(stress_dir, f"{p.id}.csv")
                 if os.path.exists(stress):
                     os.remove(stress)  # a run cut off earlier left a partial profile
-            f = client.submit(run_point, fmu, p.values, protocol, stress,
+            if velocity_dir and p.values["soil_model"] == "dem":
+                velocity = os.path.join(velocity_dir, f"{p.id}.csv")
+                if os.path.exists(velocity):
+                    os.remove(velocity)  # likewise a partial field
+            f = client.submit(run_point, fmu, p.values, protocol, stress, velocity,
                               key=f"wheelsoil-point-{p.id}", pure=False)
-            futures[f] = (p, stress)
+            futures[f] = (p, stress, velocity)
         for f in as_completed(list(futures)):
-            p, stress = futures[f]
+            p, stress, velocity = futures[f]
             try:
                 res = f.result()
             except Exception as e:  # the worker died (KilledWorker) or the task raised
@@ -254,6 +265,8 @@ def run_sweep(args):
             row = {"point_id": p.id, **p.values, **prot_cols, **res, **meta}
             if stress and os.path.exists(stress):
                 row["stress_csv"] = os.path.relpath(stress, os.path.dirname(os.path.abspath(table_path)))
+            if velocity and os.path.exists(velocity):
+                row["velocity_csv"] = os.path.relpath(velocity, os.path.dirname(os.path.abspath(table_path)))
             row["finished_utc"] = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
             table.append(row)
             progress.update(row)

@@ -7,6 +7,7 @@ pub mod kinematics;
 pub mod mesh;
 pub mod run;
 pub mod stress;
+pub mod velocity;
 pub mod wheel;
 pub mod wheel_body;
 

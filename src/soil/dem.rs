@@ -1,8 +1,9 @@
 //! The DEM soil behind the FMU: parameters to a bed and a wheel scene (checked
 //! with the FMU's names first), the scene's outputs in the FMU's shape,
-//! stress-profile CSV output.
+//! stress-profile and velocity-field CSV output.
 
 use super::variables::*;
+use super::velocity_csv::VelocityOut;
 use super::StepOutputs;
 use crate::bed::{self, BedSpec, TemplateSpec};
 use crate::dem::Material;
@@ -28,6 +29,7 @@ struct StressOut {
 pub struct DemSoil {
     scene: WheelScene,
     stress: Option<StressOut>,
+    velocity: Option<VelocityOut>,
 }
 
 /// Everything of [`DemSoil`] as bytes.
@@ -35,6 +37,7 @@ pub struct DemSoil {
 struct Saved {
     scene: Vec<u8>,
     stress: Option<StressOut>,
+    velocity: Option<VelocityOut>,
 }
 
 /// The bed spec the parameters ask for.
@@ -397,6 +400,7 @@ fn check(
             }
         }
     }
+    super::velocity_csv::check(values)?;
     Ok(Checked { spec, material, x0, y0, threads, particles })
 }
 
@@ -480,7 +484,8 @@ impl DemSoil {
                 header_written: false,
             }),
         };
-        Ok(DemSoil { scene, stress })
+        let velocity = VelocityOut::new(values)?;
+        Ok(DemSoil { scene, stress, velocity })
     }
 
     /// Outputs at the start (before any step): all zero, the wheel above the bed.
@@ -498,6 +503,7 @@ impl DemSoil {
         };
         let o = self.scene.advance(h, &inp).map_err(|e| StepError { message: e.message, fatal: e.fatal })?;
         self.write_stress(values, t, h)?;
+        self.write_velocity(t + h)?;
         Ok(StepOutputs { beta: inp.beta, ..outputs_of(&o) })
     }
 
@@ -524,6 +530,7 @@ impl DemSoil {
         };
         let o = self.scene.advance_placed(h, &p).map_err(|e| StepError { message: e.message, fatal: e.fatal })?;
         self.write_stress(values, t, h)?;
+        self.write_velocity(t + h)?;
         let mut out = outputs_of(&o);
         // Drawbar pull and side force in the slip interface's ground frame,
         // whose x is the travel direction (reversed when reversing).
@@ -567,15 +574,23 @@ impl DemSoil {
         Ok(())
     }
 
+    /// The velocity field sampled, and to the CSV file when one is due.
+    fn write_velocity(&mut self, t_end: f64) -> Result<(), StepError> {
+        match &mut self.velocity {
+            Some(v) => v.step(&self.scene, t_end),
+            None => Ok(()),
+        }
+    }
+
     /// The whole state.
     pub fn save(&self) -> Vec<u8> {
-        bincode::serialize(&Saved { scene: self.scene.save(), stress: self.stress.clone() }).expect("serialises")
+        bincode::serialize(&Saved { scene: self.scene.save(), stress: self.stress.clone(), velocity: self.velocity.clone() }).expect("serialises")
     }
 
     /// From [`DemSoil::save`].
     pub fn from_bytes(b: &[u8]) -> Result<DemSoil, String> {
         let s: Saved = bincode::deserialize(b).map_err(|e| format!("DEM state is corrupt: {e}"))?;
-        Ok(DemSoil { scene: WheelScene::from_bytes(&s.scene)?, stress: s.stress })
+        Ok(DemSoil { scene: WheelScene::from_bytes(&s.scene)?, stress: s.stress, velocity: s.velocity })
     }
 }
 

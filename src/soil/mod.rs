@@ -12,6 +12,7 @@ pub mod bekker;
 pub mod dem;
 pub mod fidelity;
 pub mod variables;
+pub mod velocity_csv;
 pub mod wheel_state;
 
 use crate::fmi2::model::{Log, LogCategory, Model, ModelInfo, RealVar, StepError, Values};

@@ -82,7 +82,9 @@ impl VelocityGrid {
     /// x over [−1.5 r, 1.5 r], z from the centre down to 1.5 r below the
     /// lowest rim point (2.5 r below the centre), rounded up to whole bins.
     pub fn shape(r: f64, bin: f64) -> (usize, usize) {
-        ((3.0 * r / bin).ceil().max(1.0) as usize, (2.5 * r / bin).ceil().max(1.0) as usize)
+        // Less a rounding error, so 3 r / bin = 6.000000000000001 makes 6 bins.
+        let n = |span: f64| (span / bin * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+        (n(3.0 * r), n(2.5 * r))
     }
 
     /// An empty grid for a wheel of radius `r` and width `width`.

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{243e5804-f0b8-d5a1-4173-6ac3216b943e}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{6b65519c-a303-c5bb-75f7-951160ad4788}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WheelSoil" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -235,6 +235,15 @@
     <ScalarVariable name="dem.stress_interval" valueReference="52" description="Interval of stress-profile output" causality="parameter" variability="fixed">
       <Real declaredType="Time" min="1e-6" start="0.5"/>
     </ScalarVariable>
+    <ScalarVariable name="dem.velocity_csv" valueReference="90" description="CSV file for the particle velocity field at and under the rim (paper figures 7 and 9): bins in the wheel&apos;s mid-plane, wheel-centred, velocities in the ground frame; empty = none" causality="parameter" variability="fixed">
+      <String start=""/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.velocity_interval" valueReference="91" description="Interval of velocity-field output (each record averages the samples, one per communication step, since the last)" causality="parameter" variability="fixed">
+      <Real declaredType="Time" min="1e-6" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.velocity_bin" valueReference="92" description="Edge of the square bins of the velocity field in the wheel&apos;s mid-plane; 0 = one sphere diameter (2 dem.particle_radius)" causality="parameter" variability="fixed">
+      <Real declaredType="Length" min="0.0" start="0.0"/>
+    </ScalarVariable>
     <ScalarVariable name="dem.settle_time" valueReference="53" description="Time the wheel settles under its load before the velocities ramp up" causality="parameter" variability="fixed">
       <Real declaredType="Time" min="0.0" start="0.5"/>
     </ScalarVariable>
@@ -394,9 +403,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="60"/>
-      <Unknown index="61"/>
-      <Unknown index="62"/>
       <Unknown index="63"/>
       <Unknown index="64"/>
       <Unknown index="65"/>
@@ -423,11 +429,11 @@
       <Unknown index="86"/>
       <Unknown index="87"/>
       <Unknown index="88"/>
+      <Unknown index="89"/>
+      <Unknown index="90"/>
+      <Unknown index="91"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="60"/>
-      <Unknown index="61"/>
-      <Unknown index="62"/>
       <Unknown index="63"/>
       <Unknown index="64"/>
       <Unknown index="65"/>
@@ -454,6 +460,9 @@
       <Unknown index="86"/>
       <Unknown index="87"/>
       <Unknown index="88"/>
+      <Unknown index="89"/>
+      <Unknown index="90"/>
+      <Unknown index="91"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

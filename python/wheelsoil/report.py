@@ -15,6 +15,8 @@ Writes into ``--out``:
 * ``fig8_stress_angles.png``: peak normal stress, entry, exit and peak angles against
   slip (from the tilted-sine fit; without the fits, from the profile and the FMU's
   entry/exit angle outputs);
+* ``fig7_velocities.png`` and ``fig9_velocities.png``: the particle velocities at and
+  under the rim of every point with a velocity CSV (``wheelsoil.velocity``);
 * ``bekker_fit.json`` (``{material: {bekker.* : value}}``, with ``bekker.source = 2``)
   and ``bekker_fit_<material>.json`` (flat: loads straight into the FMU as start
   values) when the table has enough points of the fitted soil model;
@@ -54,7 +56,7 @@ WHEEL_LOAD = 980.33
 FIGURE_AXES = {"material", "side_slip_deg", "slip", "seed", "drive_mode"}
 #: Columns that are results or bookkeeping, never setup.
 NOT_SETUP_SUFFIX = ("_mean", "_sem")
-META = {"point_id", "n_samples", "wall_s", "wall_per_sim", "stress_csv", "git_commit",
+META = {"point_id", "n_samples", "wall_s", "wall_per_sim", "stress_csv", "velocity_csv", "git_commit",
         "fmu_guid", "fmu_sha256", "finished_utc", "worker", "error"}
 
 #: Most stress profiles figure 6 shows.
@@ -228,17 +230,20 @@ def _case_label(r):
     return f"{r['material']} {_f(r['side_slip_deg']):g}° {dm} (slip {100 * _f(r.get('slip_ratio_mean')):.1f} %)"
 
 
-def _stress_rows(rows, table_dir, select=None):
+def _stress_rows(rows, table_dir, select=None, column="stress_csv", load=None):
     """(row, averaged profile) of the rows with a stress CSV, filtered by ``select``
     ({"materials": [...], "side_slips_deg": [...], "slips": [...]}: the slips filter
-    prescribed-slip rows only; a missing or empty entry keeps all)."""
+    prescribed-slip rows only; a missing or empty entry keeps all). With ``column``
+    ``"velocity_csv"`` and ``load`` :func:`wheelsoil.velocity.average_field`: the rows
+    with a velocity CSV and their averaged fields."""
+    load = load or average_profile
     select = select or {}
     mats = {str(m) for m in select.get("materials") or []}
     betas = [float(b) for b in select.get("side_slips_deg") or []]
     slips = [float(x) for x in select.get("slips") or []]
     out = []
     for r in rows:
-        rel = r.get("stress_csv")
+        rel = r.get(column)
         if not rel:
             continue
         p = os.path.join(table_dir, str(rel))
@@ -251,7 +256,7 @@ def _stress_rows(rows, table_dir, select=None):
         if slips and r.get("drive_mode") == "prescribed":
             if not any(abs(_f(r["slip"]) - s) < 1e-6 for s in slips):
                 continue
-        prof = average_profile(p, _f(r["stop_time"]) - _f(r["average_window"]))
+        prof = load(p, _f(r["stop_time"]) - _f(r["average_window"]))
         if prof is None:
             continue
         out.append((r, prof))
@@ -470,6 +475,8 @@ def build_report(table, outdir, stress=None, fit_soil_model="dem", fit_seed=0,
                           f"| {f['peak_direct'][1] / 1e3:.1f} | – ({why}) | {fmu_angles} |")
         md.append("")
 
+    md += _velocity_section(plt, ok, table_dir, stress, outdir)
+
     from .fidelity import section as fidelity_section
 
     md += fidelity_section(plt, ok, outdir)
@@ -488,6 +495,38 @@ def build_report(table, outdir, stress=None, fit_soil_model="dem", fit_seed=0,
     with open(path, "w") as f:
         f.write("\n".join(md))
     return path
+
+
+def _velocity_section(plt, ok, table_dir, select, outdir):
+    """Figures 7 and 9 from the rows with a velocity CSV (the stress selection applies)."""
+    from . import velocity as V
+
+    vrows = _stress_rows(ok, table_dir, select, "velocity_csv", V.average_field)[:MAX_PROFILES]
+    if not vrows:
+        return []
+
+    def radius(r):
+        d = _f(r.get("wheel.diameter"))
+        return d / 2.0 if math.isfinite(d) and d > 0 else WHEEL_RADIUS
+
+    def stress(r):
+        rel = r.get("stress_csv")
+        p = os.path.join(table_dir, str(rel)) if rel else ""
+        prof = average_profile(p, _f(r["stop_time"]) - _f(r["average_window"])) if os.path.isfile(p) else None
+        return prof[:3] if prof else None
+
+    rows = V.velocity_figures(plt, vrows, outdir, radius, _case_label, stress)
+    md = ["## Particle velocities (figures 7 and 9)", "", "![figure 7](fig7_velocities.png)", "",
+          "![figure 9](fig9_velocities.png)", "",
+          "Particle-centre velocities in the wheel's mid-plane slab (|y| < width/2), binned on the "
+          "wheel-centred grid of `dem.velocity_csv` (x along the heading, z up) and averaged over the "
+          "records of the averaging window, weighted by samples; figure 9 in the ground frame, "
+          "figure 7 relative to the rim surface at the bins next to the rim.", "",
+          "| case | records | particle samples | mean speed next to the rim [mm/s] | wheel v_x [mm/s] "
+          "| rim speed ω r [mm/s] |", "| --- | --- | --- | --- | --- | --- |"]
+    for label, nrec, vmag, wvx, rim, n in rows:
+        md.append(f"| {label} | {nrec} | {n} | {1e3 * vmag:.1f} | {1e3 * wvx:.1f} | {1e3 * rim:.1f} |")
+    return md + [""]
 
 
 def _table4_section(ok, outdir, fits, fit, soil_model, seed, min_points):

@@ -1,0 +1,112 @@
+"""The DEM velocity-field CSV (``dem.velocity_csv``, figures 7 and 9) through the FMU
+(fmpy): a short run on a tiny bed writes the header and rows, the velocities are finite,
+the soil at the rim of a driven wheel moves while the soil at the bed's floor stays near
+rest, a state rollback writes the same records again, and bad settings are refused
+before any factory work."""
+
+import math
+
+import numpy as np
+
+from conftest import Slave
+from test_first_use import refused_at_init
+from wheelsoil import velocity as V
+
+R = 0.5349 / 2
+VC = 0.3
+OMEGA = VC / R
+H = 0.02
+HEADER = ["time_s", "x_m", "z_m", "vx_mps", "vy_mps", "vz_mps", "samples", "instants",
+          "wheel_vx_mps", "wheel_vz_mps", "wheel_omega_radps"]
+DEPTH = 0.09  # the shallowest bed of 15 mm two-sphere clumps (2 particle lengths, 0.081 m)
+
+
+def tiny(unzipdir, md, cache, csv, name="v", **extra):
+    p = {"soil_model": 2, "dem.bed_cache": cache, "dem.bed_length": 0.8, "dem.bed_depth": DEPTH,
+         "dem.settle_time": 0.3, "dem.ramp_time": 0.2, "dem.velocity_csv": str(csv),
+         "dem.velocity_interval": 0.25}
+    p.update(extra)
+    s = Slave(unzipdir, md, name=name)
+    s.init(params=p)
+    s.set(v_travel=VC * 0.8, omega=OMEGA)
+    return s
+
+
+def rows_of(path):
+    lines = path.read_text().splitlines()
+    return lines[0].split(","), np.array([[float(x) for x in ln.split(",")] for ln in lines[1:]])
+
+
+def test_velocity_csv_holds_a_moving_rim_and_soil_at_rest_below(unzipdir, md, tmp_path):
+    csv = tmp_path / "v.csv"
+    s = tiny(unzipdir, md, str(tmp_path / "beds"), csv)
+    for _ in range(int(round(1.0 / H))):
+        s.step(H)
+    s.free()
+    head, d = rows_of(csv)
+    assert head == HEADER
+    assert np.isfinite(d).all()
+    times = np.unique(d[:, 0])
+    # a record at the end of the first step at or past each 0.25 s
+    assert np.allclose(times, [0.26, 0.5, 0.76, 1.0]), times
+    # one sample per communication step of 0.02 s
+    inst = [d[d[:, 0] == t, 7][0] for t in times]
+    assert inst == [13, 12, 13, 12], inst
+    assert (d[:, 6] >= 1).all()
+    # the bins lie on the grid: x within 1.5 r (plus a bin), z below the centre
+    assert (np.abs(d[:, 1]) < 1.5 * R + 0.03).all() and (d[:, 2] < 0).all()
+    last = d[d[:, 0] == 1.0]
+    # the wheel's own columns: v_travel and omega of the inputs after the ramp
+    assert math.isclose(last[0, 8], 0.8 * VC, rel_tol=1e-6) and math.isclose(last[0, 10], OMEGA, rel_tol=1e-6)
+    fd = V.average_field(str(csv), 0.8)
+    assert fd["records"] == 1 and abs(fd["bin"] - 0.03) < 1e-9
+    th, slip, nv, n = V.rim_profile(fd, R)
+    assert th.size >= 3, "no bins next to the rim"
+    rho = np.hypot(fd["x"], fd["z"])
+    speed = np.hypot(fd["vx"], fd["vz"])
+    ring = (rho <= R + fd["bin"]) & (np.abs(fd["x"]) < 0.6 * R)
+    ring_speed = np.average(speed[ring], weights=fd["samples"][ring])
+    # the floor: the lowest bin row with samples, the bed's bottom layer on the wall
+    floor = fd["z"] <= fd["z"].min() + 1e-9
+    floor_speed = np.average(speed[floor], weights=fd["samples"][floor])
+    # the rim's surface moves at 20 % slip 0.06 m/s backward at the bottom and VC along
+    # the rim; the soil at the rim follows a good part of it
+    assert ring_speed > 0.01, (ring_speed, floor_speed)
+    assert floor_speed < 0.3 * ring_speed, (ring_speed, floor_speed)
+    ring_vx = np.average(fd["vx"][ring], weights=fd["samples"][ring])
+    assert abs(ring_vx) > 0.002, ring_vx
+
+
+def test_velocity_records_repeat_bitwise_after_a_state_rollback(unzipdir, md, tmp_path):
+    csv = tmp_path / "v.csv"
+    s = tiny(unzipdir, md, str(tmp_path / "beds"), csv, name="rb")
+    for _ in range(30):  # to 0.6 s, between records: the state holds part-filled sums
+        s.step(H)
+    st = s.fmu.getFMUstate()
+    blob = s.fmu.serializeFMUstate(st)
+    t = s.time
+    n0 = len(csv.read_text().splitlines())
+    for _ in range(10):  # to 0.8 s: the record at 0.76 s
+        s.step(H)
+    first = csv.read_text().splitlines()[n0:]
+    assert first and all(ln.startswith("0.760000,") for ln in first)
+    st2 = s.fmu.deSerializeFMUstate(blob)
+    s.fmu.setFMUstate(st2)
+    s.time = t
+    for _ in range(10):
+        s.step(H)
+    again = csv.read_text().splitlines()[n0 + len(first):]
+    assert again == first
+    s.fmu.freeFMUstate(st)
+    s.fmu.freeFMUstate(st2)
+    s.free()
+
+
+def test_unwritable_velocity_csv_and_a_too_fine_bin_are_refused_before_the_run(unzipdir, md, tmp_path):
+    refused_at_init(unzipdir, md, {"soil_model": 2, "dem.velocity_csv": "/proc/nope/v.csv"},
+                    contains=['dem.velocity_csv = "/proc/nope/v.csv"', "Remedy"])
+    text, took = refused_at_init(unzipdir, md, {"soil_model": 2, "dem.velocity_csv": str(tmp_path / "v.csv"),
+                                                "dem.velocity_bin": 1e-5},
+                                 contains=["dem.velocity_bin = 0.00001", "Remedy"])
+    assert "making the bed" not in text
+    assert math.isfinite(took)

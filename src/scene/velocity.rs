@@ -216,11 +216,11 @@ mod tests {
             (at(-0.29, 0.0, -0.01), vel(-1.0, 0.0, 4.0)),
         ];
         let outside = vec![
-            (at(0.05, 0.06, -0.25), vel(100.0, 0.0, 0.0)),  // beyond the slab |y| < 0.05
+            (at(0.05, 0.06, -0.25), vel(100.0, 0.0, 0.0)), // beyond the slab |y| < 0.05
             (at(0.05, -0.05, -0.25), vel(100.0, 0.0, 0.0)), // on its edge
-            (at(0.31, 0.0, -0.25), vel(100.0, 0.0, 0.0)),   // ahead of the grid
-            (at(0.0, 0.0, 0.01), vel(100.0, 0.0, 0.0)),     // above the centre
-            (at(0.0, 0.0, -0.51), vel(100.0, 0.0, 0.0)),    // below the grid
+            (at(0.31, 0.0, -0.25), vel(100.0, 0.0, 0.0)),  // ahead of the grid
+            (at(0.0, 0.0, 0.01), vel(100.0, 0.0, 0.0)),    // above the centre
+            (at(0.0, 0.0, -0.51), vel(100.0, 0.0, 0.0)),   // below the grid
             (Vector3::new(f64::NAN, 0.0, 0.0), vel(100.0, 0.0, 0.0)),
         ];
         let all: Vec<_> = inside.iter().chain(&outside).copied().collect();

@@ -584,7 +584,12 @@ impl DemSoil {
 
     /// The whole state.
     pub fn save(&self) -> Vec<u8> {
-        bincode::serialize(&Saved { scene: self.scene.save(), stress: self.stress.clone(), velocity: self.velocity.clone() }).expect("serialises")
+        bincode::serialize(&Saved {
+            scene: self.scene.save(),
+            stress: self.stress.clone(),
+            velocity: self.velocity.clone(),
+        })
+        .expect("serialises")
     }
 
     /// From [`DemSoil::save`].

@@ -86,7 +86,8 @@ impl VelocityOut {
         let g = self.grid.take();
         let w = g.wheel_mean();
         let res = (|| -> std::io::Result<()> {
-            let mut f = std::io::BufWriter::new(std::fs::OpenOptions::new().create(true).append(true).open(&self.path)?);
+            let mut f =
+                std::io::BufWriter::new(std::fs::OpenOptions::new().create(true).append(true).open(&self.path)?);
             if !self.header_written {
                 writeln!(f, "{HEADER}")?;
             }

@@ -113,25 +113,27 @@ def velocity_figures(plt, vrows, outdir, radius_of, label_of, stress_of=None):
     shear_pa) or None. Returns the Markdown table rows (case, records, mean |v| of the
     bins in contact, wheel vx, rim speed)."""
     n = len(vrows)
-    # figure 9
-    fig, axes = plt.subplots(1, n, figsize=(3.6 * n, 3.8), squeeze=False)
+    # figure 9, one arrow scale for all: the largest rim speed drawn 0.6 r long
+    scale = max(max(abs(fd["wheel"][2]) * 1.0, abs(fd["wheel"][0]) / radius_of(r)) for r, fd in vrows) / 0.6
+    scale = scale if math.isfinite(scale) and scale > 0 else 1.0
+    fig, axes = plt.subplots(1, n, figsize=(3.6 * n, 4.2), squeeze=False)
     md = []
     for j, (r, fd) in enumerate(vrows):
         ax = axes[0][j]
         rad = radius_of(r)
         wvx, wvz, om = fd["wheel"]
         q = ax.quiver(fd["x"], fd["z"], fd["vx"], fd["vz"], angles="xy", scale_units="xy",
-                      scale=1.0, width=0.004, color="tab:blue")
+                      scale=scale, width=0.004, color="tab:blue")
         t = np.linspace(0, 2 * np.pi, 200)
         ax.plot(rad * np.cos(t), rad * np.sin(t), "-", color="0.3", lw=1.0)
-        big = dict(angles="xy", scale_units="xy", scale=1.0, width=0.012, color="k")
+        big = dict(angles="xy", scale_units="xy", scale=scale, width=0.012, color="k")
         # forward velocity at the top; rim velocity at the rear, the front and the bottom
-        ax.quiver([0.0], [0.35 * rad], [wvx], [wvz], **big)
+        ax.quiver([0.0], [0.4 * rad], [wvx], [wvz], **big)
         ax.quiver([-rad, rad, 0.0], [0.0, 0.0, -0.85 * rad],
                   [wvx, wvx, wvx - om * rad], [wvz + om * rad, wvz - om * rad, wvz], **big)
         ax.set_aspect("equal")
         ax.set_xlim(-1.6 * rad, 1.6 * rad)
-        ax.set_ylim(-2.6 * rad, 0.7 * rad)
+        ax.set_ylim(-2.6 * rad, 0.8 * rad)
         ax.set_title(label_of(r), fontsize=8)
         ax.set_xlabel("x from wheel centre, forward [m]")
         ax.grid(alpha=0.3)
@@ -142,8 +144,8 @@ def velocity_figures(plt, vrows, outdir, radius_of, label_of, stress_of=None):
         vmag = float(np.sqrt((fd["vx"] ** 2 + fd["vz"] ** 2)[np.hypot(fd["x"], fd["z"]) <= rad + fd["bin"]]).mean()) \
             if th.size else float("nan")
         md.append((label_of(r), fd["records"], vmag, wvx, om * rad, int(fd["samples"].sum())))
-    fig.suptitle("figure 9: mean particle-centre velocities under the wheel, ground frame "
-                 "(black: wheel forward and rim velocities)", fontsize=9)
+    fig.suptitle("figure 9: mean particle-centre velocities, ground frame\n"
+                 "(black: the wheel's forward and rim velocities)", fontsize=9)
     fig.tight_layout()
     fig.savefig(os.path.join(outdir, "fig9_velocities.png"), dpi=110)
     plt.close(fig)

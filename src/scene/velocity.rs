@@ -208,14 +208,14 @@ mod tests {
         // Wheel frame (x fwd, y left, z up) -> world.
         let at = |x: f64, y: f64, z: f64| c + f.forward * x + f.lateral * y + Vector3::z() * z;
         let vel = |vf: f64, vl: f64, vz: f64| f.forward * vf + f.lateral * vl + Vector3::z() * vz;
-        let inside = vec![
+        let inside = [
             // two in the bin x [0, 0.1], z [-0.3, -0.2]
             (at(0.05, 0.01, -0.25), vel(1.0, 0.5, -2.0)),
             (at(0.02, -0.04, -0.21), vel(3.0, -0.5, 0.0)),
             // one in the bin x [-0.3, -0.2], z [-0.1, 0]
             (at(-0.29, 0.0, -0.01), vel(-1.0, 0.0, 4.0)),
         ];
-        let outside = vec![
+        let outside = [
             (at(0.05, 0.06, -0.25), vel(100.0, 0.0, 0.0)), // beyond the slab |y| < 0.05
             (at(0.05, -0.05, -0.25), vel(100.0, 0.0, 0.0)), // on its edge
             (at(0.31, 0.0, -0.25), vel(100.0, 0.0, 0.0)),  // ahead of the grid

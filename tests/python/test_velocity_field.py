@@ -5,6 +5,7 @@ rest, a state rollback writes the same records again, and bad settings are refus
 before any factory work."""
 
 import math
+import pathlib
 
 import numpy as np
 
@@ -110,3 +111,61 @@ def test_unwritable_velocity_csv_and_a_too_fine_bin_are_refused_before_the_run(u
                                  contains=["dem.velocity_bin = 0.00001", "Remedy"])
     assert "making the bed" not in text
     assert math.isfinite(took)
+
+
+def write_field(path, rows, wheel=(0.0, 0.0, 0.0), instants=1):
+    """A velocity CSV by hand: rows of (time, x, z, vx, vz, samples)."""
+    with open(path, "w") as f:
+        f.write(",".join(HEADER) + "\n")
+        for t, x, z, vx, vz, n in rows:
+            f.write(f"{t},{x},{z},{vx},0.0,{vz},{n},{instants},{wheel[0]},{wheel[1]},{wheel[2]}\n")
+
+
+def test_average_field_weights_records_by_samples(tmp_path):
+    p = tmp_path / "f.csv"
+    write_field(p, [(0.5, 0.0, -0.3, 9.0, 9.0, 5),  # before the window: left out
+                    (1.0, 0.0, -0.3, 1.0, -1.0, 1), (1.0, 0.03, -0.3, 2.0, 0.0, 4),
+                    (1.5, 0.0, -0.3, 4.0, 2.0, 3)])
+    fd = V.average_field(str(p), 0.6)
+    assert fd["records"] == 2 and abs(fd["bin"] - 0.03) < 1e-12
+    k = int(np.argmin(np.abs(fd["x"])))
+    assert fd["samples"][k] == 4
+    assert abs(fd["vx"][k] - (1.0 + 3 * 4.0) / 4) < 1e-12 and abs(fd["vz"][k] - (-1.0 + 6.0) / 4) < 1e-12
+    assert V.average_field(str(p), 2.0) is None
+
+
+def test_rim_profile_is_zero_for_soil_moving_with_the_rim_and_omega_rho_for_soil_at_rest(tmp_path):
+    om, vw = 0.5, 0.1
+    pts = [(R * math.sin(a), -R * math.cos(a)) for a in np.radians(np.arange(-60, 61, 6))]
+    pts += [(0.0, -2.0 * R)]  # far below: not next to the rim
+    p = tmp_path / "rim.csv"
+    # the rim's surface velocity at d = (x, z): v_w + omega y x d = (vw + om z, -om x)
+    write_field(p, [(1.0, x, z, vw + om * z, -om * x, 2) for x, z in pts], wheel=(vw, 0.0, om))
+    th, slip, nv, n = V.rim_profile(V.average_field(str(p), 0.0), R)
+    assert th.size == len(pts) - 1
+    assert np.allclose(slip, 0.0, atol=1e-12) and np.allclose(nv, 0.0, atol=1e-12)
+    assert np.allclose(th, np.arange(-60, 61, 6))
+    write_field(p, [(1.0, x, z, 0.0, 0.0, 2) for x, z in pts], wheel=(0.0, 0.0, om))
+    th, slip, nv, n = V.rim_profile(V.average_field(str(p), 0.0), R)
+    assert np.allclose(slip, om * R) and np.allclose(nv, 0.0, atol=1e-12)
+
+
+def test_report_draws_figures_7_and_9_from_the_committed_velocity_table(tmp_path):
+    import matplotlib.image as mpimg
+
+    from wheelsoil import report
+
+    table = pathlib.Path(__file__).resolve().parent / "data" / "report_velocity.csv"
+    assert report.main(["--table", str(table), "--out", str(tmp_path), "--no-fit"]) == 0
+    text = (tmp_path / "report.md").read_text()
+    for n in ("fig7_velocities.png", "fig9_velocities.png"):
+        img = mpimg.imread(tmp_path / n)
+        assert img.ndim == 3 and img.shape[0] > 300 and img.shape[1] > 500, n
+        assert img[..., :3].std() > 0.05, f"{n} is blank"
+        assert f"]({n})" in text
+    lines = [ln for ln in text.splitlines() if ln.startswith("| 1111 0° slip")]
+    cases = {ln.split("|")[1].strip() for ln in lines}
+    assert {"1111 0° slip -40.0 %", "1111 0° slip 21.6 %"} <= cases, cases
+    # the table's rim speed: rim_speed 0.3 m/s of the config
+    vel = [ln for ln in lines if ln.rstrip().endswith("| 300.0 |")]
+    assert len(vel) == 2, lines

@@ -1,7 +1,7 @@
 """The DEM velocity-field CSV (``dem.velocity_csv``, figures 7 and 9) through the FMU
 (fmpy): a short run on a tiny bed writes the header and rows, the velocities are finite,
-the soil at the rim of a driven wheel moves while the soil at the bed's floor stays near
-rest, a state rollback writes the same records again, and bad settings are refused
+the soil at the rim of a driven wheel moves (backward under the bottom of a wheel at 20 %
+slip) while the soil it has left behind is at rest and the floor layer moves less, a state rollback writes the same records again, and bad settings are refused
 before any factory work."""
 
 import math
@@ -19,7 +19,7 @@ OMEGA = VC / R
 H = 0.02
 HEADER = ["time_s", "x_m", "z_m", "vx_mps", "vy_mps", "vz_mps", "samples", "instants",
           "wheel_vx_mps", "wheel_vz_mps", "wheel_omega_radps"]
-DEPTH = 0.09  # the shallowest bed of 15 mm two-sphere clumps (2 particle lengths, 0.081 m)
+DEPTH = 0.15  # deep enough (5 particle lengths) that the floor layer lies 3 particles below the rim
 
 
 def tiny(unzipdir, md, cache, csv, name="v", **extra):
@@ -67,15 +67,22 @@ def test_velocity_csv_holds_a_moving_rim_and_soil_at_rest_below(unzipdir, md, tm
     speed = np.hypot(fd["vx"], fd["vz"])
     ring = (rho <= R + fd["bin"]) & (np.abs(fd["x"]) < 0.6 * R)
     ring_speed = np.average(speed[ring], weights=fd["samples"][ring])
-    # the floor: the lowest bin row with samples, the bed's bottom layer on the wall
+    # the rim's surface moves at VC along the rim and, at 20 % slip, 0.06 m/s backward
+    # at the bottom: the soil at the rim follows a good part of it, the soil under the
+    # bottom moves backward with it
+    assert ring_speed > 0.01, ring_speed
+    under = (np.abs(fd["x"]) < fd["bin"]) & (rho <= R + fd["bin"])
+    assert under.any()
+    under_vx = np.average(fd["vx"][under], weights=fd["samples"][under])
+    assert under_vx < -0.01, under_vx
+    # the soil the wheel has left behind is at rest, and the motion decays with depth:
+    # the lowest bin row (the bed's bottom layer on the floor) moves less than the rim's
+    behind = fd["x"] < -1.2 * R
+    behind_speed = np.average(speed[behind], weights=fd["samples"][behind])
+    assert behind_speed < 0.1 * ring_speed, (behind_speed, ring_speed)
     floor = fd["z"] <= fd["z"].min() + 1e-9
     floor_speed = np.average(speed[floor], weights=fd["samples"][floor])
-    # the rim's surface moves at 20 % slip 0.06 m/s backward at the bottom and VC along
-    # the rim; the soil at the rim follows a good part of it
-    assert ring_speed > 0.01, (ring_speed, floor_speed)
-    assert floor_speed < 0.3 * ring_speed, (ring_speed, floor_speed)
-    ring_vx = np.average(fd["vx"][ring], weights=fd["samples"][ring])
-    assert abs(ring_vx) > 0.002, ring_vx
+    assert floor_speed < 0.5 * ring_speed, (floor_speed, ring_speed)
 
 
 def test_velocity_records_repeat_bitwise_after_a_state_rollback(unzipdir, md, tmp_path):

@@ -88,10 +88,13 @@ pub fn preset(f: Fidelity) -> Option<Preset> {
     PRESETS.iter().find(|(g, _)| *g == f).map(|(_, p)| *p)
 }
 
+/// A preset in use and the knobs the user set beside it (as "name = value (the preset's x)").
+pub type Applied = (Preset, Vec<String>);
+
 /// The values the DEM runs with: `values` itself for `custom`, else a copy
 /// with the preset's knobs filled in where the user did not set them, and
 /// the knobs the user set (as "name = value (the preset's x)").
-pub fn effective(values: &Values) -> Result<(Values, Option<(Preset, Vec<String>)>), String> {
+pub fn effective(values: &Values) -> Result<(Values, Option<Applied>), String> {
     let f: Fidelity = values.enumeration(DEM_FIDELITY)?;
     let Some(p) = preset(f) else {
         return Ok((values.clone(), None));

@@ -294,7 +294,10 @@ class _Problem:
 
     @staticmethod
     def _from(k, u):
-        return 10.0 ** u if k in LOG_PARAMS else u
+        # fsolve may step far out; 10 ** 400 raises OverflowError on a float,
+        # so the exponent is held where the power stays finite (the residual is
+        # then huge and the solver steps back) (a 1111 DEM sweep hit this).
+        return 10.0 ** np.clip(u, -300.0, 300.0) if k in LOG_PARAMS else u
 
     def params(self, u):
         """Parameter dict of a point (or, with u of shape (n_free, S), a population)."""

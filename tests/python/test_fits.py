@@ -347,3 +347,20 @@ def test_bekker_fit_frees_phi_on_request_and_recovers_it(fmu_rows):
     assert "bekker.phi" in res["free"] and "bekker.phi" not in res["fixed"]
     for name in ("bekker.phi", "bekker.d", "bekker.kx"):
         assert rel_err(res["params"][name], KNOWN[bm.short_name(name)], 1e-12) < 1e-6, name
+
+
+def test_fit_of_dem_rows_does_not_overflow_when_fsolve_steps_far():
+    # The 1111 rows of a DEM sweep of the default scene (paper_fig4.toml, 2026-12-16):
+    # fsolve stepped a log-scaled parameter to 10 ** (>308), a Python float overflow,
+    # and the report said "the fit failed: (34, 'Numerical result out of range')".
+    import math
+    import pathlib
+
+    from wheelsoil.report import _fit_rows_for
+    from wheelsoil.table import read_rows
+
+    rows = list(read_rows(str(pathlib.Path(__file__).parent / "data" / "fit_dem_1111.csv")))
+    res = fits.fit_bekker_janosi(_fit_rows_for(rows, "1111"), material="1111", seed=0, de_maxiter=5, de_popsize=5)
+    assert all(math.isfinite(v) for v in res["params"].values())
+    assert math.isfinite(res["cost"])
+    assert all(math.isfinite(v) for v in res["r2"].values())

@@ -122,10 +122,14 @@ impl Filter {
         while self.history.front().is_some_and(|(te, _, _)| *te <= from) {
             self.history.pop_front();
         }
+        // Weights over the largest one: a step near f64::MAX long would make
+        // w·x overflow to infinity (the FMI fuzzer, seed 16), and the mean is
+        // the same for weights scaled alike.
+        let wmax = self.history.iter().map(|(te, hh, _)| hh.min(te - from)).fold(0.0, f64::max);
         let mut sum = [0.0; N_FORCES];
         let mut wsum = 0.0;
         for (te, hh, v) in &self.history {
-            let w = hh.min(te - from);
+            let w = hh.min(te - from) / wmax;
             wsum += w;
             for (s, x) in sum.iter_mut().zip(v) {
                 *s += w * x;
@@ -557,6 +561,19 @@ crate::export_fmi2!(crate::soil::WheelSoil);
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn moving_average_of_a_step_near_f64_max_stays_finite() {
+        // The FMI fuzzer (seed 16): a window of 1e308 and a step of 1.797e308
+        // made w·x overflow and Fx read infinity.
+        let mut f = Filter { window: 1e308, history: VecDeque::new() };
+        let mut x = [0.0; N_FORCES];
+        x[0] = 980.0;
+        assert_eq!(f.push(0.2, 0.2, x)[0], 980.0);
+        x[0] = 1000.0;
+        let m = f.push(0.2 + f64::MAX, f64::MAX, x)[0];
+        assert!(m.is_finite() && (980.0..=1000.0).contains(&m), "{m}");
+    }
 
     #[test]
     fn moving_average_weights_by_time_and_forgets_old_steps() {

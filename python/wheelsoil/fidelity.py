@@ -11,6 +11,8 @@ error and the scatter between seeds).
 import math
 import os
 
+from .report import _f, _pm, aggregate
+
 OUTPUTS = [  # (column, label, scale, digits)
     ("drawbar_pull", "drawbar pull [N]", 1.0, 1),
     ("gross_traction", "gross traction [N]", 1.0, 1),
@@ -22,19 +24,10 @@ POINT = ("material", "side_slip_deg", "slip")
 ORDER = ["preview", "standard", "custom", "paper"]
 
 
-def _f(x):
-    try:
-        return float(x)
-    except (TypeError, ValueError):
-        return float("nan")
-
-
 def compare(rows):
     """{point: {fidelity: {output: (mean, sem), 'wall_per_sim': (mean, sem), 'n': seeds}}} for
     the points that have a ``paper`` row, and the errors
     {point: {fidelity: {output: (diff, sem of diff)}}} against it."""
-    from .report import aggregate
-
     dem = [r for r in rows if r.get("soil_model") == "dem" and r.get("drive_mode") == "prescribed"
            and r.get("fidelity", "") != "" and not r.get("error")]
     for r in dem:
@@ -59,15 +52,6 @@ def compare(rows):
                 e[o] = (m - m0, math.sqrt(s * s + s0 * s0))
             errors[p][lev] = e
     return by_point, errors
-
-
-def _pm(v, scale=1.0, digits=1):
-    m, s = v
-    if not math.isfinite(m):
-        return "–"
-    if not math.isfinite(s) or s == 0:
-        return f"{m * scale:.{digits}f}"
-    return f"{m * scale:.{digits}f} ± {s * scale:.{digits}f}"
 
 
 def _levels(d):

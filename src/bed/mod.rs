@@ -123,6 +123,7 @@ pub mod file;
 pub mod measure;
 pub mod repose;
 pub mod spec;
+pub mod tile;
 pub mod vtk;
 
 pub use factory::{

@@ -16,6 +16,33 @@ pub struct Bin {
     pub depth: f64,
 }
 
+/// Start pose of one wheel (world frame).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WheelStart {
+    /// Centre along x [m].
+    pub x: f64,
+    /// Centre along y [m].
+    pub y: f64,
+    /// Heading [rad].
+    pub heading: f64,
+    /// Camber [rad].
+    pub camber: f64,
+}
+
+/// The moving soil patch (src/scene/patch.rs): the soil is laid as square
+/// tiles of the settled periodic block around the wheels and dropped behind
+/// them; the bed's bodies are then one tile (periodic in x and y) spanning
+/// the [`Bin`]'s length × width, and the bin has no walls but its floor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PatchConfig {
+    /// Half-size of the live square of soil around each wheel centre [m]:
+    /// every tile that reaches into it is simulated.
+    pub size: f64,
+    /// Length of each wheel's recent path [m] along which the tiles stay
+    /// live, so following wheels meet the rut.
+    pub track_length: f64,
+}
+
 /// How to build the scene.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SceneConfig {
@@ -59,6 +86,11 @@ pub struct SceneConfig {
     pub stress_bins: usize,
     /// Largest overlap over radius before a step counts as unstable.
     pub max_overlap_ratio: f64,
+    /// Start poses of several wheels (all of this diameter, width, load and
+    /// facets); empty: one wheel at (`x0`, `y0`, `heading0`, `camber0`).
+    pub starts: Vec<WheelStart>,
+    /// The moving soil patch; `None`: the fixed bin with walls.
+    pub patch: Option<PatchConfig>,
 }
 
 impl SceneConfig {
@@ -80,19 +112,51 @@ impl SceneConfig {
                 return Err(format!("{name} = {v} must be finite and > 0"));
             }
         }
-        if cfg.x0 - r < 0.0 || cfg.x0 + r > bin.length {
-            return Err(format!(
-                "wheel start x0 = {} m does not fit the {} m bin with radius {r} m",
-                cfg.x0, bin.length
-            ));
+        if let Some(p) = &cfg.patch {
+            for (name, v) in [("dem.patch_size", p.size), ("dem.track_length", p.track_length)] {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(format!("{name} = {v} must be finite and >= 0"));
+                }
+            }
+            if p.size < r + cfg.width {
+                return Err(format!(
+                    "dem.patch_size = {} m is smaller than the wheel (radius {r} m plus width {} m): the live soil must hold the \
+                     wheel's contact. Remedy: dem.patch_size >= {:.3} m",
+                    p.size,
+                    cfg.width,
+                    r + cfg.width
+                ));
+            }
         }
-        if !(cfg.y0.is_finite() && cfg.heading0.is_finite() && cfg.camber0.is_finite())
-            || cfg.y0.abs() + cfg.width / 2.0 > bin.width / 2.0
-        {
-            return Err(format!(
-                "wheel start y0 = {} m (heading {}, camber {}) does not fit the {} m wide bin with width {} m",
-                cfg.y0, cfg.heading0, cfg.camber0, bin.width, cfg.width
-            ));
+        for (k, s) in cfg.starts.iter().enumerate() {
+            if ![s.x, s.y, s.heading, s.camber].iter().all(|v| v.is_finite()) {
+                return Err(format!("wheel {k}: start ({}, {}) m, heading {}, camber {} must be finite", s.x, s.y, s.heading, s.camber));
+            }
+        }
+        if cfg.patch.is_some() {
+            // No walls but the floor: the start may lie anywhere.
+            crate::dem::check_dt_fraction("dem.dt_fraction", cfg.dt_fraction)?;
+            if cfg.facets < 8 {
+                return Err(format!("wheel facets = {} must be at least 8", cfg.facets));
+            }
+            return Ok(());
+        }
+        for (k, st) in cfg.wheel_starts().iter().enumerate() {
+            let which = if cfg.starts.is_empty() { String::new() } else { format!("wheel {k}: ") };
+            if st.x - r < 0.0 || st.x + r > bin.length {
+                return Err(format!(
+                    "{which}wheel start x0 = {} m does not fit the {} m bin with radius {r} m",
+                    st.x, bin.length
+                ));
+            }
+            if !(st.y.is_finite() && st.heading.is_finite() && st.camber.is_finite())
+                || st.y.abs() + cfg.width / 2.0 > bin.width / 2.0
+            {
+                return Err(format!(
+                    "{which}wheel start y0 = {} m (heading {}, camber {}) does not fit the {} m wide bin with width {} m",
+                    st.y, st.heading, st.camber, bin.width, cfg.width
+                ));
+            }
         }
         if cfg.width >= bin.width {
             return Err(format!("wheel width {} m does not fit the {} m wide bin", cfg.width, bin.width));
@@ -102,6 +166,16 @@ impl SceneConfig {
             return Err(format!("wheel facets = {} must be at least 8", cfg.facets));
         }
         Ok(())
+    }
+
+    /// The wheels' start poses: `starts`, or the one wheel of `x0`, `y0`,
+    /// `heading0`, `camber0` when it is empty.
+    pub fn wheel_starts(&self) -> Vec<WheelStart> {
+        if self.starts.is_empty() {
+            vec![WheelStart { x: self.x0, y: self.y0, heading: self.heading0, camber: self.camber0 }]
+        } else {
+            self.starts.clone()
+        }
     }
 
     /// Defaults for the paper's wheel.
@@ -125,6 +199,8 @@ impl SceneConfig {
             ramp_time: 0.5,
             stress_bins: 36,
             max_overlap_ratio: 0.6,
+            starts: Vec::new(),
+            patch: None,
         }
     }
 }

@@ -10,6 +10,8 @@ pub mod stress;
 pub mod velocity;
 pub mod wheel;
 pub mod wheel_body;
+mod wheel_checks;
+pub mod patch;
 
 #[cfg(test)]
 mod placed_tests;

@@ -32,9 +32,10 @@
 //!   (always less than one DEM step), so the DEM step stays at its stable value.
 //! - **Outputs** are averages over the DEM steps of the communication step.
 
-pub use super::config::{Bin, Inputs, Outputs, Placed, SceneConfig};
-use super::guard::{overlap_message, ForceGuard, FORCE_GUARD_TAU, FORCE_LIMIT_LOAD, FORCE_LIMIT_POSITION};
+pub use super::config::{Bin, Inputs, Outputs, PatchConfig, Placed, SceneConfig, WheelStart};
+use super::guard::ForceGuard;
 use super::kinematics::Drive;
+use super::patch::Patch;
 pub use super::stress::StressProfile;
 use super::wheel_body::wheel_of;
 pub use super::wheel_body::WheelBody;
@@ -43,7 +44,7 @@ use crate::geom::wheel_mesh;
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
-const G: f64 = 9.81;
+pub(super) const G: f64 = 9.81;
 /// Quasi-static lowering: vertical speed per wheel load of force imbalance.
 const SETTLE_SPEED: f64 = 0.2;
 /// Gap between the wheel's lowest point and the surface at the start.
@@ -51,23 +52,23 @@ const START_GAP: f64 = 0.002;
 
 /// Everything of the scene that is not in the world.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-struct SceneState {
+pub(super) struct SceneState {
     /// Simulated time of the DEM.
-    t: f64,
+    pub(super) t: f64,
     /// Communication time not yet covered by DEM steps.
-    carry: f64,
+    pub(super) carry: f64,
     /// Wheel vertical speed (dynamic phase).
-    vz: f64,
+    pub(super) vz: f64,
     /// Free spin (towed) or travel speed (self-propelled).
-    free: f64,
-    /// Wheel x at the last active-zone update (NaN: never).
-    zone_x: f64,
-    /// Wheel y at the last active-zone update.
-    zone_y: f64,
-    /// Running mean of the wheel force.
-    guard: ForceGuard,
-    stress: StressProfile,
-    last: Outputs,
+    pub(super) free: f64,
+    /// Each wheel's (x, y) at the last active-zone update (NaN: never).
+    pub(super) zone: Vec<[f64; 2]>,
+    /// Running mean of each wheel's force.
+    pub(super) guards: Vec<ForceGuard>,
+    /// Stress profile of the first wheel.
+    pub(super) stress: StressProfile,
+    /// Each wheel's outputs of the last communication step.
+    pub(super) last: Vec<Outputs>,
 }
 
 /// Why a step failed.
@@ -79,29 +80,53 @@ pub struct SceneError {
     pub fatal: bool,
 }
 
-/// The wheel in the bed.
+/// The wheels in the bed.
 pub struct WheelScene {
-    world: World,
-    material: Material,
-    templates: Vec<ClumpTemplate>,
-    wheel: usize,
-    cfg: SceneConfig,
-    bin: Bin,
-    tags: Vec<u32>,
-    st: SceneState,
-    mass: f64,
-    inertia: f64,
-    radius: f64,
+    pub(super) world: World,
+    pub(super) material: Material,
+    pub(super) templates: Vec<ClumpTemplate>,
+    /// Geometry index of the first wheel.
+    pub(super) wheel: usize,
+    /// Geometry index of each wheel.
+    pub(super) wheels: Vec<usize>,
+    pub(super) cfg: SceneConfig,
+    pub(super) bin: Bin,
+    /// Tags of the soil's bodies.
+    pub(super) tags: Vec<u32>,
+    pub(super) st: SceneState,
+    /// The moving soil patch (None: the bin).
+    pub(super) patch: Option<Patch>,
+    /// By tag: bodies of the patch's frozen ring.
+    pub(super) pinned: Vec<bool>,
+    pub(super) mass: f64,
+    pub(super) inertia: f64,
+    pub(super) radius: f64,
 }
 
 impl WheelScene {
-    /// Build the scene from a settled bed: `bodies` as (template, centre, orientation).
+    /// Build the scene from a settled bed: `bodies` as (template, centre,
+    /// orientation). With `cfg.patch`, `bodies` is the tile: one settled
+    /// block periodic along x and y (src/bed/tile.rs) spanning x ∈ [0,
+    /// bin.length), y ∈ [−bin.width/2, bin.width/2), laid around the wheels.
     pub fn new(
         cfg: SceneConfig,
         material: Material,
         templates: Vec<ClumpTemplate>,
         bodies: &[(u32, Vector3<f64>, UnitQuaternion<f64>)],
         bin: Bin,
+    ) -> Result<WheelScene, String> {
+        Self::build(cfg, material, templates, bodies, bin, true)
+    }
+
+    /// [`WheelScene::new`]; `lay`: lay the patch's first tiles (not when a
+    /// saved state follows).
+    pub(super) fn build(
+        cfg: SceneConfig,
+        material: Material,
+        templates: Vec<ClumpTemplate>,
+        bodies: &[(u32, Vector3<f64>, UnitQuaternion<f64>)],
+        bin: Bin,
+        lay: bool,
     ) -> Result<WheelScene, String> {
         cfg.validate(&bin)?;
         let r = cfg.diameter / 2.0;
@@ -110,58 +135,132 @@ impl WheelScene {
         wc.threads = cfg.threads;
         let mut world = World::new(wc)?;
         let mut tags = Vec::with_capacity(bodies.len());
-        for (t, p, q) in bodies {
-            tags.push(world.add_body(*t as usize, *p, Vector3::zeros(), *q, Vector3::zeros())?);
+        if cfg.patch.is_none() {
+            for (t, p, q) in bodies {
+                tags.push(world.add_body(*t as usize, *p, Vector3::zeros(), *q, Vector3::zeros())?);
+            }
         }
         let (l, w, d) = (bin.length, bin.width, bin.depth);
         world.add_geometry(Box::new(PlaneWall::new(Vector3::new(0.0, 0.0, -d), Vector3::z())));
-        world.add_geometry(Box::new(PlaneWall::new(Vector3::new(0.0, -w / 2.0, 0.0), Vector3::y())));
-        world.add_geometry(Box::new(PlaneWall::new(Vector3::new(0.0, w / 2.0, 0.0), -Vector3::y())));
-        world.add_geometry(Box::new(PlaneWall::new(Vector3::new(0.0, 0.0, 0.0), Vector3::x())));
-        world.add_geometry(Box::new(PlaneWall::new(Vector3::new(l, 0.0, 0.0), -Vector3::x())));
+        if cfg.patch.is_none() {
+            world.add_geometry(Box::new(PlaneWall::new(Vector3::new(0.0, -w / 2.0, 0.0), Vector3::y())));
+            world.add_geometry(Box::new(PlaneWall::new(Vector3::new(0.0, w / 2.0, 0.0), -Vector3::y())));
+            world.add_geometry(Box::new(PlaneWall::new(Vector3::new(0.0, 0.0, 0.0), Vector3::x())));
+            world.add_geometry(Box::new(PlaneWall::new(Vector3::new(l, 0.0, 0.0), -Vector3::x())));
+        }
         let mesh = wheel_mesh(cfg.diameter, cfg.width, cfg.facets).map_err(|e| e.to_string())?;
         let extent = mesh.vertices().iter().map(|v| v.norm()).fold(0.0, f64::max);
-        let mut body = WheelBody {
-            mesh,
-            centre: Vector3::new(cfg.x0, cfg.y0, r),
-            heading: cfg.heading0,
-            camber: cfg.camber0,
-            heading_rate: 0.0,
-            camber_rate: 0.0,
-            velocity: Vector3::zeros(),
-            spin: 0.0,
-            extent,
-        };
-        let low = body.lowest_z();
-        body.centre.z += START_GAP - low;
-        let wheel = world.add_geometry(Box::new(body));
+        let starts = cfg.wheel_starts();
+        let mut wheels = Vec::with_capacity(starts.len());
+        let mut prints: Vec<[f64; 4]> = Vec::new();
+        for (k, s0) in starts.iter().enumerate() {
+            let mut body = WheelBody {
+                mesh: mesh.clone(),
+                centre: Vector3::new(s0.x, s0.y, r),
+                heading: s0.heading,
+                camber: s0.camber,
+                heading_rate: 0.0,
+                camber_rate: 0.0,
+                velocity: Vector3::zeros(),
+                spin: 0.0,
+                extent,
+            };
+            let low = body.lowest_z();
+            body.centre.z += START_GAP - low;
+            let fp = body.footprint();
+            if let Some(m) = prints.iter().position(|q| fp[0] < q[1] && q[0] < fp[1] && fp[2] < q[3] && q[2] < fp[3]) {
+                return Err(format!(
+                    "wheels {m} and {k} overlap at the start: wheel {k} at ({:.3}, {:.3}) m spans x {:.3} .. {:.3} m, y {:.3} .. {:.3} m, \
+                     wheel {m} spans x {:.3} .. {:.3} m, y {:.3} .. {:.3} m (wheel.diameter {}, wheel.width {} m). Remedy: start \
+                     positions further apart",
+                    s0.x, s0.y, fp[0], fp[1], fp[2], fp[3], prints[m][0], prints[m][1], prints[m][2], prints[m][3], cfg.diameter, cfg.width
+                ));
+            }
+            prints.push(fp);
+            wheels.push(world.add_geometry(Box::new(body)));
+        }
+        let nw = wheels.len();
+        let patch = cfg.patch.map(|pc| {
+            let block = bodies.iter().map(|(t, p, q)| (*t, [p.x, p.y, p.z], [q.w, q.i, q.j, q.k])).collect();
+            Patch::new(pc.size, pc.track_length, 0.5 * cfg.width + r, l, w, block, nw)
+        });
         let mass = cfg.load / G;
         let st = SceneState {
             t: 0.0,
             carry: 0.0,
             vz: 0.0,
             free: 0.0,
-            zone_x: f64::NAN,
-            zone_y: 0.0,
-            guard: ForceGuard::default(),
+            zone: vec![[f64::NAN; 2]; nw],
+            guards: vec![ForceGuard::default(); nw],
             stress: StressProfile { normal: vec![0.0; cfg.stress_bins], shear: vec![0.0; cfg.stress_bins], steps: 0 },
-            last: Outputs::default(),
+            last: vec![Outputs::default(); nw],
         };
         let mut s = WheelScene {
             world,
             material,
             templates,
-            wheel,
+            wheel: wheels[0],
+            wheels,
             bin,
             tags,
             st,
+            patch,
+            pinned: Vec::new(),
             mass,
             inertia: 0.5 * mass * r * r,
             radius: r,
             cfg,
         };
+        if lay {
+            s.update_patch().map_err(|e| e.message)?;
+        }
         s.update_zone(true);
         Ok(s)
+    }
+
+    /// Number of wheels.
+    pub fn wheel_count(&self) -> usize {
+        self.wheels.len()
+    }
+
+    /// Wheel `k`.
+    pub fn wheel_k(&self, k: usize) -> &WheelBody {
+        wheel_of(&self.world, self.wheels[k])
+    }
+
+    /// The moving patch (None: the bin).
+    pub fn patch(&self) -> Option<&Patch> {
+        self.patch.as_ref()
+    }
+
+    /// Lay and drop the patch's tiles for the wheels' positions (when a
+    /// wheel moved an eighth of a tile); returns whether anything changed.
+    fn update_patch(&mut self) -> Result<bool, SceneError> {
+        let centres: Vec<[f64; 2]> = (0..self.wheels.len()).map(|k| self.wheel_k(k).centre.xy().into()).collect();
+        let Some(patch) = self.patch.as_mut() else { return Ok(false) };
+        if !patch.due(&centres) {
+            return Ok(false);
+        }
+        let world = &mut self.world;
+        let fail = |e: String| SceneError { message: format!("the moving soil patch: {e}"), fatal: true };
+        let mut lay = |b: &[(u32, Vector3<f64>, UnitQuaternion<f64>)]| -> Result<Vec<u32>, String> {
+            b.iter().map(|(t, p, q)| world.add_body(*t as usize, *p, Vector3::zeros(), *q, Vector3::zeros())).collect()
+        };
+        let up = patch.update(&centres, &mut lay).map_err(fail)?;
+        if !up.remove.is_empty() {
+            let map = world.remove_bodies(&up.remove).map_err(fail)?;
+            patch.retag(&map);
+        }
+        if !up.any() {
+            return Ok(false);
+        }
+        self.tags = patch.all_tags();
+        self.pinned = vec![false; world.particles().n_bodies()];
+        for t in patch.ring_tags() {
+            self.pinned[t as usize] = true;
+        }
+        self.update_zone(true);
+        Ok(true)
     }
 
     /// Centres of the bed's bodies, in the order the scene was built with.
@@ -183,6 +282,10 @@ impl WheelScene {
         self.world.geometry_as::<WheelBody>(self.wheel).expect("wheel body")
     }
 
+    fn wheel_mut_k(&mut self, k: usize) -> &mut WheelBody {
+        self.world.geometry_as::<WheelBody>(self.wheels[k]).expect("wheel body")
+    }
+
     /// Simulated time.
     pub fn time(&self) -> f64 {
         self.st.t
@@ -195,7 +298,12 @@ impl WheelScene {
 
     /// Outputs of the last communication step.
     pub fn outputs(&self) -> Outputs {
-        self.st.last
+        self.st.last[0]
+    }
+
+    /// Outputs of the last communication step, one per wheel.
+    pub fn outputs_all(&self) -> &[Outputs] {
+        &self.st.last
     }
 
     /// The stress profile accumulated since the last [`WheelScene::take_stress`].
@@ -209,28 +317,31 @@ impl WheelScene {
         self.radius
     }
 
-    /// Freeze the particles outside the zone around the wheel, wake those inside.
-    /// Done again only after the wheel has moved a tenth of its radius, since
-    /// every change costs a neighbour-list rebuild.
-    fn update_zone(&mut self, force: bool) {
-        if self.cfg.active_zone == f64::INFINITY && self.cfg.active_depth == f64::INFINITY {
+    /// Freeze the particles outside the zones around the wheels (and those
+    /// of the patch's ring), wake those inside. Done again only after a wheel
+    /// has moved a tenth of its radius, since every change costs a
+    /// neighbour-list rebuild.
+    pub(super) fn update_zone(&mut self, force: bool) {
+        if self.patch.is_none() && self.cfg.active_zone == f64::INFINITY && self.cfg.active_depth == f64::INFINITY {
             return;
         }
-        let c = self.wheel().centre;
-        if !force
-            && (c.x - self.st.zone_x).abs() < 0.1 * self.radius
-            && (c.y - self.st.zone_y).abs() < 0.1 * self.radius
-        {
+        let cs: Vec<Vector3<f64>> = (0..self.wheels.len()).map(|k| self.wheel_k(k).centre).collect();
+        let r = self.radius;
+        let still = |c: &Vector3<f64>, z: &[f64; 2]| (c.x - z[0]).abs() < 0.1 * r && (c.y - z[1]).abs() < 0.1 * r;
+        if !force && cs.iter().zip(&self.st.zone).all(|(c, z)| still(c, z)) {
             return;
         }
-        self.st.zone_x = c.x;
-        self.st.zone_y = c.y;
+        for (z, c) in self.st.zone.iter_mut().zip(&cs) {
+            *z = [c.x, c.y];
+        }
         let half = self.cfg.active_zone * self.radius;
         let floor = -self.cfg.active_depth * self.radius;
         let mut changes = Vec::new();
         for &tag in &self.tags {
             let p = self.world.body(tag).pos;
-            changes.push((tag, (p.x - c.x).abs() <= half && (p.y - c.y).abs() <= half && p.z >= floor));
+            let pinned = self.pinned.get(tag as usize).copied().unwrap_or(false);
+            let near = cs.iter().any(|c| (p.x - c.x).abs() <= half && (p.y - c.y).abs() <= half);
+            changes.push((tag, near && p.z >= floor && !pinned));
         }
         for (tag, a) in changes {
             self.world.set_active(tag, a);
@@ -246,12 +357,12 @@ impl WheelScene {
     /// is to the state's pose over the communication step (`vel`, `rates`:
     /// set once per communication step). During `settle_time` the height
     /// approaches pos.z at most [`SETTLE_SPEED`], as in position mode.
-    fn control_placed(&mut self, p: &Placed, vel: Vector3<f64>, rates: (f64, f64)) {
+    fn control_placed(&mut self, k: usize, p: &Placed, vel: Vector3<f64>, rates: (f64, f64)) {
         let dt = self.world.dt();
         let settling = self.st.t < self.cfg.settle_time;
-        let z_now = self.wheel().centre.z;
+        let z_now = self.wheel_k(k).centre.z;
         let vz = if settling { ((p.pos.z - z_now) / dt).clamp(-SETTLE_SPEED, SETTLE_SPEED) } else { vel.z };
-        let wb = self.wheel_mut();
+        let wb = self.wheel_mut_k(k);
         wb.velocity = Vector3::new(vel.x, vel.y, vz);
         wb.spin = p.omega;
         (wb.heading_rate, wb.camber_rate) = rates;
@@ -308,6 +419,7 @@ impl WheelScene {
 
     /// Advance by the communication step `h` with `inp`.
     pub fn advance(&mut self, h: f64, inp: &Inputs) -> Result<Outputs, SceneError> {
+        self.one_wheel("the slip interface")?;
         let (r, depth) = (self.radius, self.bin.depth);
         if self.cfg.position_mode && inp.z - r < -depth {
             // The wheel would crush the soil against the floor, and the guards
@@ -323,303 +435,153 @@ impl WheelScene {
                 fatal: false,
             });
         }
-        self.run(h, Command::Slip(inp))
+        Ok(self.run(h, Command::Slip(inp))?[0])
     }
 
     /// Advance by the communication step `h` with the wheel following a
     /// multibody state (the wheel-state interface; position-driven).
     pub fn advance_placed(&mut self, h: f64, p: &Placed) -> Result<Outputs, SceneError> {
+        self.one_wheel("advance_placed")?;
+        Ok(self.run(h, Command::Placed(std::slice::from_ref(p)))?[0])
+    }
+
+    /// Advance by `h` with wheel k following `p[k]` (`p.len()` must equal
+    /// [`WheelScene::wheel_count`]); one [`Outputs`] per wheel.
+    pub fn advance_placed_many(&mut self, h: f64, p: &[Placed]) -> Result<Vec<Outputs>, SceneError> {
+        if p.len() != self.wheels.len() {
+            return Err(SceneError {
+                message: format!("{} wheel states for {} wheels: give one state per wheel", p.len(), self.wheels.len()),
+                fatal: false,
+            });
+        }
         self.run(h, Command::Placed(p))
     }
 
-    fn run(&mut self, h: f64, cmd: Command) -> Result<Outputs, SceneError> {
+    fn one_wheel(&self, what: &str) -> Result<(), SceneError> {
+        if self.wheels.len() == 1 {
+            return Ok(());
+        }
+        Err(SceneError {
+            message: format!("{what} drives one wheel, but the scene has {}: use advance_placed_many", self.wheels.len()),
+            fatal: false,
+        })
+    }
+
+    fn run(&mut self, h: f64, cmd: Command) -> Result<Vec<Outputs>, SceneError> {
         let dt = self.world.dt();
+        let nw = self.wheels.len();
         // The wheel-state interface: the velocities and rates that take the
         // wheel to the state's pose over the step (set once per step, so the
         // pose the DEM reaches is the state's, not a lagging one).
-        let placed = if let Command::Placed(p) = cmd {
-            let wb = self.wheel();
-            let hh = h.max(dt);
-            let turn = (p.heading - wb.heading + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-                - std::f64::consts::PI;
-            let vel = p.vel + (p.pos - wb.centre) / hh;
-            Some((vel, (p.heading_rate + turn / hh, p.camber_rate + (p.camber - wb.camber) / hh)))
-        } else {
-            None
+        let placed: Vec<_> = match cmd {
+            Command::Placed(ps) => ps
+                .iter()
+                .enumerate()
+                .map(|(k, p)| {
+                    let wb = self.wheel_k(k);
+                    let hh = h.max(dt);
+                    let turn = (p.heading - wb.heading + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                        - std::f64::consts::PI;
+                    let vel = p.vel + (p.pos - wb.centre) / hh;
+                    (vel, (p.heading_rate + turn / hh, p.camber_rate + (p.camber - wb.camber) / hh))
+                })
+                .collect(),
+            Command::Slip(_) => Vec::new(),
         };
         let total = h + self.st.carry;
         let n = (total / dt + 1e-9).floor() as usize;
         self.st.carry = (total - n as f64 * dt).max(0.0);
         let r = self.radius;
-        let mut sum_f = Vector3::zeros();
-        let mut sum_m = Vector3::zeros();
-        let mut sum_t16 = 0.0;
+        let mut sum_f = vec![Vector3::zeros(); nw];
+        let mut sum_m = vec![Vector3::zeros(); nw];
+        let mut sum_t16 = vec![0.0; nw];
         let mut load = self.world.geometry_load(self.wheel);
-        let mut guard_peak: f64 = 0.0;
+        let mut guard_peak = vec![0.0f64; nw];
         for _ in 0..n {
             match cmd {
-                Command::Placed(p) => {
-                    let (vel, rates) = placed.expect("set for a placed command");
-                    self.control_placed(p, vel, rates)
+                Command::Placed(ps) => {
+                    for (k, p) in ps.iter().enumerate() {
+                        self.control_placed(k, p, placed[k].0, placed[k].1)
+                    }
                 }
                 Command::Slip(inp) => self.control(inp, load.force, load.moment, h),
             }
             self.world.step_n(1);
             self.st.t += dt;
-            load = self.world.geometry_load(self.wheel);
-            self.st.guard.observe(load.force.norm(), dt);
-            guard_peak = guard_peak.max(self.st.guard.mean);
-            sum_f += load.force;
-            sum_m += load.moment;
-            sum_t16 += self.accumulate_contacts();
-            self.update_zone(false);
+            for k in 0..nw {
+                let l = self.world.geometry_load(self.wheels[k]);
+                self.st.guards[k].observe(l.force.norm(), dt);
+                guard_peak[k] = guard_peak[k].max(self.st.guards[k].mean);
+                sum_f[k] += l.force;
+                sum_m[k] += l.moment;
+                sum_t16[k] += self.accumulate_contacts(k);
+                if k == 0 {
+                    load = l;
+                }
+            }
+            if !self.update_patch()? {
+                self.update_zone(false);
+            }
         }
-        let wb = self.wheel().clone();
-        let k = 1.0 / n.max(1) as f64;
-        let (f, mo) = if n > 0 { (sum_f * k, sum_m * k) } else { (self.last_world_force(), self.last_world_moment()) };
-        let rot = wb.rotation();
-        let fw = rot.inverse_transform_vector(&f);
-        let mw = rot.inverse_transform_vector(&mo);
         let stab = self.world.stability();
-        let (entry, exit, contacts) = self.patch_angles();
-        let v = wb.velocity.x;
-        let slip = super::kinematics::slip_ratio(v, wb.spin, wb.heading, r);
-        let out = Outputs {
-            force: [fw.x, fw.y, fw.z],
-            moment: [mw.x, mw.y, mw.z],
-            force_world: [f.x, f.y, f.z],
-            moment_world: [mo.x, mo.y, mo.z],
-            drawbar_pull: f.x,
-            side_force: f.y,
-            sinkage: -wb.lowest_z(),
-            slip,
-            omega: wb.spin,
-            v_travel: v,
-            gross_traction: -mw.y / r,
-            gross_traction_eq16: if n > 0 { sum_t16 * k / r } else { self.st.last.gross_traction_eq16 },
-            entry_angle: entry,
-            exit_angle: exit,
-            contacts,
-            active: self.world.particles().body_active.iter().filter(|a| **a).count(),
-            kinetic_energy: stab.kinetic_energy,
-            max_overlap_ratio: stab.max_overlap_ratio,
-            z: wb.centre.z,
-            x: wb.centre.x,
-            y: wb.centre.y,
-        };
-        self.check(&out, stab.non_finite, guard_peak)?;
-        if let Command::Placed(_) = cmd {
-            self.check_in_bin()?;
-        } else {
-            self.check_bin_ends()?;
-        }
-        self.st.last = out;
-        Ok(out)
-    }
-
-    fn last_world_force(&self) -> Vector3<f64> {
-        let o = &self.st.last;
-        self.wheel().rotation() * Vector3::new(o.force[0], o.force[1], o.force[2])
-    }
-
-    fn last_world_moment(&self) -> Vector3<f64> {
-        let o = &self.st.last;
-        self.wheel().rotation() * Vector3::new(o.moment[0], o.moment[1], o.moment[2])
-    }
-
-    /// Stress bins and eq. 16 from the wheel's contacts of the last DEM step;
-    /// returns the eq. 16 torque (positive where it resists the spin).
-    fn accumulate_contacts(&mut self) -> f64 {
-        let wb = wheel_of(&self.world, self.wheel);
-        let (c, axis, fwd) = (wb.centre, wb.axis(), wb.forward());
-        let spin_sign = if wb.spin < 0.0 { -1.0 } else { 1.0 };
-        let n = self.cfg.stress_bins;
-        let mut t16 = 0.0;
-        let st = &mut self.st.stress;
-        for gc in self.world.geometry_contacts().iter().filter(|g| g.geometry as usize == self.wheel) {
-            // Forces on the wheel are the reaction of those on the sphere.
-            let fn_w = -gc.f_normal;
-            let ft_w = -gc.f_tangential;
-            let d = gc.point - c;
-            let d_plane = d - axis * d.dot(&axis);
-            // Moment of the tangential force about the axis; a force that
-            // resists the spin gives a moment against it.
-            let m_axis = d.cross(&ft_w).dot(&axis);
-            t16 += -spin_sign * m_axis;
-            let theta = fwd.dot(&d_plane).atan2(-d_plane.z);
-            let k = ((theta + std::f64::consts::FRAC_PI_2) / std::f64::consts::PI * n as f64).floor();
-            if k >= 0.0 && (k as usize) < n {
-                let k = k as usize;
-                st.normal[k] += fn_w.norm();
-                let lever = d_plane.norm().max(1e-12);
-                st.shear[k] += -spin_sign * m_axis / lever;
+        let active = self.world.particles().body_active.iter().filter(|a| **a).count();
+        let mut outs = Vec::with_capacity(nw);
+        for k in 0..nw {
+            let wb = self.wheel_k(k).clone();
+            let kk = 1.0 / n.max(1) as f64;
+            let (f, mo) =
+                if n > 0 { (sum_f[k] * kk, sum_m[k] * kk) } else { (self.last_world_force(k), self.last_world_moment(k)) };
+            let rot = wb.rotation();
+            let fw = rot.inverse_transform_vector(&f);
+            let mw = rot.inverse_transform_vector(&mo);
+            let (entry, exit, contacts) = self.patch_angles(k);
+            let v = wb.velocity.x;
+            let slip = super::kinematics::slip_ratio(v, wb.spin, wb.heading, r);
+            let out = Outputs {
+                force: [fw.x, fw.y, fw.z],
+                moment: [mw.x, mw.y, mw.z],
+                force_world: [f.x, f.y, f.z],
+                moment_world: [mo.x, mo.y, mo.z],
+                drawbar_pull: f.x,
+                side_force: f.y,
+                sinkage: -wb.lowest_z(),
+                slip,
+                omega: wb.spin,
+                v_travel: v,
+                gross_traction: -mw.y / r,
+                gross_traction_eq16: if n > 0 { sum_t16[k] * kk / r } else { self.st.last[k].gross_traction_eq16 },
+                entry_angle: entry,
+                exit_angle: exit,
+                contacts,
+                active,
+                kinetic_energy: stab.kinetic_energy,
+                max_overlap_ratio: stab.max_overlap_ratio,
+                z: wb.centre.z,
+                x: wb.centre.x,
+                y: wb.centre.y,
+            };
+            self.check(k, &out, stab.non_finite, guard_peak[k])?;
+            if self.patch.is_some() {
+                self.check_in_patch(k)?;
+            } else if let Command::Placed(_) = cmd {
+                self.check_in_bin(k)?;
+            } else {
+                self.check_bin_ends()?;
             }
+            outs.push(out);
         }
-        st.steps += 1;
-        t16
+        self.st.last.clone_from(&outs);
+        Ok(outs)
     }
 
-    /// Entry and exit angles (from the bottom, forward and backward) of the
-    /// wheel's contacts carrying more than 2 % of the largest contact force.
-    fn patch_angles(&self) -> (f64, f64, usize) {
-        let wb = self.wheel();
-        let (c, axis, fwd) = (wb.centre, wb.axis(), wb.forward());
-        let cs: Vec<_> = self.world.geometry_contacts().iter().filter(|g| g.geometry as usize == self.wheel).collect();
-        let fmax = cs.iter().map(|g| g.f_normal.norm()).fold(0.0, f64::max);
-        let (mut entry, mut exit) = (0.0f64, 0.0f64);
-        for g in &cs {
-            if g.f_normal.norm() < 0.02 * fmax {
-                continue;
-            }
-            let d = g.point - c;
-            let d = d - axis * d.dot(&axis);
-            let theta = fwd.dot(&d).atan2(-d.z);
-            entry = entry.max(theta);
-            exit = exit.max(-theta);
-        }
-        (entry, exit, cs.len())
+    fn last_world_force(&self, k: usize) -> Vector3<f64> {
+        let o = &self.st.last[k];
+        self.wheel_k(k).rotation() * Vector3::new(o.force[0], o.force[1], o.force[2])
     }
 
-    fn check(&self, o: &Outputs, non_finite: bool, guard_peak: f64) -> Result<(), SceneError> {
-        let finite = o.force.iter().chain(o.moment.iter()).all(|x| x.is_finite())
-            && [o.sinkage, o.gross_traction, o.gross_traction_eq16, o.kinetic_energy, o.z]
-                .iter()
-                .all(|x| x.is_finite());
-        if non_finite || !finite {
-            return Err(SceneError {
-                message: "the DEM went unstable: non-finite positions or forces. Remedy: a smaller dem.dt_fraction (e.g. half), then restore an earlier FMU state or reset".into(),
-                fatal: true,
-            });
-        }
-        if o.max_overlap_ratio > self.cfg.max_overlap_ratio {
-            let (c, ratio) = (&self.cfg, o.max_overlap_ratio);
-            let message = overlap_message(ratio, c.max_overlap_ratio, c.dt_fraction, c.load, c.position_mode);
-            return Err(SceneError { message, fatal: true });
-        }
-        let m_bed: f64 = self.tags.iter().map(|&t| self.world.body_template(t).mass).sum();
-        if o.kinetic_energy > m_bed * G * self.radius * 10.0 {
-            return Err(SceneError {
-                message: format!(
-                    "the DEM went unstable: the soil's kinetic energy {:.3e} J exceeds ten times its weight times the wheel radius. Remedy: a smaller dem.dt_fraction",
-                    o.kinetic_energy
-                ),
-                fatal: true,
-            });
-        }
-        let (limit, mode) =
-            if self.cfg.position_mode { (FORCE_LIMIT_POSITION, "position") } else { (FORCE_LIMIT_LOAD, "load") };
-        if guard_peak > limit * self.cfg.load {
-            return Err(SceneError {
-                message: format!(
-                    "the DEM went unstable: the wheel force, averaged over {FORCE_GUARD_TAU} s, reached {guard_peak:.0} N, more than \
-                     {limit} x wheel.load = {:.0} N in vertical_mode = {mode}: the wheel-soil contact blew up. Remedy: a smaller \
-                     dem.dt_fraction, a wider wheel.width or a smaller dem.particle_radius{}; then restore an earlier FMU state or reset",
-                    limit * self.cfg.load,
-                    if self.cfg.position_mode { ", or a z input that does not drive the wheel deep into the soil" } else { "" }
-                ),
-                fatal: true,
-            });
-        }
-        Ok(())
-    }
-
-    /// The wheel-state interface: the whole mesh must stay 1 cm inside the bin's walls.
-    fn check_in_bin(&self) -> Result<(), SceneError> {
-        let wb = self.wheel();
-        let [x0, x1, y0, y1] = wb.footprint();
-        let (l, w) = (self.bin.length, self.bin.width);
-        let m = 0.01;
-        if x0 < m || x1 > l - m || y0 < -w / 2.0 + m || y1 > w / 2.0 - m {
-            return Err(SceneError {
-                message: format!(
-                    "the wheel left the soil bin: at centre ({:.3}, {:.3}) m, heading {:.1} deg, it spans x {x0:.3} .. {x1:.3} m and y \
-                     {y0:.3} .. {y1:.3} m, while the bin (world frame, fixed) spans x {m} .. {:.3} m and y {:.3} .. {:.3} m (dem.bed_length \
-                     x dem.bed_width, 1 cm kept from the walls). Remedy: a path inside the bin (wheel_state.pos), a longer dem.bed_length or \
-                     a wider dem.bed_width, a shorter run, or soil_model = bekker_janosi (1), which has no bin",
-                    wb.centre.x,
-                    wb.centre.y,
-                    wb.heading.to_degrees(),
-                    l - m,
-                    -w / 2.0 + m,
-                    w / 2.0 - m
-                ),
-                fatal: false,
-            });
-        }
-        Ok(())
-    }
-
-    /// The slip interface: the wheel travels along x and stops at the bin's ends.
-    fn check_bin_ends(&self) -> Result<(), SceneError> {
-        let wb = self.wheel();
-        let (r, l, x0) = (self.radius, self.bin.length, self.cfg.x0);
-        if wb.centre.x + r > l - 0.01 {
-            return Err(SceneError {
-                message: format!(
-                    "the wheel reached the end of the {l} m bin at x = {:.3} m: from its start at x = {x0:.3} m it can travel {:.3} m forward. \
-                     Remedy: a longer dem.bed_length, a smaller dem.wheel_x0 (at least {:.3} m), or a shorter run",
-                    wb.centre.x,
-                    l - 0.01 - r - x0,
-                    r + 0.01
-                ),
-                fatal: false,
-            });
-        }
-        if wb.centre.x - r < 0.01 {
-            return Err(SceneError {
-                message: format!(
-                    "the wheel reached the start of the {l} m bin at x = {:.3} m travelling backward at {:.3} m/s: from its start at \
-                     x = {x0:.3} m it can travel {:.3} m backward. Remedy: a larger dem.wheel_x0 (at most {:.3} m; 0 = automatic places a \
-                     wheel that starts reversing at the far end), a longer dem.bed_length, or a shorter run",
-                    wb.centre.x,
-                    wb.velocity.x,
-                    x0 - 0.01 - r,
-                    l - 0.01 - r
-                ),
-                fatal: false,
-            });
-        }
-        Ok(())
-    }
-
-    /// Bytes of the whole scene (configuration, material, templates and
-    /// state), so [`WheelScene::from_bytes`] continues it bitwise anywhere.
-    pub fn save(&self) -> Vec<u8> {
-        let full = Full {
-            cfg: self.cfg.clone(),
-            material: self.material.clone(),
-            templates: self.templates.clone(),
-            bin: self.bin,
-            tags: self.tags.clone(),
-            world: self.world.save_bytes(),
-            st: self.st.clone(),
-        };
-        bincode::serialize(&full).expect("scene state serialises")
-    }
-
-    /// A scene from [`WheelScene::save`].
-    pub fn from_bytes(b: &[u8]) -> Result<WheelScene, String> {
-        let full: Full = bincode::deserialize(b).map_err(|e| format!("scene state is corrupt: {e}"))?;
-        if full.st.stress.normal.len() != full.cfg.stress_bins {
-            return Err("scene state is corrupt: stress bins do not match its configuration".into());
-        }
-        // An empty bed with the same geometry, then the world's state over it.
-        let mut cfg = full.cfg.clone();
-        let (zone, depth) = (cfg.active_zone, cfg.active_depth);
-        cfg.active_zone = f64::INFINITY;
-        cfg.active_depth = f64::INFINITY;
-        let mut s = WheelScene::new(cfg, full.material, full.templates, &[], full.bin)?;
-        s.cfg.active_zone = zone;
-        s.cfg.active_depth = depth;
-        s.world.restore_bytes(&full.world)?;
-        let st = &full.st;
-        let finite = [st.t, st.carry, st.vz, st.free, st.guard.mean].iter().all(|x| x.is_finite()) && st.carry >= 0.0;
-        if !finite || s.world.stability().non_finite {
-            return Err("scene state is corrupt: non-finite time, wheel speeds or particle state".into());
-        }
-        s.tags = full.tags;
-        s.st = full.st;
-        Ok(s)
+    fn last_world_moment(&self, k: usize) -> Vector3<f64> {
+        let o = &self.st.last[k];
+        self.wheel_k(k).rotation() * Vector3::new(o.moment[0], o.moment[1], o.moment[2])
     }
 }
 
@@ -628,18 +590,6 @@ impl WheelScene {
 enum Command<'a> {
     /// The slip interface.
     Slip(&'a Inputs),
-    /// A multibody state.
-    Placed(&'a Placed),
-}
-
-/// Serialised form of a scene.
-#[derive(Serialize, Deserialize)]
-struct Full {
-    cfg: SceneConfig,
-    material: Material,
-    templates: Vec<ClumpTemplate>,
-    bin: Bin,
-    tags: Vec<u32>,
-    world: Vec<u8>,
-    st: SceneState,
+    /// Multibody states, one per wheel.
+    Placed(&'a [Placed]),
 }

@@ -326,7 +326,11 @@ fn check(
         ));
     }
     let (lo, hi) = (rw + END_MARGIN, length - rw - END_MARGIN);
-    let (x0, y0) = if let Some((st, _)) = state {
+    let patch = super::dem_patch::patch_config(values)?;
+    let (x0, y0) = if patch.is_some() {
+        // The moving patch has no bin: the wheel starts where it is put.
+        state.map_or((values.real(DEM_WHEEL_X0), 0.0), |(st, _)| (st.pos[0], st.pos[1]))
+    } else if let Some((st, _)) = state {
         // The wheel-state interface: the wheel starts where the state puts it.
         let (x, y) = (st.pos[0], st.pos[1]);
         let yhi = width / 2.0 - wheel_w / 2.0 - END_MARGIN;
@@ -357,7 +361,14 @@ fn check(
         k => Some(k as usize),
     };
     // The budget, before the factory or the scene allocates anything.
-    let particles = bed::estimate_particles(&spec).map_err(|e| format!("the DEM bed parameters: {e}"))?;
+    let particles = match &patch {
+        None => bed::estimate_particles(&spec).map_err(|e| format!("the DEM bed parameters: {e}"))?,
+        Some(p) => {
+            let tile = super::dem_patch::tile_spec(&spec);
+            let per = bed::estimate_particles(&tile).map_err(|e| format!("the DEM soil tile (dem.patch = moving): {e}"))?;
+            per.saturating_mul(super::dem_patch::tiles_estimate(p.size, p.track_length, tile.length, 1))
+        }
+    };
     let budget = values.int(DEM_MAX_PARTICLES).max(1) as u64;
     let bytes = particles.saturating_mul(bed::BYTES_PER_PARTICLE);
     let r_for = |n_max: f64| r * (particles as f64 / n_max).cbrt();
@@ -458,24 +469,45 @@ impl DemSoil {
             ramp_time: values.real(DEM_RAMP_TIME),
             stress_bins: 36,
             max_overlap_ratio: 0.6,
+            starts: Vec::new(),
+            patch: super::dem_patch::patch_config(values)?,
         };
-        let bin = Bin { length: spec.length, width: spec.width, depth: spec.depth };
+        let tile = cfg.patch.map(|_| super::dem_patch::tile_spec(&spec));
+        let bin = match &tile {
+            Some(t) => super::dem_patch::tile_bin(t),
+            None => Bin { length: spec.length, width: spec.width, depth: spec.depth },
+        };
         cfg.validate(&bin)?;
         log(LogCategory::Event, &format!("DEM bed: {particles} particles to make it (the factory's count before the trim; within dem.max_particles)"));
-        let bed = find_bed(&spec, values, resources, log)?;
+        let bed = match &tile {
+            Some(t) => super::dem_patch::find_tile(t, values, resources, log)?,
+            None => find_bed(&spec, values, resources, log)?,
+        };
         let bodies: Vec<_> = bed.bodies.iter().map(|b| (b.template, b.position(), b.rotation())).collect();
+        let zone_text = if zone == 0.0 { "off (whole bed)".to_string() } else { format!("{zone} wheel radii") };
         let scene = WheelScene::new(cfg, material, bed.templates.clone(), &bodies, bin)?;
         let (ahead, behind) = (spec.length - r - END_MARGIN - x0, x0 - r - END_MARGIN);
-        log(
-            LogCategory::Event,
-            &format!(
-                "DEM scene: {} particles, DEM step {:.3e} s, wheel at x = {x0:.3} m, active zone {}; the wheel can travel {ahead:.3} m forward \
+        let msg = match scene.patch() {
+            Some(p) => format!(
+                "DEM scene: moving soil patch of {} x {} m tiles ({} particles each), {} tiles and {} particles at the start, dem.patch_size \
+                 {} m, dem.track_length {} m, DEM step {:.3e} s, wheel at ({x0:.3}, {y0:.3}) m, active zone {zone_text}; no limit on distance",
+                p.lx,
+                p.ly,
+                bodies.len(),
+                p.st.tiles.len(),
+                scene.world().particles().n_bodies(),
+                p.size,
+                p.track_length,
+                scene.dt()
+            ),
+            None => format!(
+                "DEM scene: {} particles, DEM step {:.3e} s, wheel at x = {x0:.3} m, active zone {zone_text}; the wheel can travel {ahead:.3} m forward \
                  and {behind:.3} m backward before the bin ends (dem.bed_length, dem.wheel_x0)",
                 bodies.len(),
                 scene.dt(),
-                if zone == 0.0 { "off (whole bed)".to_string() } else { format!("{zone} wheel radii") }
             ),
-        );
+        };
+        log(LogCategory::Event, &msg);
         let stress = match values.string(DEM_STRESS_CSV) {
             "" => None,
             p => Some(StressOut {

@@ -155,6 +155,19 @@ fmi_enum!(Fidelity, FIDELITIES {
     Paper = 4, "paper", "the paper's bed: 9.5 mm spheres, 3.015 x 0.48 x 0.6 m, zone 2.5 r, step 0.2 of Rayleigh";
 });
 
+/// Enumeration `SoilPatch`: where the DEM soil lies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SoilPatch {
+    /// The fixed bin with walls.
+    Bin,
+    /// Tiles of settled soil that travel with the wheels.
+    Moving,
+}
+fmi_enum!(SoilPatch, SOIL_PATCHES {
+    Bin = 1, "bin", "the fixed soil bin with walls (dem.bed_length x dem.bed_width, world frame): the run stops at its end";
+    Moving = 2, "moving", "square tiles of settled soil (side dem.bed_width) laid around the wheels and dropped behind them: no limit on distance, any direction (README, Moving soil patch)";
+});
+
 /// Enumeration `Kinematics`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kinematics {
@@ -241,6 +254,12 @@ variables! {
       "CSV file for the particle velocity field at and under the rim (paper figures 7 and 9): bins in the wheel's mid-plane, wheel-centred, velocities in the ground frame; empty = none"),
     DEM_VELOCITY_INTERVAL: RealVar = par("dem.velocity_interval", 91, 0.5, "Time", Some(1e-6), None, "Interval of velocity-field output (each record averages the samples, one per communication step, since the last)"),
     DEM_VELOCITY_BIN: RealVar = par("dem.velocity_bin", 92, 0.0, "Length", POS, None, "Edge of the square bins of the velocity field in the wheel's mid-plane; 0 = one sphere diameter (2 dem.particle_radius)"),
+    DEM_PATCH: EnumVar<SoilPatch> = v("dem.patch", 93, VarType::Enumeration("SoilPatch"), Causality::Parameter, Start::Integer(1), None, None, None,
+      "Where the DEM soil lies: 1 bin (the fixed bin with walls), 2 moving (soil tiles of side dem.bed_width that travel with the wheels; README, Moving soil patch)"),
+    DEM_PATCH_SIZE: RealVar = par("dem.patch_size", 94, PATCH_SIZE_DEFAULT, "Length", Some(0.01), None,
+      "dem.patch = moving: half-size of the square of live soil around each wheel centre (every tile reaching into it is simulated; a ring of frozen tiles borders the live ones)"),
+    DEM_TRACK_LENGTH: RealVar = par("dem.track_length", 95, 3.0, "Length", POS, None,
+      "dem.patch = moving: length of each wheel's recent path along which the soil (and its rut) is kept, so following wheels meet it"),
     DEM_SETTLE_TIME: RealVar = par("dem.settle_time", 53, 0.5, "Time", POS, None, "Time the wheel settles under its load before the velocities ramp up"),
     DEM_RAMP_TIME: RealVar = par("dem.ramp_time", 54, 0.5, "Time", POS, None, "Time over which v_travel and omega ramp from 0 to their inputs"),
     DEM_BED_BLOCKS: IntVar = ipar("dem.bed_blocks", 55, 4, Some(1.0), Some(1000.0), "Blocks the bed is made of (one settled under periodic boundaries, replicated along x; paper: 5)"),
@@ -357,7 +376,11 @@ pub static ENUMS: &[EnumType] = &[
     EnumType { name: "VerticalMode", items: VERTICAL_MODES },
     EnumType { name: "Fidelity", items: FIDELITIES },
     EnumType { name: "Kinematics", items: KINEMATICS_ITEMS },
+    EnumType { name: "SoilPatch", items: SOIL_PATCHES },
 ];
+
+/// Default of `dem.patch_size` [m] (measured: README, Moving soil patch).
+pub const PATCH_SIZE_DEFAULT: f64 = 0.8;
 
 /// The model's static description.
 pub static INFO: ModelInfo = ModelInfo {
@@ -394,6 +417,7 @@ mod tests {
             ("DriveMode", DRIVE_MODES, |v| Drive::try_from(v).is_ok()),
             ("VerticalMode", VERTICAL_MODES, |v| VerticalMode::try_from(v).is_ok()),
             ("Kinematics", KINEMATICS_ITEMS, |v| Kinematics::try_from(v).is_ok()),
+            ("SoilPatch", SOIL_PATCHES, |v| SoilPatch::try_from(v).is_ok()),
         ] {
             for (_, v, _) in items {
                 assert!(check(*v), "{name} item {v}");

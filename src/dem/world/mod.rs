@@ -28,6 +28,7 @@ mod integration;
 mod near_planes;
 mod neighbors;
 mod pairs;
+mod remove;
 mod state;
 
 pub use geometry::{GeoContact, GeometryLoad};

@@ -12,6 +12,9 @@ pub mod wheel;
 pub mod wheel_body;
 mod wheel_checks;
 pub mod patch;
+pub mod patch_run;
+#[cfg(test)]
+mod patch_tests;
 
 #[cfg(test)]
 mod placed_tests;

@@ -218,6 +218,11 @@ impl WheelScene {
         Ok(s)
     }
 
+    /// Vertical load of each wheel [N].
+    pub fn load(&self) -> f64 {
+        self.cfg.load
+    }
+
     /// Number of wheels.
     pub fn wheel_count(&self) -> usize {
         self.wheels.len()

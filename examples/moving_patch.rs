@@ -39,6 +39,9 @@ struct Args {
     /// Communication step [s].
     #[arg(long, default_value_t = 0.005)]
     h: f64,
+    /// Hold the wheel centres at this height [m] instead of following the load.
+    #[arg(long)]
+    z: Option<f64>,
     /// Worker threads (0: all cores).
     #[arg(long, default_value_t = 0)]
     threads: usize,
@@ -116,7 +119,7 @@ fn report(name: &str, x: &[f64]) {
 fn run(a: &Args, s: &mut WheelScene, paths: &[&dyn Fn(f64) -> PathPoint], travel: f64) -> Result<RunLog, String> {
     let steps = ((SETTLE + travel / a.speed) / a.h).round() as usize;
     let t0 = std::time::Instant::now();
-    let log = drive(s, paths, a.slip, SETTLE, a.h, steps).map_err(|e| e.message)?;
+    let log = drive(s, paths, a.slip, SETTLE, a.h, steps, a.z, &mut |_, _| {}).map_err(|e| e.message)?;
     let p = s.patch().expect("patch");
     println!(
         "{travel} m in {:.0} s wall ({} DEM steps of {:.2e} s); tiles laid {}, dropped {}, now {} tiles, {} particles",

@@ -78,6 +78,9 @@ impl RunLog {
 /// spinning at v / (r (1 − `slip`)) (slip ratio `slip`; 0: free rolling,
 /// positive: driven), the heights following the scene's load. The paths
 /// start after `settle` seconds in which the wheels only sink in.
+/// `z_fixed`: hold every wheel centre at this height instead. `watch` sees
+/// the scene after every step (with the step's index).
+#[allow(clippy::too_many_arguments)]
 pub fn drive(
     scene: &mut WheelScene,
     paths: &[&dyn Fn(f64) -> PathPoint],
@@ -85,6 +88,8 @@ pub fn drive(
     settle: f64,
     h: f64,
     steps: usize,
+    z_fixed: Option<f64>,
+    watch: &mut dyn FnMut(usize, &WheelScene),
 ) -> Result<RunLog, SceneError> {
     let r = scene.radius();
     let load = scene.load();
@@ -100,7 +105,10 @@ pub fn drive(
             let moving = t >= 0.0;
             let p = path(t.max(0.0));
             let (vx, vy, rate) = if moving { (p.vx, p.vy, p.heading_rate) } else { (0.0, 0.0, 0.0) };
-            z[k] += h * LOAD_GAIN * (fz[k] - load) / load;
+            z[k] = match z_fixed {
+                Some(z) => z,
+                None => z[k] + h * LOAD_GAIN * (fz[k] - load) / load,
+            };
             let v = vx.hypot(vy);
             ps.push(Placed {
                 pos: Vector3::new(p.x, p.y, z[k]),
@@ -119,6 +127,7 @@ pub fn drive(
             fz[k] = o.force_world[2];
         }
         log.outs.push(outs);
+        watch(n, scene);
     }
     Ok(log)
 }

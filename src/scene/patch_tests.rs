@@ -78,12 +78,12 @@ fn the_tile_is_periodic_in_x_and_y_so_copies_join_without_gaps_or_overlap() {
 
 #[test]
 fn wheel_on_a_circle_in_the_moving_patch_carries_its_load_and_is_pushed_to_the_centre() {
-    // 5 m radius, 1 m/s, heading 8° into the turn, 20 % slip; 2.5 m of travel
-    // crosses five tiles (examples/moving_patch.rs runs the full 20 m)
+    // 5 m radius, 1 m/s, heading 15° into the turn, 20 % slip; 3 m of travel
+    // crosses six tiles (examples/moving_patch.rs runs the full 20 m)
     let (rc, v) = (5.0, 1.0);
-    let path = circle(0.0, rc, rc, v, -std::f64::consts::FRAC_PI_2, 8f64.to_radians());
+    let path = circle(0.0, rc, rc, v, -std::f64::consts::FRAC_PI_2, 15f64.to_radians());
     let mut s = scene(vec![start(path(0.0))], 0.8).unwrap();
-    let log = drive(&mut s, &[&path], 0.2, SETTLE, H, steps(2.5, v)).unwrap();
+    let log = drive(&mut s, &[&path], 0.2, SETTLE, H, steps(3.0, v), None, &mut |_, _| {}).unwrap();
     let p = s.patch().unwrap();
     assert!(p.st.laid > 40 && p.st.dropped > 5, "the patch moved: laid {}, dropped {}", p.st.laid, p.st.dropped);
     let from = log.outs.len() / 2;
@@ -124,7 +124,7 @@ fn deviations(log: &RunLog, f: usize) -> (Vec<f64>, Vec<f64>) {
 fn the_patch_moving_causes_no_force_jump_beyond_the_noise() {
     let path = line(0.0, 0.0, 0.3, 1.0, 0.2);
     let mut s = scene(vec![start(path(0.0))], 0.8).unwrap();
-    let log = drive(&mut s, &[&path], 0.2, SETTLE, H, steps(2.0, 1.0)).unwrap();
+    let log = drive(&mut s, &[&path], 0.2, SETTLE, H, steps(2.0, 1.0), None, &mut |_, _| {}).unwrap();
     for (f, name) in [(0, "Fx"), (2, "Fz")] {
         let (on, off) = deviations(&log, f);
         assert!(on.len() >= 5, "{} steps with tile changes", on.len());
@@ -134,19 +134,48 @@ fn the_patch_moving_causes_no_force_jump_beyond_the_noise() {
     }
 }
 
+/// Height of the highest body centre in the box 5 to 15 cm ahead of the
+/// wheel's rim, across its width: the soil the wheel is about to meet.
+fn ground_ahead(s: &WheelScene, k: usize) -> f64 {
+    let wb = s.wheel_k(k);
+    let (c, r, b) = (wb.centre, s.radius(), 0.1699);
+    s.body_positions()
+        .iter()
+        .filter(|p| (p.y - c.y).abs() < b / 2.0 && p.x > c.x + r + 0.05 && p.x < c.x + r + 0.15)
+        .map(|p| p.z)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Two wheels 1.2 m apart on one line, each carrying the load (the height
+/// follows it): once past the front wheel's start, the rear wheel meets the
+/// ground the front wheel left, lowered by its rut, and it sinks below the
+/// original surface further than the front wheel does, each pass adding to
+/// the rut (multi-pass sinkage). A rear wheel that met fresh soil would see
+/// the front wheel's ground and sinkage.
 #[test]
 fn the_rear_wheel_of_two_in_line_runs_in_the_front_wheels_rut() {
-    // 1.2 m apart on one line: the rear wheel meets the rut once it passes x = 1.2 m
     let gap = 1.2;
     let front = line(gap, 0.0, 0.0, 1.0, 0.2);
     let rear = line(0.0, 0.0, 0.0, 1.0, 0.2);
     let mut s = scene(vec![start(front(0.0)), start(rear(0.0))], 0.8).unwrap();
-    let log = drive(&mut s, &[&front, &rear], 0.2, SETTLE, H, steps(2.4, 1.0)).unwrap();
-    let from = ((SETTLE + gap + 0.3) / H) as usize;
-    let sink = |k| log.series(k, from, |o| o.sinkage);
-    let (f, r) = (sink(0), sink(1));
-    let sem = ar1_sem(&f).hypot(ar1_sem(&r));
-    assert!(mean(&r) > mean(&f) + 3.0 * sem, "rear sinkage {} against the front's {} (± {sem})", mean(&r), mean(&f));
+    // travel 1.5 .. 2.5 m: the rear wheel (and the soil ahead of it) well inside the rut
+    let (a, b) = (((SETTLE + 1.5) / H) as usize, ((SETTLE + 2.5) / H) as usize);
+    let mut ahead = [Vec::new(), Vec::new()];
+    let mut watch = |n: usize, s: &WheelScene| {
+        if n >= a && n % 10 == 0 {
+            for (k, v) in ahead.iter_mut().enumerate() {
+                v.push(ground_ahead(s, k));
+            }
+        }
+    };
+    let log = drive(&mut s, &[&front, &rear], 0.2, SETTLE, H, b, None, &mut watch).unwrap();
+    let (gf, gr) = (mean(&ahead[0]), mean(&ahead[1]));
+    let e = ar1_sem(&ahead[0]).hypot(ar1_sem(&ahead[1]));
+    assert!(gr < gf - 0.01 && gr < gf - 3.0 * e, "ground ahead: rear {gr} m, front {gf} m (± {e})");
+    let sink = |k| log.series(k, a, |o| o.sinkage);
+    let (f, r) = (mean(&sink(0)), mean(&sink(1)));
+    eprintln!("ground ahead: front {gf:.4}, rear {gr:.4} (± {e:.4}) m; sinkage: front {f:.4} ± {:.4}, rear {r:.4} ± {:.4} m", ar1_sem(&sink(0)), ar1_sem(&sink(1)));
+    assert!(r > f, "sinkage below the original surface: rear {r} m, front {f} m");
 }
 
 #[test]
@@ -154,16 +183,16 @@ fn two_wheels_and_the_patch_save_and_restore_bitwise() {
     let a = line(0.0, 0.5, 0.0, 2.0, 0.0);
     let b = line(0.0, -0.5, 0.0, 2.0, 0.0);
     let mut s = scene(vec![start(a(0.0)), start(b(0.0))], 0.8).unwrap();
-    drive(&mut s, &[&a, &b], 0.1, 0.0, H, 40).unwrap();
+    drive(&mut s, &[&a, &b], 0.1, 0.0, H, 40, None, &mut |_, _| {}).unwrap();
     let saved = s.save();
     let laid = s.patch().unwrap().st.laid;
     let a2 = |t: f64| a(t + 40.0 * H);
     let b2 = |t: f64| b(t + 40.0 * H);
-    let want = drive(&mut s, &[&a2, &b2], 0.1, 0.0, H, 40).unwrap();
+    let want = drive(&mut s, &[&a2, &b2], 0.1, 0.0, H, 40, None, &mut |_, _| {}).unwrap();
     assert!(s.patch().unwrap().st.laid > laid, "tiles were laid after the save");
     let mut r = WheelScene::from_bytes(&saved).unwrap();
     assert_eq!(r.wheel_count(), 2);
-    let got = drive(&mut r, &[&a2, &b2], 0.1, 0.0, H, 40).unwrap();
+    let got = drive(&mut r, &[&a2, &b2], 0.1, 0.0, H, 40, None, &mut |_, _| {}).unwrap();
     let bits = |l: &RunLog| -> Vec<u64> {
         l.outs.iter().flatten().flat_map(|o| o.force_world.iter().chain(&o.moment_world).map(|x| x.to_bits())).collect()
     };

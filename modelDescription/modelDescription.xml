@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{6b65519c-a303-c5bb-75f7-951160ad4788}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{cd485ffa-084b-f0c8-a131-fe023e2f9bc5}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WheelSoil" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -116,6 +116,12 @@
       <Enumeration>
         <Item name="slip" value="1" description="v_travel, omega, slip_angle and z drive the wheel along ground x"/>
         <Item name="wheel_state" value="2" description="the wheel state (wheel_state.pos, .rot, .lin_vel, .ang_vel; world frame) drives the wheel along any path in the ground plane; outputs wheel_load.force and .moment"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="SoilPatch">
+      <Enumeration>
+        <Item name="bin" value="1" description="the fixed soil bin with walls (dem.bed_length x dem.bed_width, world frame): the run stops at its end"/>
+        <Item name="moving" value="2" description="square tiles of settled soil (side dem.bed_width) laid around the wheels and dropped behind them: no limit on distance, any direction (README, Moving soil patch)"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -243,6 +249,15 @@
     </ScalarVariable>
     <ScalarVariable name="dem.velocity_bin" valueReference="92" description="Edge of the square bins of the velocity field in the wheel&apos;s mid-plane; 0 = one sphere diameter (2 dem.particle_radius)" causality="parameter" variability="fixed">
       <Real declaredType="Length" min="0.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.patch" valueReference="93" description="Where the DEM soil lies: 1 bin (the fixed bin with walls), 2 moving (soil tiles of side dem.bed_width that travel with the wheels; README, Moving soil patch)" causality="parameter" variability="fixed">
+      <Enumeration declaredType="SoilPatch" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.patch_size" valueReference="94" description="dem.patch = moving: half-size of the square of live soil around each wheel centre (every tile reaching into it is simulated; a ring of frozen tiles borders the live ones)" causality="parameter" variability="fixed">
+      <Real declaredType="Length" min="0.01" start="0.8"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.track_length" valueReference="95" description="dem.patch = moving: length of each wheel&apos;s recent path along which the soil (and its rut) is kept, so following wheels meet it" causality="parameter" variability="fixed">
+      <Real declaredType="Length" min="0.0" start="3.0"/>
     </ScalarVariable>
     <ScalarVariable name="dem.settle_time" valueReference="53" description="Time the wheel settles under its load before the velocities ramp up" causality="parameter" variability="fixed">
       <Real declaredType="Time" min="0.0" start="0.5"/>
@@ -403,9 +418,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
-      <Unknown index="65"/>
       <Unknown index="66"/>
       <Unknown index="67"/>
       <Unknown index="68"/>
@@ -432,11 +444,11 @@
       <Unknown index="89"/>
       <Unknown index="90"/>
       <Unknown index="91"/>
+      <Unknown index="92"/>
+      <Unknown index="93"/>
+      <Unknown index="94"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
-      <Unknown index="65"/>
       <Unknown index="66"/>
       <Unknown index="67"/>
       <Unknown index="68"/>
@@ -463,6 +475,9 @@
       <Unknown index="89"/>
       <Unknown index="90"/>
       <Unknown index="91"/>
+      <Unknown index="92"/>
+      <Unknown index="93"/>
+      <Unknown index="94"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

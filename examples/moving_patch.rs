@@ -141,7 +141,8 @@ fn main() -> Result<(), String> {
         What::Circle { travel } => {
             let path = circle(0.0, 5.0, 5.0, a.speed, -std::f64::consts::FRAC_PI_2, beta);
             let p0 = path(0.0);
-            let mut s = scene(&a, a.patch_size, vec![WheelStart { x: p0.x, y: p0.y, heading: p0.heading, camber: 0.0 }])?;
+            let mut s =
+                scene(&a, a.patch_size, vec![WheelStart { x: p0.x, y: p0.y, heading: p0.heading, camber: 0.0 }])?;
             let log = run(&a, &mut s, &[&path], *travel)?;
             let from = log.outs.len() / 2;
             // Lateral force: the world force along the unit vector to the centre.

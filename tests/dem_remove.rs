@@ -11,9 +11,11 @@ use wheelsoil::test_rng::Lcg;
 fn two_piles(frozen_base: bool) -> (World, usize) {
     let mat = Material::resolve("1311").unwrap();
     let r = 0.005;
-    let clump =
-        ClumpTemplate::new(&[(Vector3::new(-0.35 * r, 0.0, 0.0), r), (Vector3::new(0.35 * r, 0.0, 0.0), r)], mat.density)
-            .unwrap();
+    let clump = ClumpTemplate::new(
+        &[(Vector3::new(-0.35 * r, 0.0, 0.0), r), (Vector3::new(0.35 * r, 0.0, 0.0), r)],
+        mat.density,
+    )
+    .unwrap();
     let templates = vec![ClumpTemplate::sphere(r, mat.density).unwrap(), clump];
     let mut cfg = WorldConfig::new(mat, templates);
     // Reordered at the first build only, so both worlds keep one memory order.

@@ -130,7 +130,10 @@ impl SceneConfig {
         }
         for (k, s) in cfg.starts.iter().enumerate() {
             if ![s.x, s.y, s.heading, s.camber].iter().all(|v| v.is_finite()) {
-                return Err(format!("wheel {k}: start ({}, {}) m, heading {}, camber {} must be finite", s.x, s.y, s.heading, s.camber));
+                return Err(format!(
+                    "wheel {k}: start ({}, {}) m, heading {}, camber {} must be finite",
+                    s.x, s.y, s.heading, s.camber
+                ));
             }
         }
         if cfg.patch.is_some() {

@@ -5,16 +5,16 @@ pub mod config;
 pub mod guard;
 pub mod kinematics;
 pub mod mesh;
+pub mod patch;
+pub mod patch_run;
+#[cfg(test)]
+mod patch_tests;
 pub mod run;
 pub mod stress;
 pub mod velocity;
 pub mod wheel;
 pub mod wheel_body;
 mod wheel_checks;
-pub mod patch;
-pub mod patch_run;
-#[cfg(test)]
-mod patch_tests;
 
 #[cfg(test)]
 mod placed_tests;

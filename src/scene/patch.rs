@@ -98,7 +98,15 @@ impl Update {
 
 impl Patch {
     /// A patch with no tiles yet, for `wheels` wheels.
-    pub fn new(size: f64, track_length: f64, track_half: f64, lx: f64, ly: f64, block: Vec<BlockBody>, wheels: usize) -> Patch {
+    pub fn new(
+        size: f64,
+        track_length: f64,
+        track_half: f64,
+        lx: f64,
+        ly: f64,
+        block: Vec<BlockBody>,
+        wheels: usize,
+    ) -> Patch {
         let st = PatchState {
             tiles: BTreeMap::new(),
             tracks: vec![VecDeque::new(); wheels],

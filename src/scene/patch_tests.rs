@@ -64,7 +64,11 @@ fn the_tile_is_periodic_in_x_and_y_so_copies_join_without_gaps_or_overlap() {
     // four copies side by side: the largest overlap across the seams is the block's own
     let mut four = Vec::new();
     for (i, j) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)] {
-        four.extend(b.bodies.iter().map(|q| crate::bed::BedBody { pos: [q.pos[0] + i * lx, q.pos[1] + j * ly, q.pos[2]], ..*q }));
+        four.extend(
+            b.bodies
+                .iter()
+                .map(|q| crate::bed::BedBody { pos: [q.pos[0] + i * lx, q.pos[1] + j * ly, q.pos[2]], ..*q }),
+        );
     }
     let walls = crate::bed::measure::Walls { floor: -b.spec.depth, side: None, ends: None };
     let own = crate::bed::measure::max_overlap(&b.bodies, t, [Some(lx), Some(ly)], &walls);
@@ -89,7 +93,12 @@ fn wheel_on_a_circle_in_the_moving_patch_carries_its_load_and_is_pushed_to_the_c
     let from = log.outs.len() / 2;
     let fz = log.series(0, from, |o| o.force_world[2]);
     let w = s.load();
-    assert!((mean(&fz) - w).abs() < 3.0 * ar1_sem(&fz) + 0.02 * w, "Fz {} ± {} against the load {w}", mean(&fz), ar1_sem(&fz));
+    assert!(
+        (mean(&fz) - w).abs() < 3.0 * ar1_sem(&fz) + 0.02 * w,
+        "Fz {} ± {} against the load {w}",
+        mean(&fz),
+        ar1_sem(&fz)
+    );
     let inward: Vec<f64> = log.outs[from..]
         .iter()
         .map(|o| {
@@ -130,7 +139,10 @@ fn the_patch_moving_causes_no_force_jump_beyond_the_noise() {
         assert!(on.len() >= 5, "{} steps with tile changes", on.len());
         let (m_on, m_off) = (mean(&on), mean(&off));
         let sem = ar1_sem(&on).hypot(ar1_sem(&off));
-        assert!(m_on < m_off + 3.0 * sem, "{name}: deviation {m_on} N on tile changes against {m_off} N elsewhere (± {sem})");
+        assert!(
+            m_on < m_off + 3.0 * sem,
+            "{name}: deviation {m_on} N on tile changes against {m_off} N elsewhere (± {sem})"
+        );
     }
 }
 
@@ -174,7 +186,11 @@ fn the_rear_wheel_of_two_in_line_runs_in_the_front_wheels_rut() {
     assert!(gr < gf - 0.01 && gr < gf - 3.0 * e, "ground ahead: rear {gr} m, front {gf} m (± {e})");
     let sink = |k| log.series(k, a, |o| o.sinkage);
     let (f, r) = (mean(&sink(0)), mean(&sink(1)));
-    eprintln!("ground ahead: front {gf:.4}, rear {gr:.4} (± {e:.4}) m; sinkage: front {f:.4} ± {:.4}, rear {r:.4} ± {:.4} m", ar1_sem(&sink(0)), ar1_sem(&sink(1)));
+    eprintln!(
+        "ground ahead: front {gf:.4}, rear {gr:.4} (± {e:.4}) m; sinkage: front {f:.4} ± {:.4}, rear {r:.4} ± {:.4} m",
+        ar1_sem(&sink(0)),
+        ar1_sem(&sink(1))
+    );
     assert!(r > f, "sinkage below the original surface: rear {r} m, front {f} m");
 }
 
@@ -202,11 +218,24 @@ fn two_wheels_and_the_patch_save_and_restore_bitwise() {
 
 #[test]
 fn wheels_that_overlap_at_the_start_are_refused() {
-    let e = scene(vec![WheelStart { x: 0.0, y: 0.0, heading: 0.0, camber: 0.0 }, WheelStart { x: 0.3, y: 0.05, heading: 0.0, camber: 0.0 }], 0.8)
-        .err()
-        .unwrap();
+    let e = scene(
+        vec![
+            WheelStart { x: 0.0, y: 0.0, heading: 0.0, camber: 0.0 },
+            WheelStart { x: 0.3, y: 0.05, heading: 0.0, camber: 0.0 },
+        ],
+        0.8,
+    )
+    .err()
+    .unwrap();
     assert!(e.contains("wheels 0 and 1 overlap at the start"), "{e}");
-    let mut s = scene(vec![WheelStart { x: 0.0, y: 0.0, heading: 0.0, camber: 0.0 }, WheelStart { x: 0.0, y: 0.5, heading: 0.0, camber: 0.0 }], 0.8).unwrap();
+    let mut s = scene(
+        vec![
+            WheelStart { x: 0.0, y: 0.0, heading: 0.0, camber: 0.0 },
+            WheelStart { x: 0.0, y: 0.5, heading: 0.0, camber: 0.0 },
+        ],
+        0.8,
+    )
+    .unwrap();
     let e = s.advance_placed_many(H, &[]).unwrap_err();
     assert!(e.message.contains("0 wheel states for 2 wheels"), "{}", e.message);
 }

@@ -467,7 +467,10 @@ impl WheelScene {
             return Ok(());
         }
         Err(SceneError {
-            message: format!("{what} drives one wheel, but the scene has {}: use advance_placed_many", self.wheels.len()),
+            message: format!(
+                "{what} drives one wheel, but the scene has {}: use advance_placed_many",
+                self.wheels.len()
+            ),
             fatal: false,
         })
     }
@@ -534,8 +537,11 @@ impl WheelScene {
         for k in 0..nw {
             let wb = self.wheel_k(k).clone();
             let kk = 1.0 / n.max(1) as f64;
-            let (f, mo) =
-                if n > 0 { (sum_f[k] * kk, sum_m[k] * kk) } else { (self.last_world_force(k), self.last_world_moment(k)) };
+            let (f, mo) = if n > 0 {
+                (sum_f[k] * kk, sum_m[k] * kk)
+            } else {
+                (self.last_world_force(k), self.last_world_moment(k))
+            };
             let rot = wb.rotation();
             let fw = rot.inverse_transform_vector(&f);
             let mw = rot.inverse_transform_vector(&mo);

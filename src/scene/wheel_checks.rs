@@ -227,11 +227,16 @@ impl WheelScene {
         s.world.restore_bytes(&full.world)?;
         let st = &full.st;
         let nw = s.wheels.len();
-        if st.zone.len() != nw || st.guards.len() != nw || st.last.len() != nw || full.patch.is_some() != s.patch.is_some() {
+        if st.zone.len() != nw
+            || st.guards.len() != nw
+            || st.last.len() != nw
+            || full.patch.is_some() != s.patch.is_some()
+        {
             return Err("scene state is corrupt: its wheels or patch do not match its configuration".into());
         }
-        let finite = [st.t, st.carry, st.vz, st.free].iter().chain(st.guards.iter().map(|g| &g.mean)).all(|x| x.is_finite())
-            && st.carry >= 0.0;
+        let finite =
+            [st.t, st.carry, st.vz, st.free].iter().chain(st.guards.iter().map(|g| &g.mean)).all(|x| x.is_finite())
+                && st.carry >= 0.0;
         if !finite || s.world.stability().non_finite {
             return Err("scene state is corrupt: non-finite time, wheel speeds or particle state".into());
         }

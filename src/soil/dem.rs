@@ -365,7 +365,8 @@ fn check(
         None => bed::estimate_particles(&spec).map_err(|e| format!("the DEM bed parameters: {e}"))?,
         Some(p) => {
             let tile = super::dem_patch::tile_spec(&spec);
-            let per = bed::estimate_particles(&tile).map_err(|e| format!("the DEM soil tile (dem.patch = moving): {e}"))?;
+            let per =
+                bed::estimate_particles(&tile).map_err(|e| format!("the DEM soil tile (dem.patch = moving): {e}"))?;
             per.saturating_mul(super::dem_patch::tiles_estimate(p.size, p.track_length, tile.length, 1))
         }
     };

@@ -55,7 +55,12 @@ pub fn find_tile(
         let p = res.join("beds").join(prebuilt_tile_name(tile));
         if p.exists() {
             if let Ok(bytes) = std::fs::read(&p) {
-                match crate::io::container::decode::<bed::Bed>(&bytes, bed::tile::TILE_KIND, bed::BED_FORMAT_VERSION, None) {
+                match crate::io::container::decode::<bed::Bed>(
+                    &bytes,
+                    bed::tile::TILE_KIND,
+                    bed::BED_FORMAT_VERSION,
+                    None,
+                ) {
                     Ok((_, b)) if b.spec == *tile => return Ok(b),
                     Ok(_) => log(LogCategory::Warning, "prebuilt tile not used: it was made from another spec"),
                     Err(e) => log(LogCategory::Warning, &format!("prebuilt tile not used: {e}")),
@@ -67,13 +72,19 @@ pub fn find_tile(
         "" => bed::default_cache_dir(),
         d => PathBuf::from(d),
     };
-    let (b, outcome) = bed::tile::load_or_make_tile(tile, &dir, &mut |_, _| {})
-        .map_err(|e| format!("the soil tile of dem.patch = moving: {e}. Remedy: set dem.bed_cache to a folder you can write to"))?;
+    let (b, outcome) = bed::tile::load_or_make_tile(tile, &dir, &mut |_, _| {}).map_err(|e| {
+        format!("the soil tile of dem.patch = moving: {e}. Remedy: set dem.bed_cache to a folder you can write to")
+    })?;
     match outcome {
         CacheOutcome::Loaded(p) => log(LogCategory::Event, &format!("soil tile loaded from {}", p.display())),
         CacheOutcome::Made(p, _) => log(
             LogCategory::Event,
-            &format!("soil tile made ({} particles, {:.1} s) and cached in {}", b.bodies.len(), b.stats.make_seconds, p.display()),
+            &format!(
+                "soil tile made ({} particles, {:.1} s) and cached in {}",
+                b.bodies.len(),
+                b.stats.make_seconds,
+                p.display()
+            ),
         ),
     }
     Ok(b)

@@ -67,8 +67,9 @@ impl World {
         st.list.frozen_hist.sort_by_key(|e| (e.0, e.1));
         // Compact the arrays in the current order (a permutation that omits
         // the removed bodies).
-        let order: Vec<u32> =
-            (0..st.particles.n_bodies() as u32).filter(|&b| !gone[st.particles.body_tag[b as usize] as usize]).collect();
+        let order: Vec<u32> = (0..st.particles.n_bodies() as u32)
+            .filter(|&b| !gone[st.particles.body_tag[b as usize] as usize])
+            .collect();
         let perm = st.particles.permute(&order);
         let p = &mut st.particles;
         p.index_of_tag = vec![0; order.len()];

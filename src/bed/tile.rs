@@ -91,9 +91,10 @@ pub fn load_or_make_tile(
     cache.load_or_make("tile", TILE_KIND, super::BED_FORMAT_VERSION, &key, || make_tile(spec, progress))
 }
 
-/// Bodies of a tile as the scene takes them.
-pub fn tile_bodies(
-    tile: &Bed,
-) -> (Vec<ClumpTemplate>, Vec<(u32, nalgebra::Vector3<f64>, nalgebra::UnitQuaternion<f64>)>) {
+/// A body as the scene takes it: template, centre, orientation.
+pub type Placement = (u32, nalgebra::Vector3<f64>, nalgebra::UnitQuaternion<f64>);
+
+/// Templates and bodies of a tile as the scene takes them.
+pub fn tile_bodies(tile: &Bed) -> (Vec<ClumpTemplate>, Vec<Placement>) {
     (tile.templates.clone(), tile.bodies.iter().map(|b| (b.template, b.position(), b.rotation())).collect())
 }

@@ -26,6 +26,7 @@
 //! every wheel and frozen at once: the wheel never touches soil that has
 //! just been laid or freed.
 
+use crate::bed::tile::Placement;
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, VecDeque};
@@ -75,6 +76,9 @@ pub struct Patch {
     /// The state.
     pub st: PatchState,
 }
+
+/// Adds a tile's bodies to the world and returns their tags.
+pub type Lay<'a> = dyn FnMut(&[Placement]) -> Result<Vec<u32>, String> + 'a;
 
 /// What one update did.
 #[derive(Debug, Default, Clone, PartialEq)]
@@ -166,11 +170,7 @@ impl Patch {
     /// `lay`, which returns their world tags; the bodies of tiles to drop are
     /// listed in the update (the caller removes them and then calls
     /// [`Patch::retag`]).
-    pub fn update(
-        &mut self,
-        centres: &[[f64; 2]],
-        lay: &mut dyn FnMut(&[(u32, Vector3<f64>, UnitQuaternion<f64>)]) -> Result<Vec<u32>, String>,
-    ) -> Result<Update, String> {
+    pub fn update(&mut self, centres: &[[f64; 2]], lay: &mut Lay) -> Result<Update, String> {
         self.record(centres);
         self.st.last = centres.to_vec();
         let want = self.wanted(centres);
@@ -273,7 +273,7 @@ mod tests {
     fn tiles_are_laid_ahead_dropped_behind_and_the_ring_surrounds_the_live_ones() {
         let mut p = patch();
         let mut next = 0u32;
-        let mut lay = |b: &[(u32, Vector3<f64>, UnitQuaternion<f64>)]| {
+        let mut lay = |b: &[Placement]| {
             let t: Vec<u32> = (next..next + b.len() as u32).collect();
             next += b.len() as u32;
             Ok(t)

@@ -174,7 +174,7 @@ fn the_rear_wheel_of_two_in_line_runs_in_the_front_wheels_rut() {
     let (a, b) = (((SETTLE + 1.5) / H) as usize, ((SETTLE + 2.5) / H) as usize);
     let mut ahead = [Vec::new(), Vec::new()];
     let mut watch = |n: usize, s: &WheelScene| {
-        if n >= a && n % 10 == 0 {
+        if n >= a && n.is_multiple_of(10) {
             for (k, v) in ahead.iter_mut().enumerate() {
                 v.push(ground_ahead(s, k));
             }

@@ -248,7 +248,7 @@ impl WheelScene {
         }
         let world = &mut self.world;
         let fail = |e: String| SceneError { message: format!("the moving soil patch: {e}"), fatal: true };
-        let mut lay = |b: &[(u32, Vector3<f64>, UnitQuaternion<f64>)]| -> Result<Vec<u32>, String> {
+        let mut lay = |b: &[crate::bed::tile::Placement]| -> Result<Vec<u32>, String> {
             b.iter().map(|(t, p, q)| world.add_body(*t as usize, *p, Vector3::zeros(), *q, Vector3::zeros())).collect()
         };
         let up = patch.update(&centres, &mut lay).map_err(fail)?;

@@ -67,20 +67,22 @@ fn removed_bodies_leave_the_others_bitwise_as_if_they_were_never_there() {
         w.step_n(300);
         let saved = w.save_bytes();
         w.step_n(200);
-        let want = fingerprint(&w, 0..n_a as u32);
         let n = w.particles().n_bodies();
+        let want = fingerprint(&w, n_a as u32..n as u32);
 
+        // Pile A goes: pile B's bodies and spheres move down in memory and in tags,
+        // so its histories must follow them to their new indices.
         let (mut v, _) = two_piles(frozen_base);
         v.restore_bytes(&saved).unwrap();
-        let gone: Vec<u32> = (n_a as u32..n as u32).rev().collect();
+        let gone: Vec<u32> = (0..n_a as u32).rev().collect();
         let map = v.remove_bodies(&gone).unwrap();
-        assert_eq!(v.particles().n_bodies(), n_a);
-        assert!(map[..n_a].iter().enumerate().all(|(t, m)| *m == Some(t as u32)), "pile A keeps its tags");
-        assert!(map[n_a..].iter().all(|m| m.is_none()));
+        assert_eq!(v.particles().n_bodies(), n - n_a);
+        assert!(map[..n_a].iter().all(|m| m.is_none()));
+        assert!(map[n_a..].iter().enumerate().all(|(t, m)| *m == Some(t as u32)), "pile B's tags move down densely");
         v.step_n(200);
         assert!(
-            fingerprint(&v, 0..n_a as u32) == want,
-            "pile A diverged after pile B was removed (frozen base: {frozen_base})"
+            fingerprint(&v, 0..(n - n_a) as u32) == want,
+            "pile B diverged after pile A was removed (frozen base: {frozen_base})"
         );
     }
 }

@@ -59,29 +59,48 @@ fn fingerprint(w: &World, tags: impl Iterator<Item = u32>) -> Vec<u64> {
     v
 }
 
+/// Freeze (or wake) pile B's bodies below `z` (tags from `first`, `count` of them).
+fn set_low(w: &mut World, first: u32, count: usize, z: f64, active: bool) {
+    for t in first..first + count as u32 {
+        if w.body(t).pos.z < z {
+            w.set_active(t, active);
+        }
+    }
+}
+
 #[test]
 fn removed_bodies_leave_the_others_bitwise_as_if_they_were_never_there() {
     for frozen_base in [false, true] {
         let (mut w, n_a) = two_piles(frozen_base);
+        let n = w.particles().n_bodies();
+        let n_b = n - n_a;
         // Settling: the piles are in contact with sliding and sticking histories.
         w.step_n(300);
+        // Pile B's settled bottom frozen: its touching frozen pairs leave the list
+        // with their histories parked under their sphere tags.
+        set_low(&mut w, n_a as u32, n_b, 0.02, false);
+        w.step_n(50);
         let saved = w.save_bytes();
-        w.step_n(200);
-        let n = w.particles().n_bodies();
+        w.step_n(100);
+        set_low(&mut w, n_a as u32, n_b, 0.02, true);
+        w.step_n(100);
         let want = fingerprint(&w, n_a as u32..n as u32);
 
         // Pile A goes: pile B's bodies and spheres move down in memory and in tags,
-        // so its histories must follow them to their new indices.
+        // so its histories (listed and parked) must follow them.
         let (mut v, _) = two_piles(frozen_base);
         v.restore_bytes(&saved).unwrap();
         let gone: Vec<u32> = (0..n_a as u32).rev().collect();
         let map = v.remove_bodies(&gone).unwrap();
-        assert_eq!(v.particles().n_bodies(), n - n_a);
+        assert_eq!(v.particles().n_bodies(), n_b);
         assert!(map[..n_a].iter().all(|m| m.is_none()));
         assert!(map[n_a..].iter().enumerate().all(|(t, m)| *m == Some(t as u32)), "pile B's tags move down densely");
-        v.step_n(200);
+        assert!(!v.neighbor_list().frozen_hist.is_empty(), "parked histories to carry");
+        v.step_n(100);
+        set_low(&mut v, 0, n_b, 0.02, true);
+        v.step_n(100);
         assert!(
-            fingerprint(&v, 0..(n - n_a) as u32) == want,
+            fingerprint(&v, 0..n_b as u32) == want,
             "pile B diverged after pile A was removed (frozen base: {frozen_base})"
         );
     }

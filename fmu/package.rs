@@ -87,6 +87,16 @@ fn run(args: Args) -> Result<(), String> {
         &bed,
     )?;
     add(&format!("resources/beds/{}", name.display()), &bytes)?;
+    // And its tile for dem.patch = moving (src/bed/tile.rs).
+    let tile = wheelsoil::soil::dem_patch::tile_spec(&spec);
+    let (t, _) = wheelsoil::bed::tile::load_or_make_tile(&tile, &cache, &mut |_, _| {})?;
+    let bytes = wheelsoil::io::container::encode(
+        wheelsoil::bed::tile::TILE_KIND,
+        wheelsoil::bed::BED_FORMAT_VERSION,
+        &format!("tile; {}", tile.key()),
+        &t,
+    )?;
+    add(&format!("resources/beds/{}", wheelsoil::soil::dem_patch::prebuilt_tile_name(&tile).display()), &bytes)?;
     let readme = std::fs::read_to_string(root.join("README.md")).unwrap_or_default();
     let html = format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{MODEL_IDENTIFIER}</title></head><body><pre>\n{}\n</pre></body></html>\n",

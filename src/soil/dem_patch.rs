@@ -55,14 +55,18 @@ pub fn find_tile(
         let p = res.join("beds").join(prebuilt_tile_name(tile));
         if p.exists() {
             if let Ok(bytes) = std::fs::read(&p) {
+                let key = format!("tile; {}", tile.key());
                 match crate::io::container::decode::<bed::Bed>(
                     &bytes,
                     bed::tile::TILE_KIND,
                     bed::BED_FORMAT_VERSION,
-                    None,
+                    Some(&key),
                 ) {
-                    Ok((_, b)) if b.spec == *tile => return Ok(b),
-                    Ok(_) => log(LogCategory::Warning, "prebuilt tile not used: it was made from another spec"),
+                    Ok((_, b)) => {
+                        let n = b.bodies.len();
+                        log(LogCategory::Event, &format!("soil tile loaded from the FMU's resources ({n} particles)"));
+                        return Ok(b);
+                    }
                     Err(e) => log(LogCategory::Warning, &format!("prebuilt tile not used: {e}")),
                 }
             }

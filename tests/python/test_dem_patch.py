@@ -170,3 +170,17 @@ def test_dem_patch_size_smaller_than_the_wheel_is_refused(unzipdir, md, bed_cach
         s.init(params=params(bed_cache, dem__patch_size=0.2), inputs=line_path(0))
     assert any("dem.patch_size = 0.2" in m for m in s.log.errors()), s.log.records
     s.free()
+
+
+def test_dem_default_scene_tile_is_prebuilt_in_the_fmu(unzipdir, md, tmp_path):
+    """The default scene's tile ships in resources/beds/, as its bed does: no factory run, the
+    (empty) cache folder untouched."""
+    p = {"soil_model": 2, "vertical_mode": 2, "kinematics": 2, "dem.patch": 2, "dem.settle_time": 0.05,
+         "dem.bed_cache": str(tmp_path)}
+    s = Slave(unzipdir, md, name="prebuilt", logging_on=True).init(params=p, inputs=line_path(0))
+    for k in range(3):
+        s.set(**line_path(k))
+        s.step(H)
+    assert any("soil tile loaded from the FMU's resources" in m for m in s.log.messages()), s.log.text()
+    assert list(tmp_path.iterdir()) == []
+    s.free()

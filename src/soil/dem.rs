@@ -373,6 +373,17 @@ fn check(
     let budget = values.int(DEM_MAX_PARTICLES).max(1) as u64;
     let bytes = particles.saturating_mul(bed::BYTES_PER_PARTICLE);
     let r_for = |n_max: f64| r * (particles as f64 / n_max).cbrt();
+    if particles > budget && patch.is_some() {
+        return Err(format!(
+            "the moving soil patch (dem.patch = moving: tiles of {width} x {width} x {depth} m with dem.particle_radius = {r} m, \
+             dem.patch_size = {} m, dem.track_length = {} m) holds up to about {particles} particles, more than dem.max_particles = \
+             {budget}. Remedy: a smaller dem.patch_size or dem.track_length, dem.particle_radius >= {:.4} m, a shallower dem.bed_depth, \
+             or a larger dem.max_particles where the machine has the memory",
+            values.real(DEM_PATCH_SIZE),
+            values.real(DEM_TRACK_LENGTH),
+            r_for(budget as f64)
+        ));
+    }
     if particles > budget {
         return Err(format!(
             "the bed of dem.bed_length x dem.bed_width x dem.bed_depth = {length} x {width} x {depth} m with dem.particle_radius = {r} m \

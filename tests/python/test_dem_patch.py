@@ -184,3 +184,13 @@ def test_dem_default_scene_tile_is_prebuilt_in_the_fmu(unzipdir, md, tmp_path):
     assert any("soil tile loaded from the FMU's resources" in m for m in s.log.messages()), s.log.text()
     assert list(tmp_path.iterdir()) == []
     s.free()
+
+
+def test_dem_patch_over_the_particle_budget_is_refused_naming_its_knobs(unzipdir, md, bed_cache):
+    from fmpy.fmi1 import FMICallException
+    s = Slave(unzipdir, md, name="budget", logging_on=True)
+    with pytest.raises(FMICallException):
+        s.init(params=params(bed_cache, dem__max_particles=20000), inputs=line_path(0))
+    text = "\n".join(s.log.errors())
+    assert "dem.max_particles = 20000" in text and "dem.patch_size" in text and "Remedy" in text, text
+    s.free()

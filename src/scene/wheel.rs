@@ -129,6 +129,9 @@ impl WheelScene {
         lay: bool,
     ) -> Result<WheelScene, String> {
         cfg.validate(&bin)?;
+        if lay && cfg.patch.is_some() && bodies.is_empty() {
+            return Err("the moving soil patch needs the bodies of its tile (a settled block, src/bed/tile.rs); none were given".into());
+        }
         let r = cfg.diameter / 2.0;
         let mut wc = WorldConfig::new(material.clone(), templates.clone());
         wc.dt_fraction = cfg.dt_fraction;

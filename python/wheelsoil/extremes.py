@@ -218,8 +218,8 @@ def _default_dt(p):
 def fidelity_points(levels=("preview", "standard")):
     """The edges at each fidelity preset: its base point, the corners of slip, side
     slip, load and rim speed, a step above the preset's (a knob set as well wins over
-    the preset), and the wheel lifted clear and dropped back. ``paper`` gets its base
-    point only (a simulated second costs minutes there)."""
+    the preset), and the wheel lifted clear and dropped back; the same edges at every
+    level, ``paper`` included (its points cost minutes each)."""
     pts = []
     deep, clear = RADIUS - 0.02, RADIUS + 0.05
     t_up = DEM_SETTLE + DEM_RAMP
@@ -233,12 +233,10 @@ def fidelity_points(levels=("preview", "standard")):
             pts.append(p)
 
         pt("base")
-        if level == "paper":
-            continue
         pt("slip -1 beta 60 vc 3", slip=-1.0, beta_deg=60.0, rim_speed=3.0)
         pt("slip 0.99 W 5000 vc 3", slip=0.99, load=5000.0, rim_speed=3.0)
         pt("W 100 vc 3", load=100.0, rim_speed=3.0)
-        for f in (0.45, 0.5):
+        for f in (0.4, 0.45, 0.5):
             pt(f"dt_fraction {f:g}", params={"dem.dt_fraction": f})
         pt("position lifted and dropped", vertical_mode=2,
            z_schedule=[(0.0, deep), (t_up, clear), (t_up + 0.1, deep)], stop_time=t_up + 0.3)

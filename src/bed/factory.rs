@@ -3,7 +3,7 @@
 //! choices are documented in [`crate::bed`].
 
 use super::measure::{self, Walls};
-use super::{Bed, BedBody, BedSpec, Shape};
+use super::{Bed, BedBody, BedSpec, Shape, SizeSpec};
 use crate::dem::neighbor::Domain;
 use crate::dem::{ClumpTemplate, PlaneWall, World, WorldConfig};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
@@ -104,9 +104,9 @@ struct Lattice {
 }
 
 impl Lattice {
-    fn of(spec: &BedSpec, tpl: &ClumpTemplate) -> Lattice {
+    /// `rb`: the largest bounding radius; `volume`: the mean particle volume.
+    fn of(spec: &BedSpec, rb: f64, volume: f64) -> Lattice {
         let r = spec.template.radius;
-        let rb = tpl.bounding_radius;
         let gap = LATTICE_GAP * r;
         let h = 2.0 * rb + gap;
         let lb = spec.block_length();
@@ -116,7 +116,7 @@ impl Lattice {
         // In f64 first: a tiny particle in a large bin must give a large count
         // for the budget check, not an overflowed one.
         let want =
-            (lb * spec.width * (spec.depth + EXTRA_LENGTHS * extent) * INSERT_SOLID_FRACTION / tpl.volume).ceil();
+            (lb * spec.width * (spec.depth + EXTRA_LENGTHS * extent) * INSERT_SOLID_FRACTION / volume).ceil();
         let nz = (want / (nx * ny) as f64).ceil().min(usize::MAX as f64 / 16.0) as usize;
         Lattice { nx, ny, nz, hx: lb / nx as f64, hy: spec.width / ny as f64, h }
     }
@@ -128,7 +128,7 @@ impl Lattice {
 pub fn estimate_particles(spec: &BedSpec) -> Result<u64, String> {
     spec.validate()?;
     let tpl = spec.template.template(spec.material()?.density)?;
-    let l = Lattice::of(spec, &tpl);
+    let l = Lattice::of(spec, tpl.bounding_radius, tpl.volume);
     let per_block = (l.nx as f64) * (l.ny as f64) * (l.nz as f64);
     Ok((per_block * spec.blocks as f64).min(u64::MAX as f64) as u64)
 }
@@ -140,9 +140,16 @@ pub const BYTES_PER_PARTICLE: u64 = 6 * 1024;
 /// Insertion lattice of one block: a jittered simple-cubic lattice of the
 /// particles' bounding spheres, periodic-consistent along x (and y when the
 /// block is periodic there), sized so that the settled block is deeper than
-/// the requested depth.
-pub(crate) fn insertion_lattice(spec: &BedSpec, tpl: &ClumpTemplate, rng: &mut Rng) -> Result<Vec<BedBody>, String> {
-    let Lattice { nx, ny, nz, hx, hy, h } = Lattice::of(spec, tpl);
+/// the requested depth. `templates`: the size classes, equally likely (the
+/// spacing is that of the largest, the count that of the mean volume); every
+/// body is given template 0 here.
+pub(crate) fn insertion_lattice(
+    spec: &BedSpec,
+    templates: &[ClumpTemplate],
+    rng: &mut Rng,
+) -> Result<Vec<BedBody>, String> {
+    let (rb, volume) = super::size::lattice_figures(templates);
+    let Lattice { nx, ny, nz, hx, hy, h } = Lattice::of(spec, rb, volume);
     let gap = LATTICE_GAP * spec.template.radius;
     let jit = 0.45 * gap;
     // The size follows the user's parameters: refuse what cannot be allocated
@@ -332,7 +339,8 @@ pub struct BlockReport {
 }
 
 /// Insert and settle one block of `spec` (stage 1 of the factory): bodies in
-/// insertion order, x wrapped into [0, block length).
+/// insertion order, x wrapped into [0, block length). Several `templates` are
+/// equally likely size classes ([`super::size`]), drawn from the class stream.
 pub fn settle_block(
     spec: &BedSpec,
     templates: &[ClumpTemplate],
@@ -340,10 +348,10 @@ pub fn settle_block(
     progress: &mut dyn FnMut(&str, f64),
 ) -> Result<(Vec<BedBody>, BlockReport), String> {
     spec.validate()?;
-    let tpl = &templates[0];
     let lb = spec.block_length();
     let mut rng = Rng::new(spec.seed);
-    let lattice = insertion_lattice(spec, tpl, &mut rng)?;
+    let mut lattice = insertion_lattice(spec, templates, &mut rng)?;
+    super::size::assign_classes(&mut lattice, templates.len(), spec.seed);
     progress(&format!("block: {} particles inserted on a jittered lattice", lattice.len()), 0.0);
     let mut w = world_for(spec, templates, &lattice, Some(lb))?;
     let top = lattice.iter().map(|b| b.pos[2]).fold(f64::MIN, f64::max);
@@ -395,11 +403,24 @@ pub fn make_bed_shaped(
     opts: &mut MakeOptions,
     progress: &mut dyn FnMut(&str, f64),
 ) -> Result<(Bed, FactoryLog), String> {
+    make_bed_sized(spec, shape, &SizeSpec::mono(), opts, progress)
+}
+
+/// [`make_bed_shaped`] with a size distribution ([`super::size`]): the bed's
+/// templates are the size classes. As the shape, the size is not part of
+/// [`BedSpec::key`], so such a bed must not be cached under its spec's key;
+/// at spread 0 the bed is [`make_bed_shaped`]'s bitwise.
+pub fn make_bed_sized(
+    spec: &BedSpec,
+    shape: Shape,
+    size: &SizeSpec,
+    opts: &mut MakeOptions,
+    progress: &mut dyn FnMut(&str, f64),
+) -> Result<(Bed, FactoryLog), String> {
     let t_start = Instant::now();
     spec.validate()?;
     let mat = spec.material()?;
-    let tpl = spec.template.template_shaped(shape, mat.density).map_err(|e| format!("bed: {e}"))?;
-    let templates = vec![tpl.clone()];
+    let templates = size.templates(&spec.template, shape, mat.density).map_err(|e| format!("bed: {e}"))?;
     let r = spec.template.radius;
     let mut log = FactoryLog::default();
     let lb = spec.block_length();

@@ -122,14 +122,16 @@ pub mod factory;
 pub mod file;
 pub mod measure;
 pub mod repose;
+pub mod size;
 pub mod spec;
 pub mod vtk;
 
 pub use factory::{
-    estimate_particles, make_bed, make_bed_shaped, make_bed_with, replicate, settle_block, BlockReport, FactoryLog,
+    estimate_particles, make_bed, make_bed_shaped, make_bed_sized, make_bed_with, replicate, settle_block, BlockReport, FactoryLog,
     MakeOptions, StageReport, BYTES_PER_PARTICLE,
 };
 pub use file::{default_cache_dir, load, load_or_make, save, BED_FORMAT_VERSION, BED_KIND};
+pub use size::{SizeDistribution, SizeSpec};
 pub use spec::{BedSpec, Shape, TemplateSpec, FACTORY_VERSION};
 
 use crate::dem::{ClumpTemplate, World};

@@ -1,7 +1,7 @@
 //! The lifted-cylinder protocol (module docs of `bed::repose`).
 
 use super::super::factory::{bodies_of, LATTICE_GAP};
-use super::{base_layer, bulk_density, fill, fit, settle, Protocol, ReposeResult, ReposeSpec};
+use super::{assign_fill, base_layer, bulk_density, fill, fit, settle, Protocol, ReposeResult, ReposeSpec};
 use crate::bed::factory::Rng;
 use crate::dem::{BodyMotion, ClumpTemplate, GeometryBody, Material, PlaneWall, World, WorldConfig};
 use crate::geom::SurfaceContact;
@@ -73,18 +73,21 @@ impl GeometryBody for LiftedCylinder {
 pub(super) fn run(
     spec: &ReposeSpec,
     mat: Material,
-    tpl: ClumpTemplate,
+    templates: Vec<ClumpTemplate>,
     progress: &mut dyn FnMut(&str, f64),
 ) -> Result<ReposeResult, String> {
     let density = mat.density;
     let r = spec.template.radius;
+    let base = spec.size.median_class();
+    let tpl = templates[base as usize].clone();
+    // Spacing of the largest class, count of the mean volume (one class: the template's own).
+    let (rb, volume) = crate::bed::size::lattice_figures(&templates);
     let rc = 0.5 * spec.diameter;
-    let rb = tpl.bounding_radius;
     let gap = LATTICE_GAP * r;
     let h = 2.0 * rb + gap;
     // Fill: lattice sites inside the cylinder, layer by layer, until the
     // particles would make `fill_height` at solid fraction 0.6.
-    let want = (std::f64::consts::PI * rc * rc * spec.fill_height * 0.6 / tpl.volume).ceil() as usize;
+    let want = (std::f64::consts::PI * rc * rc * spec.fill_height * 0.6 / volume).ceil() as usize;
     let n = (rc / h).ceil() as i64;
     let mut sites = Vec::new();
     for j in -n..=n {
@@ -103,17 +106,18 @@ pub(super) fn run(
     let r_base = 3.0 * rc;
     let nb = (r_base / h).ceil() as i64;
     let inside = |x: f64, y: f64| (x * x + y * y).sqrt() <= r_base;
-    let mut bodies = base_layer(&tpl, r, h, (0.0, 0.0), -nb..=nb, -nb..=nb, inside, &mut rng);
+    let mut bodies = base_layer((&tpl, base), r, h, (0.0, 0.0), -nb..=nb, -nb..=nb, inside, &mut rng);
     let n_base = bodies.len();
     bodies.extend(fill(&sites, 2.0 * r + 0.5 * gap, h, gap, want, &mut rng));
+    assign_fill(&mut bodies, n_base, templates.len(), spec.seed);
     let top = bodies.iter().map(|b| b.pos[2]).fold(0.0, f64::max) + rb;
-    let mut cfg = WorldConfig::new(mat, vec![tpl.clone()]);
+    let mut cfg = WorldConfig::new(mat, templates.clone());
     cfg.dt_fraction = spec.dt_fraction;
     let mut w = World::new(cfg)?;
     w.add_geometry(Box::new(PlaneWall::new(Vector3::zeros(), Vector3::z())));
     let cyl = w.add_geometry(Box::new(LiftedCylinder { radius: rc, bottom: 0.0, height: top + h, speed: 0.0 }));
     for (k, b) in bodies.iter().enumerate() {
-        let tag = w.add_body(0, b.position(), Vector3::zeros(), b.rotation(), Vector3::zeros())?;
+        let tag = w.add_body(b.template as usize, b.position(), Vector3::zeros(), b.rotation(), Vector3::zeros())?;
         if k < n_base {
             w.set_active(tag, false);
         }
@@ -121,7 +125,6 @@ pub(super) fn run(
     let filled = bodies.len() - n_base;
     progress(&format!("fill: {filled} particles on a base of {n_base}"), 0.0);
     settle(&mut w, (2.0 * top / 9.81).sqrt(), 3.0, "fill", progress);
-    let templates = vec![tpl];
     let len = 2.0 * rb;
     // The square inscribed in the cylinder, one particle length in from it.
     let half = rc / std::f64::consts::SQRT_2 - len;

@@ -5,7 +5,7 @@
 //! far enough that its pile never reaches the lip.
 
 use super::super::factory::{bodies_of, LATTICE_GAP};
-use super::{base_layer, bulk_density, fill, fit, settle, Protocol, ReposeResult, ReposeSpec};
+use super::{assign_fill, base_layer, bulk_density, fill, fit, settle, Protocol, ReposeResult, ReposeSpec};
 use crate::bed::factory::Rng;
 use crate::dem::neighbor::Domain;
 use crate::dem::{BodyMotion, ClumpTemplate, GeometryBody, Material, PlaneWall, World, WorldConfig};
@@ -81,14 +81,17 @@ impl GeometryBody for Gate {
 pub(super) fn run(
     spec: &ReposeSpec,
     mat: Material,
-    tpl: ClumpTemplate,
+    templates: Vec<ClumpTemplate>,
     progress: &mut dyn FnMut(&str, f64),
 ) -> Result<ReposeResult, String> {
     let density = mat.density;
     let r = spec.template.radius;
+    let base = spec.size.median_class();
+    let tpl = templates[base as usize].clone();
+    // Spacing of the largest class, count of the mean volume (one class: the template's own).
+    let (rb, volume) = crate::bed::size::lattice_figures(&templates);
     let (lip, depth) = (spec.box_length, spec.box_depth);
     let y0 = -0.5 * depth;
-    let rb = tpl.bounding_radius;
     let gap = LATTICE_GAP * r;
     let h = 2.0 * rb + gap;
     let nj = (depth / h).floor() as usize;
@@ -100,14 +103,15 @@ pub(super) fn run(
     let y_first = y0 + 0.5 * h;
     let x_first = 0.5 * gap + 0.5 * h;
     let (ii, jj) = (0..=ni as i64 - 1, 0..=nj as i64 - 1);
-    let mut bodies = base_layer(&tpl, r, h, (x_first, y_first), ii, jj, |_, _| true, &mut rng);
+    let mut bodies = base_layer((&tpl, base), r, h, (x_first, y_first), ii, jj, |_, _| true, &mut rng);
     let n_base = bodies.len();
     let sites: Vec<(f64, f64)> =
         (0..nj).flat_map(|j| (0..ni).map(move |i| (x_first + i as f64 * h, y_first + j as f64 * h))).collect();
-    let want = (lip * depth * spec.fill_height * 0.6 / tpl.volume).ceil() as usize;
+    let want = (lip * depth * spec.fill_height * 0.6 / volume).ceil() as usize;
     bodies.extend(fill(&sites, 2.0 * r + 0.5 * gap, h, gap, want, &mut rng));
+    assign_fill(&mut bodies, n_base, templates.len(), spec.seed);
     let top = bodies.iter().map(|b| b.pos[2]).fold(0.0, f64::max) + rb;
-    let mut cfg = WorldConfig::new(mat, vec![tpl.clone()]);
+    let mut cfg = WorldConfig::new(mat, templates.clone());
     cfg.dt_fraction = spec.dt_fraction;
     cfg.domain = Domain {
         lo: Vector3::new(-lip, y0, -2.0 * spec.fill_height),
@@ -120,7 +124,7 @@ pub(super) fn run(
     let gate = w.add_geometry(Box::new(Gate { x: lip, open: false }));
     w.add_geometry(Box::new(PlaneWall::new(Vector3::new(0.0, 0.0, -spec.fill_height), Vector3::z())));
     for (k, b) in bodies.iter().enumerate() {
-        let tag = w.add_body(0, b.position(), Vector3::zeros(), b.rotation(), Vector3::zeros())?;
+        let tag = w.add_body(b.template as usize, b.position(), Vector3::zeros(), b.rotation(), Vector3::zeros())?;
         if k < n_base {
             w.set_active(tag, false);
         }
@@ -128,7 +132,6 @@ pub(super) fn run(
     let filled = bodies.len() - n_base;
     progress(&format!("fill: {filled} particles on a base of {n_base}"), 0.0);
     settle(&mut w, (2.0 * top / 9.81).sqrt(), 3.0, "fill", progress);
-    let templates = vec![tpl];
     let len = 2.0 * rb;
     let settled = bodies_of(&w).split_off(n_base);
     let bulk = bulk_density(&settled, &templates, ((len, y0), (lip - len, y0 + depth)), 2.0 * r, len, density);

@@ -41,6 +41,7 @@ pub use drawdown::{Gate, Ledge};
 pub use fit::SlopeFit;
 
 use super::factory::{bed_body, Rng, SETTLE_SPEED};
+use super::size::SizeSpec;
 use super::spec::{Shape, TemplateSpec};
 use super::BedBody;
 use crate::dem::{ClumpTemplate, Material, World};
@@ -99,6 +100,9 @@ pub struct ReposeSpec {
     pub lift_speed: f64,
     /// Seed of the fill.
     pub seed: u64,
+    /// Size distribution of the fill ([`crate::bed::size`]); the base layer
+    /// is of the median template.
+    pub size: SizeSpec,
     /// Time step as a fraction of the Rayleigh step.
     pub dt_fraction: f64,
 }
@@ -117,6 +121,7 @@ impl ReposeSpec {
             fill_height: 0.3,
             lift_speed: 0.1,
             seed: 1,
+            size: SizeSpec::mono(),
             dt_fraction: crate::dem::DT_FRACTION_DEFAULT,
         }
     }
@@ -124,6 +129,7 @@ impl ReposeSpec {
     /// Check the fields; the error names the field.
     pub fn validate(&self) -> Result<(), String> {
         self.template.validate_shaped(self.shape).map_err(|e| format!("repose: {e}"))?;
+        self.size.validate().map_err(|e| format!("repose: {e}"))?;
         for (f, v) in [
             ("diameter", self.diameter),
             ("box_length", self.box_length),
@@ -187,6 +193,12 @@ impl ReposeResult {
     }
 }
 
+/// The fill's bodies after `n_base`: each given a size class from the class
+/// stream of `seed` (nothing changes for one class).
+fn assign_fill(bodies: &mut [BedBody], n_base: usize, classes: usize, seed: u64) {
+    super::size::assign_classes(&mut bodies[n_base..], classes, seed);
+}
+
 /// Step until the mean kinetic energy per active particle stays below that of
 /// one moving at [`SETTLE_SPEED`], not before `t_min`, at most `t_cap`.
 fn settle(w: &mut World, t_min: f64, t_cap: f64, stage: &str, progress: &mut dyn FnMut(&str, f64)) {
@@ -208,13 +220,13 @@ fn settle(w: &mut World, t_min: f64, t_cap: f64, stage: &str, progress: &mut dyn
     }
 }
 
-/// The base: one layer of particles lying flat (axis horizontal, random
+/// The base: one layer of particles of template `index` lying flat (axis horizontal, random
 /// direction) at the lattice sites (x0 + i h, y0 + j h) for i in `is`, j in
 /// `js` for which `inside(x, y)`, resting on the plane z = 0 (centre at one
 /// sphere radius `r`); to be frozen.
 #[allow(clippy::too_many_arguments)]
 fn base_layer(
-    tpl: &ClumpTemplate,
+    (tpl, index): (&ClumpTemplate, u32),
     r: f64,
     h: f64,
     (x0, y0): (f64, f64),
@@ -235,7 +247,7 @@ fn base_layer(
             let dir = Vector3::new(psi.cos(), psi.sin(), 0.0);
             let q = UnitQuaternion::rotation_between(&axis, &dir)
                 .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI));
-            out.push(bed_body(0, Vector3::new(x, y, r), &q));
+            out.push(bed_body(index, Vector3::new(x, y, r), &q));
         }
     }
     out
@@ -301,10 +313,10 @@ pub fn run(spec: &ReposeSpec, progress: &mut dyn FnMut(&str, f64)) -> Result<Rep
     let t_wall = Instant::now();
     spec.validate()?;
     let mat = Material::resolve(&spec.material).map_err(|e| format!("repose: material = {:?}: {e}", spec.material))?;
-    let tpl = spec.template.template_shaped(spec.shape, mat.density)?;
+    let templates = spec.size.templates(&spec.template, spec.shape, mat.density)?;
     let mut r = match spec.protocol {
-        Protocol::Cylinder => cylinder::run(spec, mat, tpl, progress)?,
-        Protocol::DrawDown => drawdown::run(spec, mat, tpl, progress)?,
+        Protocol::Cylinder => cylinder::run(spec, mat, templates, progress)?,
+        Protocol::DrawDown => drawdown::run(spec, mat, templates, progress)?,
     };
     r.seconds = t_wall.elapsed().as_secs_f64();
     Ok(r)

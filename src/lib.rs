@@ -21,8 +21,11 @@
 //!   [`io`]: containers, checksum, VTK; [`materials`]: material files. These,
 //!   and [`scene`] and [`bed`], are plain library modules that know nothing
 //!   of FMI (checked by `tests/architecture.rs`).
+//! - [`calibrate`]: the search of the particle model's undetermined choices
+//!   against bulk density, repose and wheel targets (`wheelsoil calibrate`).
 
 pub mod bed;
+pub mod calibrate;
 pub mod dem;
 pub mod fmi2;
 pub mod geom;

@@ -13,13 +13,17 @@
 //!     wheelsoil repose --material 1111
 //!     wheelsoil repose --material 1311 --shape tetrahedron   # equal-volume tetrahedron
 //!     wheelsoil repose --material 1311 --protocol drawdown --json
+//!     wheelsoil calibrate resources/calibrate/example.toml --dry-run
+//!
+//! - `wheelsoil calibrate`: search the particle model's undetermined choices
+//!   against named targets (README "Calibrating the particle model").
 
 use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
-use wheelsoil::bed::{self, BedSpec, MakeOptions, Shape, TemplateSpec};
+use wheelsoil::bed::{self, BedSpec, MakeOptions, Shape, SizeSpec, TemplateSpec};
 use wheelsoil::io::container::{Cache, CacheOutcome};
 
 #[derive(Parser)]
@@ -37,7 +41,7 @@ enum Preset {
     Small,
 }
 
-#[derive(clap::Args)]
+#[derive(clap::Args, Clone)]
 struct TemplateArgs {
     /// Spheres per particle (1–4 in a line; a triangle has 3, a tetrahedron 4).
     #[arg(long)]
@@ -55,9 +59,48 @@ struct TemplateArgs {
     /// edge = distance).
     #[arg(long, value_parser = Shape::parse)]
     shape: Option<Shape>,
+    /// Width of the clump-scale distribution about the median (0: one size;
+    /// a polydisperse bed is neither cached nor saved).
+    #[arg(long)]
+    size_spread: Option<f64>,
+    /// Shape of the size distribution: uniform (scale in 1 ± spread) or
+    /// lognormal (σ of ln scale = spread).
+    #[arg(long, value_parser = bed::SizeDistribution::parse)]
+    size_distribution: Option<bed::SizeDistribution>,
+    /// Size classes (odd; the middle one is the median).
+    #[arg(long)]
+    size_classes: Option<usize>,
 }
 
 impl TemplateArgs {
+    /// Apply a calibrated preset's particle choices (when `material` names
+    /// one) and then the flags to `t`; returns the shape and size. The
+    /// preset's distance is in radii, so it applies at any radius.
+    fn apply_for(&self, material: &str, t: &mut TemplateSpec) -> Result<(Shape, SizeSpec), String> {
+        let mut size = SizeSpec::mono();
+        let mut args = TemplateArgs { ..self.clone() };
+        if let Some((shape, pt, ps)) = wheelsoil::calibrate::preset::choices_of(material)? {
+            let given = self.shape.is_some() || self.spheres.is_some() || self.distance.is_some();
+            if !given {
+                args.shape = Some(shape);
+                args.spheres = Some(pt.spheres);
+                args.distance = Some(pt.distance);
+            }
+            size = ps;
+        }
+        if let Some(v) = self.size_spread {
+            size.spread = v;
+        }
+        if let Some(v) = self.size_distribution {
+            size.distribution = v;
+        }
+        if let Some(v) = self.size_classes {
+            size.classes = v;
+        }
+        size.validate()?;
+        Ok((args.apply(t)?, size))
+    }
+
     /// Apply the flags to `t`; returns the shape.
     fn apply(&self, t: &mut TemplateSpec) -> Result<Shape, String> {
         let shape = self.shape.unwrap_or_default();
@@ -185,6 +228,39 @@ enum Cmd {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Search the particle model's undetermined choices against named targets.
+    Calibrate(CalibrateArgs),
+}
+
+/// Arguments of `wheelsoil calibrate`.
+#[derive(clap::Args)]
+struct CalibrateArgs {
+    /// The calibration file (TOML; README "Calibrating the particle model").
+    config: PathBuf,
+    /// Candidate seeds run at once, one per thread (default: the cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Folder of the table (calibration.csv, calibration.md).
+    #[arg(long, default_value = "calibration")]
+    out: PathBuf,
+    /// Cache folder: results under its calibrate/ (default: the beds' cache).
+    #[arg(long)]
+    cache_dir: Option<PathBuf>,
+    /// List the candidates and the number of runs (and how many are cached); run nothing.
+    #[arg(long)]
+    dry_run: bool,
+    /// Write the best candidate as a new named preset (never 1311 or 1111).
+    #[arg(long)]
+    save_preset: Option<String>,
+    /// Folder of presets (default: $WHEELSOIL_PRESETS or the crate's resources/presets).
+    #[arg(long)]
+    presets_dir: Option<PathBuf>,
+    /// Replace an existing preset of that name.
+    #[arg(long)]
+    force: bool,
+    /// No progress output.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 /// Peak resident memory of this process [MiB] (Linux: VmHWM).
@@ -244,6 +320,7 @@ fn main() {
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.cmd {
+        Cmd::Calibrate(a) => calibrate_cmd(a),
         Cmd::Bed {
             preset,
             length,
@@ -280,10 +357,10 @@ fn run(cli: Cli) -> Result<(), String> {
             if let Some(v) = blocks {
                 spec.blocks = v;
             }
-            let shape = template.apply(&mut spec.template)?;
             if let Some(v) = material {
                 spec.material = v;
             }
+            let (shape, size) = template.apply_for(&spec.material, &mut spec.template)?;
             if let Some(v) = seed {
                 spec.seed = v;
             }
@@ -294,7 +371,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 spec.side_walls = false;
             }
             spec.validate()?;
-            with_threads(threads, || bed_cmd(spec, shape, cache_dir, remake, load, out, vtk, every, quiet))
+            with_threads(threads, || bed_cmd(spec, shape, size, cache_dir, remake, load, out, vtk, every, quiet))
         }
         Cmd::Repose {
             material,
@@ -324,7 +401,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 for m in &materials {
                     let mut spec = bed::repose::ReposeSpec::standard(m);
                     spec.protocol = protocol;
-                    spec.shape = template.apply(&mut spec.template)?;
+                    (spec.shape, spec.size) = template.apply_for(m, &mut spec.template)?;
                     for (f, v) in [
                         (&mut spec.diameter, diameter),
                         (&mut spec.box_length, box_length),
@@ -358,6 +435,23 @@ fn run(cli: Cli) -> Result<(), String> {
             })
         }
     }
+}
+
+fn calibrate_cmd(a: CalibrateArgs) -> Result<(), String> {
+    let mut argv: Vec<String> = std::env::args().collect();
+    argv[0] = "wheelsoil".into();
+    wheelsoil::calibrate::command::run(&wheelsoil::calibrate::command::Options {
+        config: a.config,
+        jobs: a.jobs,
+        out: a.out,
+        cache_dir: a.cache_dir,
+        dry_run: a.dry_run,
+        save_preset: a.save_preset,
+        presets_dir: a.presets_dir,
+        force: a.force,
+        quiet: a.quiet,
+        command: argv.join(" "),
+    })
 }
 
 fn print_repose(m: &str, spec: &bed::repose::ReposeSpec, r: &bed::repose::ReposeResult, profile: bool) {
@@ -428,6 +522,7 @@ fn with_threads(threads: Option<usize>, f: impl FnOnce() -> Result<(), String> +
 fn bed_cmd(
     spec: BedSpec,
     shape: Shape,
+    size: SizeSpec,
     cache_dir: Option<PathBuf>,
     remake: bool,
     load: Option<PathBuf>,
@@ -439,12 +534,13 @@ fn bed_cmd(
     let t0 = Instant::now();
     let mut p = Progress::new(quiet);
     let cache = Cache { dir: cache_dir.unwrap_or_else(bed::default_cache_dir) };
-    let line = shape == Shape::Line;
+    let line = shape == Shape::Line && size.is_mono();
     if !line && (load.is_some() || out.is_some()) {
         return Err(format!(
-            "--shape {}: the shape is not part of the bed key, so such a bed is neither cached, loaded nor saved \
-             (--load/--out); it is made, measured and optionally written as VTK",
-            shape.name()
+            "--shape {} --size-spread {}: the shape and size are not part of the bed key, so such a bed is neither \
+             cached, loaded nor saved (--load/--out); it is made, measured and optionally written as VTK",
+            shape.name(),
+            size.spread
         ));
     }
     let (bed, how) = if let Some(path) = &load {
@@ -466,14 +562,14 @@ fn bed_cmd(
                 }) as Box<dyn FnMut(&str, &wheelsoil::dem::World)>
             }),
         };
-        let (bed, log) = bed::make_bed_shaped(&spec, shape, &mut opts, &mut |m, f| p.update(m, f))?;
+        let (bed, log) = bed::make_bed_sized(&spec, shape, &size, &mut opts, &mut |m, f| p.update(m, f))?;
         print_log(&log);
         if line {
             let path = cache.path_for("bed", &spec.key());
             bed::save(&bed, &path)?;
             (bed, format!("made and cached in {}", path.display()))
         } else {
-            (bed, "made (not cached: non-line shape)".to_string())
+            (bed, "made (not cached: non-line shape or several sizes)".to_string())
         }
     } else {
         let (bed, outcome) = bed::load_or_make(&spec, &cache.dir, &mut |m, f| p.update(m, f))?;

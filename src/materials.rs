@@ -67,10 +67,31 @@ impl MaterialFile {
 
     /// Resolve the `material` parameter: a built-in section name, `path#name`, or
     /// a path to a file with exactly one section.
+    ///
+    /// A name that is not built in is looked up next as a calibrated preset,
+    /// `NAME.txt` in [`preset_dir`] (section `[NAME]`), written by
+    /// `wheelsoil calibrate --save-preset NAME`; the built-in (literal Table 2)
+    /// names always win, so a preset can never shadow them.
     pub fn resolve(spec: &str) -> Result<(String, Section), String> {
+        Self::resolve_in(spec, &preset_dir())
+    }
+
+    /// [`MaterialFile::resolve`] with the presets in `presets`.
+    pub fn resolve_in(spec: &str, presets: &std::path::Path) -> Result<(String, Section), String> {
         let builtin = Self::builtin();
         if let Some(s) = builtin.sections.get(spec) {
             return Ok((spec.to_string(), s.clone()));
+        }
+        if is_preset_name(spec) {
+            let path = presets.join(format!("{spec}.txt"));
+            if let Ok(text) = std::fs::read_to_string(&path) {
+                let file = Self::parse(&text).map_err(|e| format!("preset file {}: {e}", path.display()))?;
+                return file
+                    .sections
+                    .get(spec)
+                    .map(|s| (spec.to_string(), s.clone()))
+                    .ok_or_else(|| format!("preset file {} has no section [{spec}]", path.display()));
+            }
         }
         let (path, name) = match spec.rsplit_once('#') {
             Some((p, n)) => (p, Some(n)),
@@ -97,6 +118,24 @@ impl MaterialFile {
                 Err(format!("material file {path} has {} sections; name one as `{path}#name`", file.sections.len()))
             }
         }
+    }
+}
+
+/// Whether `name` can be a preset: letters, digits, `-`, `_` and `.` only
+/// (no path), not starting with `.`.
+pub fn is_preset_name(name: &str) -> bool {
+    !name.is_empty()
+        && !name.starts_with('.')
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+}
+
+/// The folder of calibrated presets: `$WHEELSOIL_PRESETS`, else the
+/// crate's `resources/presets` (where `wheelsoil calibrate --save-preset`
+/// writes by default).
+pub fn preset_dir() -> std::path::PathBuf {
+    match std::env::var_os("WHEELSOIL_PRESETS").filter(|v| !v.is_empty()) {
+        Some(d) => d.into(),
+        None => std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("resources").join("presets"),
     }
 }
 

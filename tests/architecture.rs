@@ -101,7 +101,7 @@ fn top_level_modules_import_each_other_one_way() {
 #[test]
 fn the_engine_and_its_scenes_know_nothing_of_fmi() {
     let g = graph();
-    for engine in ["dem", "geom", "bed", "scene", "io", "materials"] {
+    for engine in ["dem", "geom", "bed", "scene", "io", "materials", "calibrate"] {
         for fmi in ["fmi2", "soil"] {
             assert!(!reaches(&g, engine, fmi), "{engine} reaches {fmi} (graph {g:?})");
         }
@@ -111,7 +111,7 @@ fn the_engine_and_its_scenes_know_nothing_of_fmi() {
 #[test]
 fn the_fmi_layer_knows_no_physics() {
     let g = graph();
-    for physics in ["dem", "geom", "bed", "scene", "soil", "materials"] {
+    for physics in ["dem", "geom", "bed", "scene", "soil", "materials", "calibrate"] {
         assert!(!reaches(&g, "fmi2", physics), "fmi2 reaches {physics} (graph {g:?})");
     }
 }

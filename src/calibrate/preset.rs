@@ -1,0 +1,262 @@
+//! Calibrated presets: a best candidate written as a new named material
+//! beside the literal Table 2 ones, never over them.
+//!
+//! `--save-preset NAME` writes two files into the preset folder
+//! (`resources/presets/` by default, [`crate::materials::preset_dir`]):
+//! - `NAME.txt`: a material file of one section `[NAME]`, the base
+//!   material's section (Table 2 and Table 4 keys) with the candidate's
+//!   particle–particle rolling friction; `--material NAME` resolves it
+//!   wherever a material is taken (bed factory, repose, scenes);
+//! - `NAME.toml`: the particle choices (shape, spheres, distance, size
+//!   distribution) that `wheelsoil bed` and `wheelsoil repose` apply with
+//!   `--material NAME`, and the provenance: base material, targets with the
+//!   result, protocol, seeds, score, the command line, the date and the
+//!   calibration file's text.
+//!
+//! The built-in names (`1311`, `1111`) cannot be used, and an existing preset
+//! is only replaced with `--force`.
+
+use super::table::SURROGATE_NOTE;
+use super::{section_text, Plan, Row};
+use crate::bed::{Shape, SizeDistribution, SizeSpec, TemplateSpec};
+use crate::dem::Material;
+use crate::materials::{is_preset_name, MaterialFile};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The particle choices of a preset.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PresetTemplate {
+    /// Arrangement: line, triangle, tetrahedron.
+    pub shape: String,
+    /// Spheres per particle.
+    pub spheres: usize,
+    /// Median sphere radius [m] of the calibration.
+    pub radius: f64,
+    /// Centre distance [sphere radii].
+    pub distance: f64,
+    /// uniform or lognormal.
+    pub size_distribution: String,
+    /// Width of the clump-scale distribution (0: one size).
+    pub size_spread: f64,
+    /// Size classes.
+    pub size_classes: usize,
+}
+
+impl PresetTemplate {
+    /// The shape, template and size distribution.
+    pub fn choices(&self) -> Result<(Shape, TemplateSpec, SizeSpec), String> {
+        let shape = Shape::parse(&self.shape)?;
+        let t = TemplateSpec { spheres: self.spheres, radius: self.radius, distance: self.distance };
+        t.validate_shaped(shape)?;
+        let size = SizeSpec {
+            distribution: SizeDistribution::parse(&self.size_distribution)?,
+            spread: self.size_spread,
+            classes: self.size_classes,
+        };
+        size.validate()?;
+        Ok((shape, t, size))
+    }
+}
+
+/// One target with the preset's result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TargetRecord {
+    /// Column name (as the table).
+    pub name: String,
+    /// Target value.
+    pub value: f64,
+    /// Tolerance that applied.
+    pub tolerance: f64,
+    /// Mean over the seeds.
+    pub mean: f64,
+    /// Standard error over the seeds (absent for one seed).
+    pub sem: Option<f64>,
+    /// |mean − value| / tolerance.
+    pub miss: f64,
+}
+
+/// Where a preset came from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Provenance {
+    /// The command line.
+    pub command: String,
+    /// UTC date, YYYY-MM-DD.
+    pub date: String,
+    /// Repose protocol of the density and repose targets.
+    pub protocol: Option<String>,
+    /// Bed seeds.
+    pub seeds: Vec<u64>,
+    /// The candidate's score and pass.
+    pub score: f64,
+    /// Every target within tolerance.
+    pub pass: bool,
+    /// Per target.
+    pub targets: Vec<TargetRecord>,
+    /// The calibration file as given.
+    pub config_text: String,
+}
+
+/// The `NAME.toml` file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PresetFile {
+    /// Preset name.
+    pub name: String,
+    /// The literal material it starts from.
+    pub base_material: String,
+    /// Particle–particle rolling friction of the preset (the only coefficient
+    /// that differs from the base): a surrogate for shape.
+    pub rolling_friction_pp: f64,
+    /// What the surrogate is.
+    pub surrogate_note: String,
+    /// Particle choices.
+    pub template: PresetTemplate,
+    /// Where it came from.
+    pub provenance: Provenance,
+}
+
+/// UTC date of `secs` since the Unix epoch (civil-from-days, proleptic Gregorian).
+pub fn utc_date(secs: u64) -> String {
+    let z = (secs / 86_400) as i64 + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + (m <= 2) as i64;
+    format!("{y:04}-{m:02}-{d:02}")
+}
+
+/// Today's UTC date.
+pub fn today() -> String {
+    let secs = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
+    utc_date(secs)
+}
+
+/// Check that `name` may be a new preset in `dir`.
+pub fn check_name(name: &str, dir: &Path, force: bool) -> Result<(), String> {
+    if MaterialFile::builtin().sections.contains_key(name) {
+        return Err(format!(
+            "--save-preset {name}: {name} is a literal Table 2 material and is never overwritten; \
+             choose a new name such as {name}-cal"
+        ));
+    }
+    if !is_preset_name(name) {
+        return Err(format!("--save-preset {name:?}: use letters, digits, '-', '_' and '.' only (no path)"));
+    }
+    let p = dir.join(format!("{name}.toml"));
+    if p.exists() && !force {
+        return Err(format!("--save-preset {name}: {} exists; give --force to replace it", p.display()));
+    }
+    Ok(())
+}
+
+/// Write the preset `name` of `row` into `dir`; returns the two paths.
+pub fn save(
+    dir: &Path,
+    name: &str,
+    plan: &Plan,
+    row: &Row,
+    command: &str,
+    config_text: &str,
+    force: bool,
+) -> Result<(PathBuf, PathBuf), String> {
+    check_name(name, dir, force)?;
+    let c = &row.candidate;
+    let mut section = plan.base_section.clone();
+    section.insert("rolling_friction_pp".into(), c.rolling_friction_pp);
+    let txt = format!(
+        "# Calibrated preset `{name}` from `{}` (wheelsoil calibrate); provenance in {name}.toml.\n\
+         # Only rolling_friction_pp differs from the base: {SURROGATE_NOTE}.\n{}",
+        plan.config.material,
+        section_text(name, &section)
+    );
+    let file = PresetFile {
+        name: name.to_string(),
+        base_material: plan.config.material.clone(),
+        rolling_friction_pp: c.rolling_friction_pp,
+        surrogate_note: SURROGATE_NOTE.to_string(),
+        template: PresetTemplate {
+            shape: c.shape.name().to_string(),
+            spheres: c.template.spheres,
+            radius: c.template.radius,
+            distance: c.template.distance,
+            size_distribution: c.size.distribution.name().to_string(),
+            size_spread: c.size.spread,
+            size_classes: c.size.classes,
+        },
+        provenance: Provenance {
+            command: command.to_string(),
+            date: today(),
+            protocol: plan.config.repose.protocol.map(|p| p.name().to_string()),
+            seeds: plan.config.seeds.clone(),
+            score: row.score.score,
+            pass: row.score.pass,
+            targets: row
+                .score
+                .misses
+                .iter()
+                .map(|m| TargetRecord {
+                    name: m.name.clone(),
+                    value: m.target.value,
+                    tolerance: m.target.tol(),
+                    mean: m.stat.mean,
+                    sem: m.stat.sem.is_finite().then_some(m.stat.sem),
+                    miss: m.miss,
+                })
+                .collect(),
+            config_text: config_text.to_string(),
+        },
+    };
+    let toml_text = format!(
+        "# Calibrated preset written by `wheelsoil calibrate --save-preset {name}`.\n{}",
+        toml::to_string(&file).map_err(|e| format!("calibrate: preset {name}: {e}"))?
+    );
+    std::fs::create_dir_all(dir).map_err(|e| format!("--save-preset: cannot create {}: {e}", dir.display()))?;
+    let (pt, pm) = (dir.join(format!("{name}.txt")), dir.join(format!("{name}.toml")));
+    crate::io::container::write_atomic(&pt, txt.as_bytes())?;
+    crate::io::container::write_atomic(&pm, toml_text.as_bytes())?;
+    Ok((pt, pm))
+}
+
+/// Read the preset `name` from `dir`: its material (resolved as
+/// `--material NAME` resolves it) and its `NAME.toml`.
+pub fn load(dir: &Path, name: &str) -> Result<(Material, PresetFile), String> {
+    let (n, s) = MaterialFile::resolve_in(name, dir)?;
+    let m = Material::from_section(&n, &s)?;
+    let p = dir.join(format!("{name}.toml"));
+    let text = std::fs::read_to_string(&p).map_err(|e| format!("preset {name}: {}: {e}", p.display()))?;
+    let f: PresetFile = toml::from_str(&text).map_err(|e| format!("preset {name}: {}: {e}", p.display()))?;
+    if f.name != name {
+        return Err(format!("preset {name}: {} names itself {:?}", p.display(), f.name));
+    }
+    Ok((m, f))
+}
+
+/// The particle choices of `material` when it names a preset in the default
+/// folder (None for a literal material or a material file).
+pub fn choices_of(material: &str) -> Result<Option<(Shape, TemplateSpec, SizeSpec)>, String> {
+    let dir = crate::materials::preset_dir();
+    if MaterialFile::builtin().sections.contains_key(material)
+        || !is_preset_name(material)
+        || !dir.join(format!("{material}.toml")).exists()
+    {
+        return Ok(None);
+    }
+    let (_, f) = load(&dir, material)?;
+    f.template.choices().map(Some).map_err(|e| format!("preset {material}: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::utc_date;
+
+    #[test]
+    fn dates_of_known_days() {
+        assert_eq!(utc_date(0), "1970-01-01");
+        assert_eq!(utc_date(951_782_400), "2000-02-29");
+        assert_eq!(utc_date(1_798_675_200), "2026-12-31");
+    }
+}

@@ -9,8 +9,9 @@
 //!   deviation `spread`.
 //!
 //! The distribution is discretised into `classes` (odd) equally likely size
-//! classes at the quantiles (k + ½)/classes, so the middle class is the median
-//! template itself, and each particle is given a class by number (equal
+//! classes at the quantiles (k + ½)/classes, spread so that their standard
+//! deviation is the distribution's ([`SizeSpec::scales`]); the middle class
+//! is the median template itself, and each particle is given a class by number (equal
 //! counts in expectation) from its own SplitMix64 stream of the bed's seed,
 //! separate from the stream of positions and orientations: a polydisperse bed
 //! starts from the same lattice draws as the monodisperse one. A spread of 0
@@ -23,8 +24,8 @@ use super::BedBody;
 use crate::dem::ClumpTemplate;
 use serde::{Deserialize, Serialize};
 
-/// Largest spread accepted: uniform scales stay above 0.5, lognormal ones
-/// within a factor of about 4.5 at the outer class of 15.
+/// Largest spread accepted (uniform scales then stay above 0.3 for any
+/// class count; lognormal ones within a factor of about 2.3 at 7 classes).
 pub const MAX_SPREAD: f64 = 0.5;
 /// Most size classes accepted (each is a template of the world).
 pub const MAX_CLASSES: usize = 31;
@@ -110,22 +111,39 @@ impl SizeSpec {
     }
 
     /// The classes' scale factors, smallest first: [1] at spread 0, else the
-    /// distribution's quantiles at (k + ½)/classes, the middle one exactly 1.
+    /// standardised distribution's quantiles z_k at (k + ½)/classes (normal
+    /// for lognormal, uniform on [−1, 1] for uniform), rescaled so that the
+    /// classes' standard deviation is exactly the continuous distribution's
+    /// (the quantile midpoints alone under-represent the tails: by 9 % for 7
+    /// lognormal classes): ln s_k = spread · z_k / rms(z) for lognormal,
+    /// s_k = 1 + spread · z_k / (√3 rms(z)) for uniform. The middle class is
+    /// exactly 1, the median.
     pub fn scales(&self) -> Vec<f64> {
         if self.is_mono() {
             return vec![1.0];
         }
         let n = self.classes;
-        (0..n)
+        let z: Vec<f64> = (0..n)
             .map(|k| {
                 if 2 * k + 1 == n {
-                    return 1.0;
+                    return 0.0;
                 }
                 let p = (k as f64 + 0.5) / n as f64;
                 match self.distribution {
-                    SizeDistribution::Uniform => 1.0 + self.spread * (2.0 * p - 1.0),
-                    SizeDistribution::Lognormal => (self.spread * normal_quantile(p)).exp(),
+                    SizeDistribution::Uniform => 2.0 * p - 1.0,
+                    SizeDistribution::Lognormal => normal_quantile(p),
                 }
+            })
+            .collect();
+        if n == 1 {
+            return vec![1.0];
+        }
+        let rms = (z.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
+        z.iter()
+            .map(|&v| match self.distribution {
+                _ if v == 0.0 => 1.0,
+                SizeDistribution::Uniform => 1.0 + self.spread * v / (3f64.sqrt() * rms),
+                SizeDistribution::Lognormal => (self.spread * v / rms).exp(),
             })
             .collect()
     }
@@ -226,8 +244,11 @@ mod tests {
 
     #[test]
     fn classes_are_symmetric_about_the_median() {
+        // Five uniform classes at z = ±0.8, ±0.4, 0: rms(z) = √0.16 = 0.4, so
+        // s = 1 ± 0.2 · z / (0.4 √3).
         let u = SizeSpec { distribution: SizeDistribution::Uniform, spread: 0.2, classes: 5 };
-        for (a, b) in u.scales().iter().zip([0.84, 0.92, 1.0, 1.08, 1.16]) {
+        let k = 0.2 / (0.4 * 3f64.sqrt());
+        for (a, b) in u.scales().iter().zip([1.0 - 0.8 * k, 1.0 - 0.4 * k, 1.0, 1.0 + 0.4 * k, 1.0 + 0.8 * k]) {
             assert!((a - b).abs() < 1e-12, "{a} against {b}");
         }
         let l = SizeSpec { distribution: SizeDistribution::Lognormal, spread: 0.3, classes: 7 };

@@ -282,7 +282,8 @@ impl Config {
             let keys = ["protocol", "diameter", "box_length", "box_depth", "fill_height", "lift_speed"];
             known(r, "repose.", &keys)?;
             if let Some(p) = get_strs(r, "protocol", "repose.")? {
-                repose.protocol = Some(Protocol::parse(&p[0]).map_err(|e| format!("calibrate: repose.{e}"))?);
+                let bad = |_| format!("calibrate: repose.protocol = {:?} is not one of cylinder, drawdown", p[0]);
+                repose.protocol = Some(Protocol::parse(&p[0]).map_err(bad)?);
             }
             for k in &keys[1..] {
                 if let Some(v) = get_num(r, k, "repose.")? {
@@ -300,7 +301,8 @@ impl Config {
         let repose_angle = rt.map(|t| target(t, "targets.repose.")).transpose()?;
         if let Some(p) = rt.and_then(|t| t.get("protocol")) {
             let Value::String(p) = p else { return err("targets.repose.protocol", p, "must be a string") };
-            let p = Protocol::parse(p).map_err(|e| format!("calibrate: targets.{e}"))?;
+            let bad = |_| format!("calibrate: targets.repose.protocol = {p:?} is not one of cylinder, drawdown");
+            let p = Protocol::parse(p).map_err(bad)?;
             match repose.protocol {
                 Some(q) if q != p => {
                     return Err(format!(

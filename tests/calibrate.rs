@@ -1,0 +1,354 @@
+//! The calibration tool and the polydisperse bed: spread 0 is today's bed
+//! bitwise, a spread gives the requested median and width, the cache,
+//! the score, presets, and the CLI (dry run, bad input, a tiny end-to-end
+//! run). The DEM runs are tiny beds and boxes of 15 mm clumps.
+
+use std::path::PathBuf;
+use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use wheelsoil::bed::repose::{self, Protocol, ReposeSpec};
+use wheelsoil::bed::{self, BedBody, BedSpec, MakeOptions, Shape, SizeDistribution, SizeSpec, TemplateSpec};
+use wheelsoil::calibrate::{self as cal, preset, Candidate, Config, Evaluator, Plan, ReposeFigures, WheelFigures};
+use wheelsoil::dem::Material;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("wheelsoil-calibrate-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// FNV-1a over the bits of the bodies' positions and orientations.
+fn fingerprint(bodies: &[BedBody]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bodies {
+        for v in b.pos.iter().chain(b.orient.iter()) {
+            let x = v.to_bits();
+            for k in 0..8 {
+                h ^= (x >> (8 * k)) & 0xff;
+                h = h.wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+    }
+    h
+}
+
+/// The tiny bed of tests/bed_factory.rs: 173 clumps.
+fn tiny_bed() -> BedSpec {
+    BedSpec {
+        length: 0.45,
+        width: 0.2,
+        depth: 0.1,
+        blocks: 3,
+        template: TemplateSpec { spheres: 2, radius: 0.015, distance: 0.7 },
+        seed: 1,
+        ..BedSpec::small()
+    }
+}
+
+/// A draw-down box of about 50 clumps.
+fn tiny_box() -> ReposeSpec {
+    let mut s = ReposeSpec::standard("1311");
+    s.protocol = Protocol::DrawDown;
+    s.template.radius = 0.015;
+    (s.box_length, s.box_depth, s.fill_height) = (0.2, 0.16, 0.1);
+    s
+}
+
+fn one_thread<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(f)
+}
+
+/// The fingerprints were taken from the code before the size option
+/// existed (main at 1410cdc, one thread): a spread of 0 of any distribution
+/// must make that bed and that draw-down heap bit for bit.
+#[test]
+fn a_spread_of_zero_makes_the_monodisperse_bed_and_heap_of_before_bitwise() {
+    let mono = SizeSpec { distribution: SizeDistribution::Lognormal, spread: 0.0, classes: 9 };
+    let (b, _) =
+        one_thread(|| bed::make_bed_sized(&tiny_bed(), Shape::Line, &mono, &mut MakeOptions::default(), &mut |_, _| {}))
+            .unwrap();
+    assert_eq!(b.templates.len(), 1);
+    assert_eq!((b.bodies.len(), fingerprint(&b.bodies)), (173, 0x3275_25dc_b982_e27a));
+    let r = one_thread(|| repose::run(&ReposeSpec { size: mono, ..tiny_box() }, &mut |_, _| {})).unwrap();
+    assert_eq!((r.particles, fingerprint(&r.bodies)), (54, 0xeaf7_e9bf_67aa_da0a));
+    assert_eq!(r.angle_deg.to_bits(), 13.23068743019619f64.to_bits());
+}
+
+/// Over 20,001 generated particles: the median radius is the template's,
+/// and the spread is the requested width (σ of ln r for lognormal, the
+/// standard deviation spread/√3 of a uniform scale), within 3 %.
+#[test]
+fn a_spread_gives_the_requested_median_and_width() {
+    let r0 = 0.0095;
+    let t = TemplateSpec { radius: r0, ..TemplateSpec::default() };
+    for (distribution, spread) in [(SizeDistribution::Lognormal, 0.2), (SizeDistribution::Uniform, 0.3)] {
+        let size = SizeSpec { distribution, spread, classes: 7 };
+        let tpl = size.templates(&t, Shape::Line, 3300.0).unwrap();
+        assert_eq!(tpl.len(), 7);
+        let mut bodies = vec![BedBody { template: 0, pos: [0.0; 3], orient: [1.0, 0.0, 0.0, 0.0] }; 20_001];
+        size.assign(&mut bodies, 5);
+        let mut radii: Vec<f64> = bodies.iter().map(|b| tpl[b.template as usize].radii[0]).collect();
+        radii.sort_by(f64::total_cmp);
+        assert_eq!(radii[radii.len() / 2], r0, "{distribution:?}: median");
+        let x: Vec<f64> = match distribution {
+            SizeDistribution::Lognormal => radii.iter().map(|r| (r / r0).ln()).collect(),
+            SizeDistribution::Uniform => radii.iter().map(|r| r / r0).collect(),
+        };
+        let m = x.iter().sum::<f64>() / x.len() as f64;
+        let sd = (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / x.len() as f64).sqrt();
+        let want = match distribution {
+            SizeDistribution::Lognormal => spread,
+            SizeDistribution::Uniform => spread / 3f64.sqrt(),
+        };
+        assert!((sd / want - 1.0).abs() < 0.03, "{distribution:?}: width {sd} against {want}");
+        // Every class is drawn, about equally often.
+        for k in 0..7 {
+            let n = bodies.iter().filter(|b| b.template == k).count() as f64;
+            assert!((n / 20_001.0 - 1.0 / 7.0).abs() < 0.01, "class {k}: {n}");
+        }
+    }
+    // A real bed: its templates are the classes, the bodies use them all.
+    let size = SizeSpec { distribution: SizeDistribution::Uniform, spread: 0.2, classes: 5 };
+    let (b, _) =
+        one_thread(|| bed::make_bed_sized(&tiny_bed(), Shape::Line, &size, &mut MakeOptions::default(), &mut |_, _| {}))
+            .unwrap();
+    let scales = size.scales();
+    for (t, s) in b.templates.iter().zip(&scales) {
+        assert!((t.radii[0] / 0.015 - s).abs() < 1e-12);
+    }
+    for k in 0..5 {
+        assert!(b.bodies.iter().any(|x| x.template == k), "class {k} missing from the bed");
+    }
+    assert!(b.stats.max_overlap_ratio < 0.2, "overlap {}", b.stats.max_overlap_ratio);
+}
+
+const SMALL: &str = r#"
+[base]
+material = "1311"
+radius = 0.015
+seeds = [1, 2]
+[search]
+rolling_friction_pp = [0.0, 0.1]
+volume_ratio = [1.40]
+[repose]
+protocol = "drawdown"
+box_length = 0.2
+box_depth = 0.16
+fill_height = 0.1
+[targets.bulk_density]
+value = 1750.0
+tolerance = 250.0
+[targets.repose]
+value = 34.0
+tolerance = 2.0
+"#;
+
+/// Figures that depend on the candidate and seed only, and a count of calls.
+struct Fake {
+    calls: AtomicUsize,
+    figures: fn(&Candidate, u64) -> ReposeFigures,
+}
+
+impl Evaluator for Fake {
+    fn repose(&self, _: &Plan, c: &Candidate, seed: u64) -> Result<ReposeFigures, String> {
+        self.calls.fetch_add(1, Ordering::SeqCst);
+        Ok((self.figures)(c, seed))
+    }
+    fn wheel(&self, _: &Plan, _: &Candidate, _: u64, _: &[usize]) -> Result<Vec<WheelFigures>, String> {
+        Err("no wheel targets here".into())
+    }
+}
+
+fn on_target(_: &Candidate, _: u64) -> ReposeFigures {
+    ReposeFigures { angle_deg: 34.0, bulk_density: 1750.0, particles: 1 }
+}
+
+/// Candidate 2 (rolling friction 0.1) misses: density 2100 and 2200 over
+/// the seeds (mean 2150, 400 over the target: 1.6 tolerances), repose 33
+/// and 35 (mean 34: 0).
+fn second_misses(c: &Candidate, seed: u64) -> ReposeFigures {
+    if c.rolling_friction_pp == 0.0 {
+        return on_target(c, seed);
+    }
+    let k = seed as f64 - 1.0;
+    ReposeFigures { angle_deg: 33.0 + 2.0 * k, bulk_density: 2100.0 + 100.0 * k, particles: 1 }
+}
+
+fn plan() -> Plan {
+    Plan::new(Config::parse(SMALL).unwrap()).unwrap()
+}
+
+#[test]
+fn the_cache_returns_the_same_results_without_rerunning_and_resumes() {
+    let (p, dir) = (plan(), tmp("cache"));
+    let ev = Fake { calls: AtomicUsize::new(0), figures: second_misses };
+    let a = cal::run(&p, &ev, &dir, 2, &|_, _, _| {}).unwrap();
+    assert_eq!((ev.calls.load(Ordering::SeqCst), a.made, a.cached), (4, 4, 0));
+    let b = cal::run(&p, &ev, &dir, 2, &|_, _, _| {}).unwrap();
+    assert_eq!((ev.calls.load(Ordering::SeqCst), b.made, b.cached), (4, 0, 4));
+    assert_eq!(a.rows.iter().map(|r| &r.seeds).collect::<Vec<_>>(), b.rows.iter().map(|r| &r.seeds).collect::<Vec<_>>());
+    assert_eq!(p.cached_runs(&dir).unwrap(), 4);
+    // An interrupted run: one result lost, only that one is measured again.
+    let key = p.repose_key(&p.candidates[1], 2).unwrap();
+    std::fs::remove_file(wheelsoil::io::container::Cache { dir: dir.clone() }.path_for("calib-repose", &key)).unwrap();
+    let c = cal::run(&p, &ev, &dir, 1, &|_, _, _| {}).unwrap();
+    assert_eq!((ev.calls.load(Ordering::SeqCst), c.made, c.cached), (5, 1, 3));
+    // Another seed list is another key for the new seed only.
+    let mut q = plan();
+    q.config.seeds = vec![1, 3];
+    assert_eq!(q.cached_runs(&dir).unwrap(), 2);
+}
+
+#[test]
+fn a_candidate_on_every_target_scores_zero_and_a_miss_by_the_largest_normalised_miss() {
+    let p = plan();
+    let ev = Fake { calls: AtomicUsize::new(0), figures: second_misses };
+    let o = cal::run(&p, &ev, &tmp("score"), 2, &|_, _, _| {}).unwrap();
+    let (good, bad) = (&o.rows[0].score, &o.rows[1].score);
+    assert_eq!((good.score, good.pass), (0.0, true));
+    assert_eq!(bad.misses[0].name, "bulk_density");
+    assert!((bad.misses[0].stat.mean - 2150.0).abs() < 1e-9);
+    // Standard error over the two seeds: s/√2 with s = 70.71: 50.
+    assert!((bad.misses[0].stat.sem - 50.0).abs() < 1e-9);
+    assert!((bad.misses[0].miss - 1.6).abs() < 1e-12);
+    assert!(bad.misses[1].miss.abs() < 1e-12);
+    assert!((bad.score - 1.6).abs() < 1e-12 && !bad.pass);
+    assert_eq!(o.best, Some(0));
+    // The table marks the best and flags the surrogate.
+    let csv = cal::table::csv(&p, &o);
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 3);
+    assert!(lines[0].contains("rolling_friction_pp_surrogate") && lines[1].ends_with(",0,true,true"));
+    assert!(lines[2].ends_with(",1.6,false,false"), "{}", lines[2]);
+    let md = cal::table::markdown(&p, &o, "wheelsoil calibrate x.toml");
+    assert!(md.contains("| 1 **best** |") && md.contains("surrogate"));
+}
+
+#[test]
+fn a_saved_preset_reloads_its_coefficients_and_provenance_and_the_literal_materials_stay() {
+    let p = plan();
+    let ev = Fake { calls: AtomicUsize::new(0), figures: second_misses };
+    let o = cal::run(&p, &ev, &tmp("preset-cache"), 1, &|_, _, _| {}).unwrap();
+    let dir = tmp("presets");
+    let row = &o.rows[1];
+    preset::save(&dir, "1311-test", &p, row, "wheelsoil calibrate x.toml --save-preset 1311-test", SMALL, false).unwrap();
+    let (m, f) = preset::load(&dir, "1311-test").unwrap();
+    let lit = Material::resolve("1311").unwrap();
+    assert_eq!(m, Material { name: "1311-test".into(), rolling_friction_pp: 0.1, ..lit.clone() });
+    assert_eq!(f.base_material, "1311");
+    assert_eq!(f.rolling_friction_pp, 0.1);
+    assert_eq!(f.provenance.command, "wheelsoil calibrate x.toml --save-preset 1311-test");
+    assert_eq!(f.provenance.config_text, SMALL);
+    assert_eq!(f.provenance.protocol.as_deref(), Some("drawdown"));
+    assert_eq!(f.provenance.seeds, vec![1, 2]);
+    assert_eq!((f.provenance.score, f.provenance.pass), (row.score.score, false));
+    assert_eq!(f.provenance.targets[0].mean, 2150.0);
+    assert_eq!(f.provenance.targets[0].sem, Some(50.0));
+    let (shape, t, size) = f.template.choices().unwrap();
+    assert_eq!((shape, t, size), (row.candidate.shape, row.candidate.template.clone(), row.candidate.size));
+    // Table 2, literally.
+    for name in ["1311", "1111"] {
+        let m = Material::resolve(name).unwrap();
+        let mu = if name == "1311" { 0.68 } else { 0.44 };
+        assert_eq!(
+            (m.friction_pp, m.rolling_friction_pp, m.restitution_pp, m.shear_modulus, m.density),
+            (mu, 0.0, 0.55, 1.0e7, 3300.0)
+        );
+        assert_eq!((m.friction_pg, m.rolling_friction_pg, m.restitution_pg, m.poisson), (0.45, 0.15, 0.5, 0.25));
+        // Refused as a preset name; a file of that name in the presets cannot shadow it.
+        assert!(preset::check_name(name, &dir, true).unwrap_err().contains("literal Table 2"));
+        std::fs::write(dir.join(format!("{name}.txt")), format!("[{name}]\nfriction_pp = 9\n")).unwrap();
+        let (_, s) = wheelsoil::materials::MaterialFile::resolve_in(name, &dir).unwrap();
+        assert_eq!(s["friction_pp"], mu);
+    }
+    // Not replaced without --force.
+    assert!(preset::check_name("1311-test", &dir, false).unwrap_err().contains("--force"));
+}
+
+fn wheelsoil(args: &[&str], env: &[(&str, &std::path::Path)]) -> (bool, String, String) {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_wheelsoil"));
+    c.args(args);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    let o = c.output().unwrap();
+    (o.status.success(), String::from_utf8_lossy(&o.stdout).into(), String::from_utf8_lossy(&o.stderr).into())
+}
+
+#[test]
+fn the_cli_dry_runs_the_example_and_names_bad_input() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let cache = tmp("dry");
+    let ex = format!("{root}/resources/calibrate/example.toml");
+    let (ok, out, err) = wheelsoil(&["calibrate", &ex, "--dry-run", "--cache-dir", cache.to_str().unwrap()], &[]);
+    assert!(ok, "{err}");
+    assert!(out.contains("4 candidates x 2 seeds x 1 measurements = 8 runs (0 cached, 8 to run)"), "{out}");
+    assert_eq!(out.lines().filter(|l| l.trim_start().starts_with('#')).count(), 4, "{out}");
+    assert!(out.contains("surrogate"));
+    for (edit, want) in [
+        (("size_spread = [0.0, 0.1]", "size_spread = [0.7]"), "size_spread = 0.7 must lie in [0, 0.5]"),
+        (("size_classes = 7", "size_clases = 7"), "unknown key search.size_clases"),
+        (("value = 34.0", "value = \"34\""), "targets.repose.value = \"34\" must be a finite number"),
+        (("protocol = \"drawdown\"", "protocol = \"heap\""), "protocol = \"heap\" is not one of cylinder, drawdown"),
+        (("volume_ratio = [1.40]", "volume_ratio = [1.9]"), "outside search.volume_bound = [1.13, 1.51]"),
+    ] {
+        let text = std::fs::read_to_string(&ex).unwrap();
+        assert!(text.contains(edit.0), "{}", edit.0);
+        let bad = cache.join("bad.toml");
+        std::fs::write(&bad, text.replacen(edit.0, edit.1, 1)).unwrap();
+        let (ok, _, err) = wheelsoil(&["calibrate", bad.to_str().unwrap(), "--dry-run"], &[]);
+        assert!(!ok && err.contains(want), "{want}: {err}");
+    }
+}
+
+/// Two candidates (rolling friction 0 and 0.1) of one seed on a tiny
+/// draw-down box: the CSV and Markdown tables are written, a preset is
+/// saved and a new file resolves it by name.
+#[test]
+fn a_tiny_calibration_writes_the_tables_and_a_preset_that_loads_by_name() {
+    let d = tmp("e2e");
+    let cfg = d.join("tiny.toml");
+    std::fs::write(&cfg, SMALL.replace("seeds = [1, 2]", "seeds = [1]")).unwrap();
+    let (cache, out, presets) = (d.join("cache"), d.join("out"), d.join("presets"));
+    let args = [
+        "calibrate",
+        cfg.to_str().unwrap(),
+        "--jobs",
+        "2",
+        "--quiet",
+        "--cache-dir",
+        cache.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--save-preset",
+        "tiny-cal",
+        "--presets-dir",
+        presets.to_str().unwrap(),
+    ];
+    let (ok, stdout, err) = wheelsoil(&args, &[]);
+    assert!(ok, "{err}");
+    assert!(stdout.contains("2 runs made, 0 from the cache"), "{stdout}");
+    let csv = std::fs::read_to_string(out.join("calibration.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 3, "{csv}");
+    let col = |name: &str| rows[0].iter().position(|h| *h == name).unwrap();
+    let (rho, ang, best) = (col("bulk_density_mean"), col("repose_drawdown_deg_mean"), col("best"));
+    for r in &rows[1..] {
+        let (rho, ang): (f64, f64) = (r[rho].parse().unwrap(), r[ang].parse().unwrap());
+        assert!(rho > 1000.0 && rho < 2600.0 && ang > 5.0 && ang < 60.0, "{r:?}");
+    }
+    assert_eq!(rows[1..].iter().filter(|r| r[best] == "true").count(), 1);
+    let md = std::fs::read_to_string(out.join("calibration.md")).unwrap();
+    assert!(md.contains("**best**") && md.lines().filter(|l| l.starts_with("| ")).count() == 3, "{md}");
+    // A file whose base is the preset: resolved by name through WHEELSOIL_PRESETS.
+    let f = preset::load(&presets, "tiny-cal").unwrap().1;
+    let cfg2 = d.join("from-preset.toml");
+    std::fs::write(&cfg2, SMALL.replace("material = \"1311\"", "material = \"tiny-cal\"")).unwrap();
+    let (ok, stdout, err) = wheelsoil(&["calibrate", cfg2.to_str().unwrap(), "--dry-run"], &[("WHEELSOIL_PRESETS", &presets)]);
+    assert!(ok, "{err}");
+    assert!(stdout.contains(&format!("rolling_friction_pp {}", f.rolling_friction_pp)), "{stdout}");
+    // A rerun takes both from the cache.
+    let (ok, stdout, _) = wheelsoil(&args[..9], &[]);
+    assert!(ok && stdout.contains("0 runs made, 2 from the cache"), "{stdout}");
+}

@@ -352,3 +352,80 @@ fn a_tiny_calibration_writes_the_tables_and_a_preset_that_loads_by_name() {
     let (ok, stdout, _) = wheelsoil(&args[..9], &[]);
     assert!(ok && stdout.contains("0 runs made, 2 from the cache"), "{stdout}");
 }
+
+const WHEEL: &str = r#"
+[base]
+material = "1111"
+radius = 0.015
+seeds = [4, 5, 6]
+[search]
+method = "lhs"
+samples = 3
+seed = 2
+shape = ["line", "triangle"]
+volume_ratio = [1.2, 1.5]
+[wheel]
+length = 2.4
+[[targets.wheel]]
+slip = 0.216
+side_slip_deg = 12.0
+drawbar_pull = { value = 61.0, tolerance = 40.0, tolerance_rel = 0.25 }
+sinkage = { value = 0.032, tolerance_rel = 0.3 }
+[[targets.wheel]]
+slip = 0.548
+gross_traction = { value = 300.0, tolerance_rel = 0.2 }
+"#;
+
+/// Wheel figures from the seed and the point's slip, and a count of the
+/// points asked for.
+struct FakeWheel(AtomicUsize);
+
+impl Evaluator for FakeWheel {
+    fn repose(&self, _: &Plan, _: &Candidate, _: u64) -> Result<ReposeFigures, String> {
+        Err("no repose target here".into())
+    }
+    fn wheel(&self, p: &Plan, _: &Candidate, seed: u64, points: &[usize]) -> Result<Vec<WheelFigures>, String> {
+        self.0.fetch_add(points.len(), Ordering::SeqCst);
+        Ok(points
+            .iter()
+            .map(|&i| {
+                let s = p.config.wheel_targets[i].slip;
+                WheelFigures {
+                    drawbar_pull: 61.0 + seed as f64 - 5.0,
+                    gross_traction: 1000.0 * s,
+                    sinkage: 0.032,
+                    dbp_sem: 1.0,
+                    particles: 1,
+                }
+            })
+            .collect())
+    }
+}
+
+/// A Latin hypercube of 3 over two shapes and a volume range, scored on wheel
+/// targets: one stratum per sample in the volume, the tolerance
+/// max(40 N, 25 %) and the relative ones as stated.
+#[test]
+fn wheel_targets_of_a_latin_hypercube_are_scored_and_cached_per_point() {
+    let p = Plan::new(Config::parse(WHEEL).unwrap()).unwrap();
+    assert_eq!(p.candidates.len(), 3);
+    let mut strata: Vec<usize> = p.candidates.iter().map(|c| ((c.volume_ratio - 1.2) / 0.1) as usize).collect();
+    strata.sort();
+    assert_eq!(strata, vec![0, 1, 2], "{:?}", p.candidates);
+    assert!(p.candidates.iter().any(|c| c.shape == Shape::Triangle) && p.candidates.iter().any(|c| c.shape == Shape::Line));
+    assert_eq!(p.runs(), 3 * 3 * 2);
+    let ev = FakeWheel(AtomicUsize::new(0));
+    let dir = tmp("wheel");
+    let o = cal::run(&p, &ev, &dir, 2, &|_, _, _| {}).unwrap();
+    assert_eq!((ev.0.load(Ordering::SeqCst), o.made), (18, 18));
+    let s = &o.rows[0].score;
+    let names: Vec<&str> = s.misses.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(names, ["dbp_s21.6_b12", "sink_s21.6_b12", "gte_s54.8_b0"]);
+    // Drawbar pull 60, 61, 62 over seeds 4-6: mean 61, miss 0, standard error 1/√3.
+    assert!(s.misses[0].miss.abs() < 1e-12 && (s.misses[0].stat.sem - 1.0 / 3f64.sqrt()).abs() < 1e-12);
+    assert_eq!(s.misses[0].target.tol(), 40.0);
+    // Gross traction 548 against 300 ± 60: miss 248/60.
+    assert!((s.misses[2].miss - 248.0 / 60.0).abs() < 1e-9 && (s.score - 248.0 / 60.0).abs() < 1e-9);
+    let again = cal::run(&p, &ev, &dir, 2, &|_, _, _| {}).unwrap();
+    assert_eq!((ev.0.load(Ordering::SeqCst), again.made, again.cached), (18, 0, 18));
+}

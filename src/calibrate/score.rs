@@ -113,7 +113,8 @@ pub fn target_names(cfg: &Config) -> Vec<(String, Target)> {
         out.push((format!("repose_{p}_deg"), t));
     }
     for w in &cfg.wheel_targets {
-        let at = format!("s{}_b{}", w.slip * 100.0, w.side_slip_deg);
+        // Slip in per cent, rounded to 1e-4 % so that 0.548 prints 54.8.
+        let at = format!("s{}_b{}", (w.slip * 1e6).round() / 1e4, w.side_slip_deg);
         for (k, t) in [("dbp", w.drawbar_pull), ("gte", w.gross_traction), ("sink", w.sinkage)] {
             if let Some(t) = t {
                 out.push((format!("{k}_{at}"), t));

@@ -65,9 +65,10 @@ fn one_thread<T: Send>(f: impl FnOnce() -> T + Send) -> T {
 #[test]
 fn a_spread_of_zero_makes_the_monodisperse_bed_and_heap_of_before_bitwise() {
     let mono = SizeSpec { distribution: SizeDistribution::Lognormal, spread: 0.0, classes: 9 };
-    let (b, _) =
-        one_thread(|| bed::make_bed_sized(&tiny_bed(), Shape::Line, &mono, &mut MakeOptions::default(), &mut |_, _| {}))
-            .unwrap();
+    let (b, _) = one_thread(|| {
+        bed::make_bed_sized(&tiny_bed(), Shape::Line, &mono, &mut MakeOptions::default(), &mut |_, _| {})
+    })
+    .unwrap();
     assert_eq!(b.templates.len(), 1);
     assert_eq!((b.bodies.len(), fingerprint(&b.bodies)), (173, 0x3275_25dc_b982_e27a));
     let r = one_thread(|| repose::run(&ReposeSpec { size: mono, ..tiny_box() }, &mut |_, _| {})).unwrap();
@@ -110,9 +111,10 @@ fn a_spread_gives_the_requested_median_and_width() {
     }
     // A real bed: its templates are the classes, the bodies use them all.
     let size = SizeSpec { distribution: SizeDistribution::Uniform, spread: 0.2, classes: 5 };
-    let (b, _) =
-        one_thread(|| bed::make_bed_sized(&tiny_bed(), Shape::Line, &size, &mut MakeOptions::default(), &mut |_, _| {}))
-            .unwrap();
+    let (b, _) = one_thread(|| {
+        bed::make_bed_sized(&tiny_bed(), Shape::Line, &size, &mut MakeOptions::default(), &mut |_, _| {})
+    })
+    .unwrap();
     let scales = size.scales();
     for (t, s) in b.templates.iter().zip(&scales) {
         assert!((t.radii[0] / 0.015 - s).abs() < 1e-12);
@@ -187,7 +189,10 @@ fn the_cache_returns_the_same_results_without_rerunning_and_resumes() {
     assert_eq!((ev.calls.load(Ordering::SeqCst), a.made, a.cached), (4, 4, 0));
     let b = cal::run(&p, &ev, &dir, 2, &|_, _, _| {}).unwrap();
     assert_eq!((ev.calls.load(Ordering::SeqCst), b.made, b.cached), (4, 0, 4));
-    assert_eq!(a.rows.iter().map(|r| &r.seeds).collect::<Vec<_>>(), b.rows.iter().map(|r| &r.seeds).collect::<Vec<_>>());
+    assert_eq!(
+        a.rows.iter().map(|r| &r.seeds).collect::<Vec<_>>(),
+        b.rows.iter().map(|r| &r.seeds).collect::<Vec<_>>()
+    );
     assert_eq!(p.cached_runs(&dir).unwrap(), 4);
     // An interrupted run: one result lost, only that one is measured again.
     let key = p.repose_key(&p.candidates[1], 2).unwrap();
@@ -232,7 +237,8 @@ fn a_saved_preset_reloads_its_coefficients_and_provenance_and_the_literal_materi
     let o = cal::run(&p, &ev, &tmp("preset-cache"), 1, &|_, _, _| {}).unwrap();
     let dir = tmp("presets");
     let row = &o.rows[1];
-    preset::save(&dir, "1311-test", &p, row, "wheelsoil calibrate x.toml --save-preset 1311-test", SMALL, false).unwrap();
+    preset::save(&dir, "1311-test", &p, row, "wheelsoil calibrate x.toml --save-preset 1311-test", SMALL, false)
+        .unwrap();
     let (m, f) = preset::load(&dir, "1311-test").unwrap();
     let lit = Material::resolve("1311").unwrap();
     assert_eq!(m, Material { name: "1311-test".into(), rolling_friction_pp: 0.1, ..lit.clone() });
@@ -345,7 +351,8 @@ fn a_tiny_calibration_writes_the_tables_and_a_preset_that_loads_by_name() {
     let f = preset::load(&presets, "tiny-cal").unwrap().1;
     let cfg2 = d.join("from-preset.toml");
     std::fs::write(&cfg2, SMALL.replace("material = \"1311\"", "material = \"tiny-cal\"")).unwrap();
-    let (ok, stdout, err) = wheelsoil(&["calibrate", cfg2.to_str().unwrap(), "--dry-run"], &[("WHEELSOIL_PRESETS", &presets)]);
+    let (ok, stdout, err) =
+        wheelsoil(&["calibrate", cfg2.to_str().unwrap(), "--dry-run"], &[("WHEELSOIL_PRESETS", &presets)]);
     assert!(ok, "{err}");
     assert!(stdout.contains(&format!("rolling_friction_pp {}", f.rolling_friction_pp)), "{stdout}");
     // A rerun takes both from the cache.
@@ -412,7 +419,9 @@ fn wheel_targets_of_a_latin_hypercube_are_scored_and_cached_per_point() {
     let mut strata: Vec<usize> = p.candidates.iter().map(|c| ((c.volume_ratio - 1.2) / 0.1) as usize).collect();
     strata.sort();
     assert_eq!(strata, vec![0, 1, 2], "{:?}", p.candidates);
-    assert!(p.candidates.iter().any(|c| c.shape == Shape::Triangle) && p.candidates.iter().any(|c| c.shape == Shape::Line));
+    assert!(
+        p.candidates.iter().any(|c| c.shape == Shape::Triangle) && p.candidates.iter().any(|c| c.shape == Shape::Line)
+    );
     assert_eq!(p.runs(), 3 * 3 * 2);
     let ev = FakeWheel(AtomicUsize::new(0));
     let dir = tmp("wheel");

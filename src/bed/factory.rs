@@ -115,8 +115,7 @@ impl Lattice {
         let extent = 2.0 * rb;
         // In f64 first: a tiny particle in a large bin must give a large count
         // for the budget check, not an overflowed one.
-        let want =
-            (lb * spec.width * (spec.depth + EXTRA_LENGTHS * extent) * INSERT_SOLID_FRACTION / volume).ceil();
+        let want = (lb * spec.width * (spec.depth + EXTRA_LENGTHS * extent) * INSERT_SOLID_FRACTION / volume).ceil();
         let nz = (want / (nx * ny) as f64).ceil().min(usize::MAX as f64 / 16.0) as usize;
         Lattice { nx, ny, nz, hx: lb / nx as f64, hy: spec.width / ny as f64, h }
     }

@@ -127,8 +127,8 @@ pub mod spec;
 pub mod vtk;
 
 pub use factory::{
-    estimate_particles, make_bed, make_bed_shaped, make_bed_sized, make_bed_with, replicate, settle_block, BlockReport, FactoryLog,
-    MakeOptions, StageReport, BYTES_PER_PARTICLE,
+    estimate_particles, make_bed, make_bed_shaped, make_bed_sized, make_bed_with, replicate, settle_block, BlockReport,
+    FactoryLog, MakeOptions, StageReport, BYTES_PER_PARTICLE,
 };
 pub use file::{default_cache_dir, load, load_or_make, save, BED_FORMAT_VERSION, BED_KIND};
 pub use size::{SizeDistribution, SizeSpec};

@@ -101,7 +101,7 @@ impl SizeSpec {
                 self.distribution.name()
             ));
         }
-        if !self.is_mono() && (self.classes == 0 || self.classes % 2 == 0 || self.classes > MAX_CLASSES) {
+        if !self.is_mono() && (self.classes == 0 || self.classes.is_multiple_of(2) || self.classes > MAX_CLASSES) {
             return Err(format!(
                 "size_classes = {} must be odd and in 1..={MAX_CLASSES} (the middle class is the median)",
                 self.classes

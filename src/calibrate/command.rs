@@ -60,7 +60,12 @@ pub fn run(a: &Options) -> Result<(), String> {
     );
     if a.dry_run {
         for c in &plan.candidates {
-            println!("  {}, V/V_sphere {:.3} (mean over sizes {:.3})", c.describe(), c.volume_ratio, c.mean_volume_ratio);
+            println!(
+                "  {}, V/V_sphere {:.3} (mean over sizes {:.3})",
+                c.describe(),
+                c.volume_ratio,
+                c.mean_volume_ratio
+            );
         }
         println!(
             "  material {}: friction_pp {}, rolling_friction_pp {}",
@@ -90,9 +95,22 @@ pub fn run(a: &Options) -> Result<(), String> {
     println!("  {} runs made, {} from the cache", out.made, out.cached);
     if let Some(b) = out.best {
         let r = &out.rows[b];
-        println!("  best: {} score {:.3} ({})", r.candidate.describe(), r.score.score, if r.score.pass { "passes" } else { "misses" });
+        println!(
+            "  best: {} score {:.3} ({})",
+            r.candidate.describe(),
+            r.score.score,
+            if r.score.pass { "passes" } else { "misses" }
+        );
         for m in &r.score.misses {
-            println!("    {:<28} {:>10.4} ± {:<8.4} target {} ± {} miss {:.2}", m.name, m.stat.mean, m.stat.sem, m.target.value, m.target.tol(), m.miss);
+            println!(
+                "    {:<28} {:>10} ± {:<8} target {} ± {} miss {:.2}",
+                m.name,
+                table::short(m.stat.mean),
+                table::short(m.stat.sem),
+                table::short(m.target.value),
+                table::short(m.target.tol()),
+                m.miss
+            );
         }
         if let Some(name) = &a.save_preset {
             let (t, p) = preset::save(&presets, name, &plan, r, command, &text, a.force)?;
@@ -102,4 +120,3 @@ pub fn run(a: &Options) -> Result<(), String> {
     println!("  table: {} and {}", csv.display(), md.display());
     Ok(())
 }
-

@@ -168,7 +168,10 @@ fn table<'a>(t: &'a Table, key: &str, path: &str) -> Result<Option<&'a Table>, S
 fn known(t: &Table, path: &str, keys: &[&str]) -> Result<(), String> {
     for k in t.keys() {
         if !keys.contains(&k.as_str()) {
-            return Err(format!("calibrate: unknown key {path}{k} (known here: {}); check its spelling", keys.join(", ")));
+            return Err(format!(
+                "calibrate: unknown key {path}{k} (known here: {}); check its spelling",
+                keys.join(", ")
+            ));
         }
     }
     Ok(())
@@ -222,7 +225,8 @@ fn get_strs(t: &Table, key: &str, path: &str) -> Result<Option<Vec<String>>, Str
 
 fn target(t: &Table, path: &str) -> Result<Target, String> {
     known(t, path, &["value", "tolerance", "tolerance_rel", "protocol"])?;
-    let value = get_num(t, "value", path)?.ok_or_else(|| format!("calibrate: {path}value is missing; give the target"))?;
+    let value =
+        get_num(t, "value", path)?.ok_or_else(|| format!("calibrate: {path}value is missing; give the target"))?;
     let tolerance = get_num(t, "tolerance", path)?.unwrap_or(0.0);
     let tolerance_rel = get_num(t, "tolerance_rel", path)?.unwrap_or(0.0);
     for (k, v) in [("tolerance", tolerance), ("tolerance_rel", tolerance_rel)] {
@@ -294,9 +298,11 @@ impl Config {
 
         let wheel = table(&root, "wheel", "")?.map(parse_wheel).transpose()?;
 
-        let targets = table(&root, "targets", "")?.ok_or("calibrate: [targets] is missing; name at least one target")?;
+        let targets =
+            table(&root, "targets", "")?.ok_or("calibrate: [targets] is missing; name at least one target")?;
         known(targets, "targets.", &["bulk_density", "repose", "wheel"])?;
-        let bulk_density = table(targets, "bulk_density", "targets.")?.map(|t| target(t, "targets.bulk_density.")).transpose()?;
+        let bulk_density =
+            table(targets, "bulk_density", "targets.")?.map(|t| target(t, "targets.bulk_density.")).transpose()?;
         let rt = table(targets, "repose", "targets.")?;
         let repose_angle = rt.map(|t| target(t, "targets.repose.")).transpose()?;
         if let Some(p) = rt.and_then(|t| t.get("protocol")) {
@@ -335,9 +341,7 @@ impl Config {
                     if side_slip_deg.abs() >= 60.0 {
                         return err(&format!("{path}side_slip_deg"), side_slip_deg, "must lie in (-60, 60) degrees");
                     }
-                    let tg = |k: &str| {
-                        table(t, k, &path)?.map(|x| target(x, &format!("{path}{k}."))).transpose()
-                    };
+                    let tg = |k: &str| table(t, k, &path)?.map(|x| target(x, &format!("{path}{k}."))).transpose();
                     let w = WheelTarget {
                         slip,
                         side_slip_deg,
@@ -373,7 +377,8 @@ impl Config {
             repose_angle,
             wheel_targets,
         };
-        crate::dem::Material::resolve(&cfg.material).map_err(|e| format!("calibrate: base.material = {:?}: {e}", cfg.material))?;
+        crate::dem::Material::resolve(&cfg.material)
+            .map_err(|e| format!("calibrate: base.material = {:?}: {e}", cfg.material))?;
         Ok(cfg)
     }
 
@@ -407,7 +412,8 @@ fn parse_search(s: &Table) -> Result<Search, String> {
         None => Method::Grid,
         Some([m]) if m == "grid" => Method::Grid,
         Some([m]) if m == "lhs" => {
-            let samples = get_uint(s, "samples", p)?.ok_or("calibrate: search.samples is missing (method = \"lhs\")")?;
+            let samples =
+                get_uint(s, "samples", p)?.ok_or("calibrate: search.samples is missing (method = \"lhs\")")?;
             if !(1..=10_000).contains(&samples) {
                 return err("search.samples", samples, "must lie in 1..=10000");
             }
@@ -485,18 +491,8 @@ fn parse_search(s: &Table) -> Result<Search, String> {
 
 fn parse_wheel(t: &Table) -> Result<WheelRun, String> {
     let p = "wheel.";
-    let keys = [
-        "length",
-        "width",
-        "depth",
-        "blocks",
-        "rim_speed",
-        "time",
-        "window",
-        "step",
-        "settle_time",
-        "ramp_time",
-    ];
+    let keys =
+        ["length", "width", "depth", "blocks", "rim_speed", "time", "window", "step", "settle_time", "ramp_time"];
     known(t, p, &keys)?;
     let g = |k: &str, d: f64| -> Result<f64, String> { positive(get_num(t, k, p)?.unwrap_or(d), &format!("{p}{k}")) };
     let w = WheelRun {

@@ -125,7 +125,8 @@ impl Evaluator for DemEvaluator {
     fn wheel(&self, plan: &Plan, c: &Candidate, seed: u64, points: &[usize]) -> Result<Vec<WheelFigures>, String> {
         let w = plan.config.wheel.as_ref().ok_or("calibrate: no [wheel] section")?;
         let spec = wheel_bed_spec(plan, c, seed, &self.material_spec(plan, c)?)?;
-        let (bed, _) = crate::bed::make_bed_sized(&spec, c.shape, &c.size, &mut MakeOptions::default(), &mut |_, _| {})?;
+        let (bed, _) =
+            crate::bed::make_bed_sized(&spec, c.shape, &c.size, &mut MakeOptions::default(), &mut |_, _| {})?;
         let cfg = scene_config(plan);
         let mut out = Vec::with_capacity(points.len());
         for &i in points {

@@ -176,7 +176,9 @@ impl Plan {
         let mut n = 0;
         for c in &self.candidates {
             for &seed in &self.config.seeds {
-                if self.config.needs_repose() && load::<ReposeFigures>(&cache, "calib-repose", &self.repose_key(c, seed)?).is_some() {
+                if self.config.needs_repose()
+                    && load::<ReposeFigures>(&cache, "calib-repose", &self.repose_key(c, seed)?).is_some()
+                {
                     n += 1;
                 }
                 for i in 0..self.config.wheel_targets.len() {
@@ -205,7 +207,8 @@ fn load<T: serde::de::DeserializeOwned>(cache: &Cache, prefix: &str, key: &str) 
 }
 
 fn store<T: serde::Serialize>(cache: &Cache, prefix: &str, key: &str, t: &T) -> Result<(), String> {
-    std::fs::create_dir_all(&cache.dir).map_err(|e| format!("calibrate: cannot create {}: {e}", cache.dir.display()))?;
+    std::fs::create_dir_all(&cache.dir)
+        .map_err(|e| format!("calibrate: cannot create {}: {e}", cache.dir.display()))?;
     container::write_atomic(&cache.path_for(prefix, key), &container::encode(RESULT_KIND, CALIBRATE_VERSION, key, t)?)
 }
 
@@ -266,20 +269,16 @@ pub fn run(
         .num_threads(jobs.max(1))
         .build()
         .map_err(|e| format!("calibrate: --jobs {jobs}: {e}"))?;
-    let results: Vec<Result<SeedFigures, String>> =
-        pool.install(|| work.par_iter().with_max_len(1).map(one).collect());
+    let results: Vec<Result<SeedFigures, String>> = pool.install(|| work.par_iter().with_max_len(1).map(one).collect());
     let mut rows = Vec::with_capacity(plan.candidates.len());
     let mut it = results.into_iter();
     for c in &plan.candidates {
-        let seeds = (0..plan.config.seeds.len()).map(|_| it.next().expect("one result per job")).collect::<Result<Vec<_>, _>>()?;
+        let seeds = (0..plan.config.seeds.len())
+            .map(|_| it.next().expect("one result per job"))
+            .collect::<Result<Vec<_>, _>>()?;
         let score = score::score(&plan.config, &seeds)?;
         rows.push(Row { candidate: c.clone(), seeds, score });
     }
     let scores: Vec<Score> = rows.iter().map(|r| r.score.clone()).collect();
-    Ok(Outcome {
-        best: score::best(&scores),
-        rows,
-        made: made.into_inner(),
-        cached: cached.into_inner(),
-    })
+    Ok(Outcome { best: score::best(&scores), rows, made: made.into_inner(), cached: cached.into_inner() })
 }

@@ -140,10 +140,17 @@ pub fn score(cfg: &Config, seeds: &[SeedFigures]) -> Result<Score, String> {
             }
         }
         if s.wheel.len() != cfg.wheel_targets.len() {
-            return Err(format!("calibrate: seed {} has {} wheel runs, expected {}", s.seed, s.wheel.len(), cfg.wheel_targets.len()));
+            return Err(format!(
+                "calibrate: seed {} has {} wheel runs, expected {}",
+                s.seed,
+                s.wheel.len(),
+                cfg.wheel_targets.len()
+            ));
         }
         for (w, f) in cfg.wheel_targets.iter().zip(&s.wheel) {
-            for (t, x) in [(w.drawbar_pull, f.drawbar_pull), (w.gross_traction, f.gross_traction), (w.sinkage, f.sinkage)] {
+            for (t, x) in
+                [(w.drawbar_pull, f.drawbar_pull), (w.gross_traction, f.gross_traction), (w.sinkage, f.sinkage)]
+            {
                 if t.is_some() {
                     v.push(x);
                 }
@@ -176,7 +183,7 @@ pub fn score(cfg: &Config, seeds: &[SeedFigures]) -> Result<Score, String> {
 pub fn best(scores: &[Score]) -> Option<usize> {
     let mut best: Option<usize> = None;
     for (i, s) in scores.iter().enumerate() {
-        if best.map_or(true, |b| s.score < scores[b].score) {
+        if best.is_none_or(|b| s.score < scores[b].score) {
             best = Some(i);
         }
     }

@@ -146,10 +146,9 @@ pub fn candidates(search: &Search, radius: f64, density: f64) -> Result<Vec<Cand
         let template = match search.geometry {
             Geometry::Distance(_) => TemplateSpec { distance: r.geometry, ..base },
             Geometry::VolumeRatio(_) if r.spheres == 1 => {
-                return Err(format!(
-                    "calibrate: search.spheres = 1 has no volume_ratio to search (one sphere is 1.0); \
-                     use 2 to 4 spheres or search.distance"
-                ))
+                return Err("calibrate: search.spheres = 1 has no volume_ratio to search (one sphere is 1.0); \
+                            use 2 to 4 spheres or search.distance"
+                    .into())
             }
             Geometry::VolumeRatio(_) => base
                 .with_volume(r.shape, r.geometry * sphere_volume)

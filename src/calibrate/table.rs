@@ -26,6 +26,23 @@ fn g(x: f64, digits: usize) -> String {
     }
 }
 
+/// `x` to six significant digits, without float noise (52.8, not 52.800000000000004).
+pub fn short(x: f64) -> String {
+    if !x.is_finite() {
+        return "–".into();
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let digits = (5 - x.abs().log10().floor() as i32).max(0) as usize;
+    let t = format!("{x:.digits$}");
+    if t.contains('.') {
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        t
+    }
+}
+
 fn size_name(c: &super::Candidate) -> &'static str {
     if c.size.is_mono() {
         "mono"
@@ -64,15 +81,8 @@ pub fn csv(plan: &Plan, out: &Outcome) -> String {
             r.seeds.iter().map(|s| s.seed.to_string()).collect::<Vec<_>>().join(" ")
         );
         for m in &r.score.misses {
-            let _ = write!(
-                s,
-                ",{},{},{},{},{}",
-                f(m.stat.mean),
-                f(m.stat.sem),
-                m.target.value,
-                m.target.tol(),
-                f(m.miss)
-            );
+            let _ =
+                write!(s, ",{},{},{},{},{}", f(m.stat.mean), f(m.stat.sem), m.target.value, m.target.tol(), f(m.miss));
         }
         let _ = writeln!(s, ",{},{},{}", f(r.score.score), r.score.pass, out.best == Some(i));
     }
@@ -107,7 +117,7 @@ pub fn markdown(plan: &Plan, out: &Outcome, command: &str) -> String {
     let _ = writeln!(s, "- measurements: {} run, {} from the cache\n", out.made, out.cached);
     s.push_str("| # | shape | spheres | d [r] | V/V_sphere | size | spread | rolling_friction_pp (surrogate) |");
     for (n, t) in &names {
-        let _ = write!(s, " {n} (target {} ± {}) |", t.value, t.tol());
+        let _ = write!(s, " {n} (target {} ± {}) |", short(t.value), short(t.tol()));
     }
     s.push_str(" score | pass |\n|");
     for _ in 0..(8 + names.len() + 2) {

@@ -48,6 +48,12 @@
 //! any thread count (the engine's stages are partitioned in fixed chunks and
 //! bodies are read back in insertion order).
 //!
+//! # Several sizes ([`size`], [`make_bed_sized`])
+//! A spread of the clump scale about the median template (uniform or
+//! lognormal, in equally likely classes); the bed's templates are the
+//! classes. Spread 0 (the default) is the monodisperse bed bitwise. As for
+//! a non-line shape, such a bed is not part of the cache key.
+//!
 //! # Measurements
 //! - **Bulk density and solid fraction** ([`measure::solid_fraction`]): in the
 //!   central box one particle length in from the walls and the floor and one

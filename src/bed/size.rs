@@ -244,10 +244,10 @@ mod tests {
 
     #[test]
     fn classes_are_symmetric_about_the_median() {
-        // Five uniform classes at z = ±0.8, ±0.4, 0: rms(z) = √0.16 = 0.4, so
-        // s = 1 ± 0.2 · z / (0.4 √3).
+        // Five uniform classes at z = ±0.8, ±0.4, 0: rms(z) = √(1.6/5), so
+        // s = 1 ± 0.2 · z / (√0.32 √3), a standard deviation of 0.2/√3.
         let u = SizeSpec { distribution: SizeDistribution::Uniform, spread: 0.2, classes: 5 };
-        let k = 0.2 / (0.4 * 3f64.sqrt());
+        let k = 0.2 / (0.32f64.sqrt() * 3f64.sqrt());
         for (a, b) in u.scales().iter().zip([1.0 - 0.8 * k, 1.0 - 0.4 * k, 1.0, 1.0 + 0.4 * k, 1.0 + 0.8 * k]) {
             assert!((a - b).abs() < 1e-12, "{a} against {b}");
         }

@@ -599,6 +599,16 @@ fn bed_cmd(
         t.distance,
         bed.templates[0].volume
     );
+    if !size.is_mono() {
+        println!(
+            "  size             = {} spread {}, {} classes (radii {:.4e} to {:.4e} m)",
+            size.distribution.name(),
+            size.spread,
+            bed.templates.len(),
+            bed.templates.iter().map(|t| t.radii[0]).fold(f64::INFINITY, f64::min),
+            bed.templates.iter().map(|t| t.radii[0]).fold(0.0, f64::max)
+        );
+    }
     println!("  material         = {}, seed {}, dt_fraction {}", spec.material, spec.seed, spec.dt_fraction);
     println!("  particles        = {}", s.particles);
     println!("  spheres          = {}", s.spheres);

@@ -438,3 +438,22 @@ fn wheel_targets_of_a_latin_hypercube_are_scored_and_cached_per_point() {
     let again = cal::run(&p, &ev, &dir, 2, &|_, _, _| {}).unwrap();
     assert_eq!((ev.0.load(Ordering::SeqCst), again.made, again.cached), (18, 0, 18));
 }
+
+/// `wheelsoil repose --material NAME` takes a preset's particle choices and
+/// coefficients: the JSON shows its shape and distance.
+#[test]
+fn repose_takes_a_presets_particle_choices() {
+    let p =
+        Plan::new(Config::parse(&SMALL.replace("volume_ratio = [1.40]", "volume_ratio = [1.25]")).unwrap()).unwrap();
+    let ev = Fake { calls: AtomicUsize::new(0), figures: second_misses };
+    let o = cal::run(&p, &ev, &tmp("repose-preset-cache"), 1, &|_, _, _| {}).unwrap();
+    let dir = tmp("repose-presets");
+    preset::save(&dir, "rp-cal", &p, &o.rows[1], "test", SMALL, false).unwrap();
+    let args = ["repose", "--material", "rp-cal", "--json", "--quiet", "--threads", "1", "--radius", "0.015"];
+    let tiny = ["--protocol", "drawdown", "--box-length", "0.2", "--box-depth", "0.16", "--fill-height", "0.1"];
+    let (ok, out, err) = wheelsoil(&[&args[..], &tiny[..]].concat(), &[("WHEELSOIL_PRESETS", &dir)]);
+    assert!(ok, "{err}");
+    let d = o.rows[1].candidate.template.distance;
+    assert!(out.contains(&format!("\"distance\":{d:?}")) && out.contains("\"material\":\"rp-cal\""), "{out}");
+    assert!((d - 0.7).abs() > 0.1, "the preset's distance {d} must differ from the default's");
+}

@@ -402,6 +402,8 @@ impl Evaluator for FakeWheel {
                     gross_traction: 1000.0 * s,
                     sinkage: 0.032,
                     dbp_sem: 1.0,
+                    gte_sem: 2.0,
+                    sink_sem: 0.001,
                     particles: 1,
                 }
             })
@@ -433,6 +435,8 @@ fn wheel_targets_of_a_latin_hypercube_are_scored_and_cached_per_point() {
     // Drawbar pull 60, 61, 62 over seeds 4-6: mean 61, miss 0, standard error 1/√3.
     assert!(s.misses[0].miss.abs() < 1e-12 && (s.misses[0].stat.sem - 1.0 / 3f64.sqrt()).abs() < 1e-12);
     assert_eq!(s.misses[0].target.tol(), 40.0);
+    // The within-run noise of the mean over 3 seeds of sem 1 N: √3/3 N.
+    assert!((s.misses[0].run_sem - 3f64.sqrt() / 3.0).abs() < 1e-12 && s.misses[2].run_sem > 0.0);
     // Gross traction 548 against 300 ± 60: miss 248/60.
     assert!((s.misses[2].miss - 248.0 / 60.0).abs() < 1e-9 && (s.score - 248.0 / 60.0).abs() < 1e-9);
     let again = cal::run(&p, &ev, &dir, 2, &|_, _, _| {}).unwrap();
@@ -456,4 +460,15 @@ fn repose_takes_a_presets_particle_choices() {
     let d = o.rows[1].candidate.template.distance;
     assert!(out.contains(&format!("\"distance\":{d:?}")) && out.contains("\"material\":\"rp-cal\""), "{out}");
     assert!((d - 0.7).abs() > 0.1, "the preset's distance {d} must differ from the default's");
+}
+
+/// Every CSV row has as many fields as the header (one run_sem column per target included).
+#[test]
+fn csv_rows_have_the_header_s_fields() {
+    let p = Plan::new(Config::parse(WHEEL).unwrap()).unwrap();
+    let o = cal::run(&p, &FakeWheel(AtomicUsize::new(0)), &tmp("csv"), 1, &|_, _, _| {}).unwrap();
+    let csv = cal::table::csv(&p, &o);
+    let n: Vec<usize> = csv.lines().map(|l| l.split(',').count()).collect();
+    assert!(n.len() == 4 && n.iter().all(|&k| k == n[0]), "{n:?}\n{csv}");
+    assert!(csv.lines().next().unwrap().contains("dbp_s21.6_b12_run_sem"));
 }

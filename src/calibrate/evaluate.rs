@@ -145,6 +145,8 @@ impl Evaluator for DemEvaluator {
                 gross_traction: r.mean.gross_traction,
                 sinkage: r.mean.sinkage,
                 dbp_sem: r.dbp_sem,
+                gte_sem: r.gte_sem,
+                sink_sem: r.sink_sem,
                 particles: r.particles,
             });
         }

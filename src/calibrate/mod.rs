@@ -42,7 +42,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Version of the measurement method: part of every cache key; bump it when a
 /// change would measure the same candidate differently.
-pub const CALIBRATE_VERSION: u32 = 1;
+pub const CALIBRATE_VERSION: u32 = 2;
 /// Container kind of the cached results.
 pub const RESULT_KIND: &[u8; 8] = b"CALIB\0\0\0";
 /// The bound on a particle's mean volume, in median-sphere volumes:

@@ -9,6 +9,9 @@
 //! a tie). The standard error of each mean is s/√n over the n seeds (s the
 //! sample standard deviation; not defined for one seed); a miss within two
 //! standard errors of the tolerance is marked as not resolved by the noise.
+//! Wheel responses also carry the within-run standard error of that mean
+//! (each run's AR(1) standard error, combined over the seeds), the noise
+//! that a longer run would shrink.
 
 use super::config::{Config, Target};
 use serde::{Deserialize, Serialize};
@@ -33,8 +36,12 @@ pub struct WheelFigures {
     pub gross_traction: f64,
     /// Sinkage [m].
     pub sinkage: f64,
-    /// Standard error of the drawbar pull within the run [N].
+    /// Standard error of the drawbar pull within the run [N] (AR(1), `ar1_sem`).
     pub dbp_sem: f64,
+    /// Standard error of the gross traction within the run [N].
+    pub gte_sem: f64,
+    /// Standard error of the sinkage within the run [m].
+    pub sink_sem: f64,
     /// Particles in the bed.
     pub particles: usize,
 }
@@ -89,6 +96,10 @@ pub struct Miss {
     /// Whether the pass/fail of this target is decided beyond 2 standard
     /// errors (false when |mean − value| lies within 2 sem of the tolerance).
     pub resolved: bool,
+    /// Wheel targets: the within-run standard error of the mean over the
+    /// seeds, combined as √(Σ sem²)/n (the noise of the run length alone,
+    /// beside the seed spread of `stat.sem`); NaN for the other targets.
+    pub run_sem: f64,
 }
 
 /// A candidate's outcome.
@@ -127,16 +138,20 @@ pub fn target_names(cfg: &Config) -> Vec<(String, Target)> {
 /// Score one candidate's seeds against the file's targets.
 pub fn score(cfg: &Config, seeds: &[SeedFigures]) -> Result<Score, String> {
     let mut values: Vec<Vec<f64>> = Vec::new();
+    let mut run_sems: Vec<Vec<f64>> = Vec::new();
     let names = target_names(cfg);
     for (i, s) in seeds.iter().enumerate() {
         let mut v = Vec::new();
+        let mut e = Vec::new();
         if cfg.bulk_density.is_some() || cfg.repose_angle.is_some() {
             let r = s.repose.ok_or_else(|| format!("calibrate: seed {} has no repose figures", s.seed))?;
             if cfg.bulk_density.is_some() {
                 v.push(r.bulk_density);
+                e.push(f64::NAN);
             }
             if cfg.repose_angle.is_some() {
                 v.push(r.angle_deg);
+                e.push(f64::NAN);
             }
         }
         if s.wheel.len() != cfg.wheel_targets.len() {
@@ -148,32 +163,39 @@ pub fn score(cfg: &Config, seeds: &[SeedFigures]) -> Result<Score, String> {
             ));
         }
         for (w, f) in cfg.wheel_targets.iter().zip(&s.wheel) {
-            for (t, x) in
-                [(w.drawbar_pull, f.drawbar_pull), (w.gross_traction, f.gross_traction), (w.sinkage, f.sinkage)]
-            {
+            let responses = [
+                (w.drawbar_pull, f.drawbar_pull, f.dbp_sem),
+                (w.gross_traction, f.gross_traction, f.gte_sem),
+                (w.sinkage, f.sinkage, f.sink_sem),
+            ];
+            for (t, x, se) in responses {
                 if t.is_some() {
                     v.push(x);
+                    e.push(se);
                 }
             }
         }
         if i == 0 {
             values = vec![Vec::new(); v.len()];
+            run_sems = vec![Vec::new(); v.len()];
         }
-        for (k, x) in v.into_iter().enumerate() {
+        for (k, (x, se)) in v.into_iter().zip(e).enumerate() {
             values[k].push(x);
+            run_sems[k].push(se);
         }
     }
     if seeds.is_empty() {
         return Err("calibrate: no seeds to score".into());
     }
     let mut misses = Vec::new();
-    for ((name, target), xs) in names.into_iter().zip(values) {
+    for (((name, target), xs), es) in names.into_iter().zip(values).zip(run_sems) {
+        let run_sem = (es.iter().map(|e| e * e).sum::<f64>()).sqrt() / es.len() as f64;
         let stat = Stat::of(&xs);
         let dev = (stat.mean - target.value).abs();
         let tol = target.tol();
         let miss = if dev.is_finite() { dev / tol } else { f64::INFINITY };
         let resolved = !stat.sem.is_finite() || (dev - tol).abs() > 2.0 * stat.sem;
-        misses.push(Miss { name, target, stat, miss, resolved });
+        misses.push(Miss { name, target, stat, miss, resolved, run_sem });
     }
     let score = misses.iter().map(|m| m.miss).fold(0.0, f64::max);
     Ok(Score { pass: score <= 1.0, score, misses })

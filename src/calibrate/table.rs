@@ -59,7 +59,7 @@ pub fn csv(plan: &Plan, out: &Outcome) -> String {
         "candidate,shape,spheres,radius_m,distance_r,volume_ratio,mean_volume_ratio,size_distribution,size_spread,size_classes,rolling_friction_pp_surrogate,seeds",
     );
     for (n, _) in &names {
-        let _ = write!(s, ",{n}_mean,{n}_sem,{n}_target,{n}_tol,{n}_miss");
+        let _ = write!(s, ",{n}_mean,{n}_sem,{n}_run_sem,{n}_target,{n}_tol,{n}_miss");
     }
     s.push_str(",score,pass,best\n");
     for (i, r) in out.rows.iter().enumerate() {
@@ -81,8 +81,8 @@ pub fn csv(plan: &Plan, out: &Outcome) -> String {
             r.seeds.iter().map(|s| s.seed.to_string()).collect::<Vec<_>>().join(" ")
         );
         for m in &r.score.misses {
-            let _ =
-                write!(s, ",{},{},{},{},{}", f(m.stat.mean), f(m.stat.sem), m.target.value, m.target.tol(), f(m.miss));
+            let (mean, sem, run) = (f(m.stat.mean), f(m.stat.sem), f(m.run_sem));
+            let _ = write!(s, ",{mean},{sem},{run},{},{},{}", m.target.value, m.target.tol(), f(m.miss));
         }
         let _ = writeln!(s, ",{},{},{}", f(r.score.score), r.score.pass, out.best == Some(i));
     }
@@ -111,7 +111,8 @@ pub fn markdown(plan: &Plan, out: &Outcome, command: &str) -> String {
     let _ = writeln!(
         s,
         "- score = max over targets of |mean - target| / tolerance (tolerance = max(tolerance, tolerance_rel x |target|)); \
-         pass when score <= 1; mean ± standard error over the seeds; `?` marks a pass/fail within 2 standard errors"
+         pass when score <= 1; mean ± standard error over the seeds; `?` marks a pass/fail within 2 standard errors; \
+         wheel responses also give [the within-run standard error] (CSV: _run_sem)"
     );
     let _ = writeln!(s, "- note: {SURROGATE_NOTE}");
     let _ = writeln!(s, "- measurements: {} run, {} from the cache\n", out.made, out.cached);
@@ -142,7 +143,8 @@ pub fn markdown(plan: &Plan, out: &Outcome, command: &str) -> String {
         for m in &r.score.misses {
             let digits = if m.target.tol() < 0.1 { 4 } else { 1 };
             let q = if m.resolved { "" } else { " ?" };
-            let _ = write!(s, " {} ± {} ({:.2}){q} |", g(m.stat.mean, digits), g(m.stat.sem, digits), m.miss);
+            let run = if m.run_sem.is_finite() { format!(" [{}]", g(m.run_sem, digits)) } else { String::new() };
+            let _ = write!(s, " {} ± {}{run} ({:.2}){q} |", g(m.stat.mean, digits), g(m.stat.sem, digits), m.miss);
         }
         let _ = writeln!(s, " {:.2} | {} |", r.score.score, if r.score.pass { "yes" } else { "no" });
     }

@@ -298,6 +298,8 @@ fn the_cli_dry_runs_the_example_and_names_bad_input() {
         (("value = 34.0", "value = \"34\""), "targets.repose.value = \"34\" must be a finite number"),
         (("protocol = \"drawdown\"", "protocol = \"heap\""), "protocol = \"heap\" is not one of cylinder, drawdown"),
         (("volume_ratio = [1.40]", "volume_ratio = [1.9]"), "outside search.volume_bound = [1.13, 1.51]"),
+        (("seeds = [1, 2]", "seeds = [1, 1]"), "lists seed 1 twice"),
+        (("method = \"grid\"", "method = \"grid\"\nsamples = 4"), "search.samples is for method = \"lhs\""),
     ] {
         let text = std::fs::read_to_string(&ex).unwrap();
         assert!(text.contains(edit.0), "{}", edit.0);

@@ -276,6 +276,15 @@ impl Config {
                 .collect::<Result<_, _>>()?,
             Some(v) => return err("base.seeds", v, "must be a non-empty list of seeds such as [1, 2, 3]"),
         };
+        let mut sorted = seeds.clone();
+        sorted.sort_unstable();
+        if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
+            return Err(format!(
+                "calibrate: base.seeds = {seeds:?} lists seed {} twice: the same bed twice would fake a zero \
+                 spread; list distinct seeds",
+                w[0]
+            ));
+        }
         let dt_fraction = get_num(base, "dt_fraction", "base.")?.unwrap_or(crate::dem::DT_FRACTION_DEFAULT);
         crate::dem::check_dt_fraction("calibrate: base.dt_fraction", dt_fraction)?;
 
@@ -408,9 +417,19 @@ fn parse_search(s: &Table) -> Result<Search, String> {
             "volume_bound",
         ],
     )?;
+    let grid_only = |m: Method| -> Result<Method, String> {
+        for k in ["samples", "seed"] {
+            if s.contains_key(k) {
+                return Err(format!(
+                    "calibrate: search.{k} is for method = \"lhs\", not a grid; remove it or set method = \"lhs\""
+                ));
+            }
+        }
+        Ok(m)
+    };
     let method = match get_strs(s, "method", p)?.as_deref() {
-        None => Method::Grid,
-        Some([m]) if m == "grid" => Method::Grid,
+        None => grid_only(Method::Grid)?,
+        Some([m]) if m == "grid" => grid_only(Method::Grid)?,
         Some([m]) if m == "lhs" => {
             let samples =
                 get_uint(s, "samples", p)?.ok_or("calibrate: search.samples is missing (method = \"lhs\")")?;

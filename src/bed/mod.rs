@@ -48,6 +48,12 @@
 //! any thread count (the engine's stages are partitioned in fixed chunks and
 //! bodies are read back in insertion order).
 //!
+//! # Several sizes ([`size`], [`make_bed_sized`])
+//! A spread of the clump scale about the median template (uniform or
+//! lognormal, in equally likely classes); the bed's templates are the
+//! classes. Spread 0 (the default) is the monodisperse bed bitwise. As for
+//! a non-line shape, such a bed is not part of the cache key.
+//!
 //! # Measurements
 //! - **Bulk density and solid fraction** ([`measure::solid_fraction`]): in the
 //!   central box one particle length in from the walls and the floor and one
@@ -122,15 +128,17 @@ pub mod factory;
 pub mod file;
 pub mod measure;
 pub mod repose;
+pub mod size;
 pub mod spec;
 pub mod tile;
 pub mod vtk;
 
 pub use factory::{
-    estimate_particles, make_bed, make_bed_shaped, make_bed_with, replicate, settle_block, BlockReport, FactoryLog,
-    MakeOptions, StageReport, BYTES_PER_PARTICLE,
+    estimate_particles, make_bed, make_bed_shaped, make_bed_sized, make_bed_with, replicate, settle_block, BlockReport,
+    FactoryLog, MakeOptions, StageReport, BYTES_PER_PARTICLE,
 };
 pub use file::{default_cache_dir, load, load_or_make, save, BED_FORMAT_VERSION, BED_KIND};
+pub use size::{SizeDistribution, SizeSpec};
 pub use spec::{BedSpec, Shape, TemplateSpec, FACTORY_VERSION};
 
 use crate::dem::{ClumpTemplate, World};

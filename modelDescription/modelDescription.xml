@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{6b65519c-a303-c5bb-75f7-951160ad4788}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{ab4a3b80-59b8-8641-d7d4-6d86ab5341de}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WheelSoil" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -41,6 +41,12 @@
     <Unit name="N/m(n+2)">
       <BaseUnit kg="1" m="-1" s="-2"/>
     </Unit>
+    <Unit name="Pa/m">
+      <BaseUnit kg="1" m="-2" s="-2"/>
+    </Unit>
+    <Unit name="Pa/m2">
+      <BaseUnit kg="1" m="-3" s="-2"/>
+    </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
     <SimpleType name="Length">
@@ -78,6 +84,12 @@
     </SimpleType>
     <SimpleType name="BekkerKphi">
       <Real quantity="BekkerFrictionalModulus" unit="N/m(n+2)"/>
+    </SimpleType>
+    <SimpleType name="BekkerReload">
+      <Real quantity="ReloadingModulus" unit="Pa/m"/>
+    </SimpleType>
+    <SimpleType name="BekkerReloadSlope">
+      <Real quantity="ReloadingModulusSlope" unit="Pa/m2"/>
     </SimpleType>
     <SimpleType name="SoilModel">
       <Enumeration>
@@ -151,6 +163,9 @@
     <ScalarVariable name="output.filter_window" valueReference="8" description="Moving-average window for the force and moment outputs; 0 = no filter" causality="parameter" variability="fixed">
       <Real declaredType="Time" min="0.0" start="0.0"/>
     </ScalarVariable>
+    <ScalarVariable name="wheels" valueReference="10" description="Number of wheels on the one soil (1-4): wheel k is driven by wheel[k].wheel_state.* and reports wheel[k].wheel_load.*; wheel[1].* are aliases of the unprefixed wheel_state.*/wheel_load.*; more than 1 needs kinematics = wheel_state" causality="parameter" variability="fixed">
+      <Integer min="1" max="4" start="1"/>
+    </ScalarVariable>
     <ScalarVariable name="kinematics" valueReference="9" description="Kinematic interface: 1 slip (v_travel, omega, slip_angle, z), 2 wheel_state (the wheel&apos;s position, orientation and velocities in the world frame; needs vertical_mode = position and drive_mode = prescribed)" causality="parameter" variability="fixed">
       <Enumeration declaredType="Kinematics" start="1"/>
     </ScalarVariable>
@@ -189,6 +204,15 @@
     </ScalarVariable>
     <ScalarVariable name="bekker.alpha" valueReference="30" description="Slip exponent alpha of the contact area (eq. 21)" causality="parameter" variability="fixed">
       <Real declaredType="Dimensionless" min="0.0" start="0.684"/>
+    </ScalarVariable>
+    <ScalarVariable name="bekker.rut_cell" valueReference="600" description="Cell size of the rut memory of the ground (kinematics = wheel_state): a square grid in world x/y; 0 = wheel.width/10" causality="parameter" variability="fixed">
+      <Real declaredType="Length" min="0.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="bekker.rut_k0" valueReference="601" description="Unloading/reloading modulus of pre-compacted soil, k_u = rut_k0 + rut_au*z_max (Wong): its constant part [Pa/m]" causality="parameter" variability="fixed">
+      <Real declaredType="BekkerReload" min="0.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="bekker.rut_au" valueReference="602" description="Unloading/reloading modulus k_u = rut_k0 + rut_au*z_max: its growth with the largest sinkage z_max so far [Pa/m^2]; k_u must exceed the virgin law&apos;s slope" causality="parameter" variability="fixed">
+      <Real declaredType="BekkerReloadSlope" min="0.0" start="500000000.0"/>
     </ScalarVariable>
     <ScalarVariable name="dem.dt_fraction" valueReference="40" description="DEM time step as a fraction of the Rayleigh time step" causality="parameter" variability="fixed">
       <Real declaredType="Dimensionless" min="0.0001" max="1.0" start="0.2"/>
@@ -400,13 +424,285 @@
     <ScalarVariable name="dem.wall_per_sim" valueReference="224" description="Wall-clock seconds per simulated second of the last step" causality="output" variability="continuous">
       <Real declaredType="Dimensionless"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_state.pos.x" valueReference="110" description="Wheel 1: alias of wheel_state.pos.x (the same value reference)" causality="input" variability="continuous">
+      <Real declaredType="Length" start="0.4"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_state.pos.y" valueReference="111" description="Wheel 1: alias of wheel_state.pos.y (the same value reference)" causality="input" variability="continuous">
+      <Real declaredType="Length" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_state.pos.z" valueReference="112" description="Wheel 1: alias of wheel_state.pos.z (the same value reference)" causality="input" variability="continuous">
+      <Real declaredType="Length" start="0.25"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_state.rot.e0" valueReference="113" description="Wheel 1: alias of wheel_state.rot.e0 (the same value reference)" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_state.rot.e1" valueReference="114" description="Wheel 1: alias of wheel_state.rot.e1 (the same value reference)" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_state.rot.e2" valueReference="115" description="Wheel 1: alias of wheel_state.rot.e2 (the same value reference)" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_state.rot.e3" valueReference="116" description="Wheel 1: alias of wheel_state.rot.e3 (the same value reference)" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_state.lin_vel.x" valueReference="117" description="Wheel 1: alias of wheel_state.lin_vel.x (the same value reference)" causality="input" variability="continuous">
+      <Real declaredType="Velocity" start="0.07651840000000001"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_state.lin_vel.y" valueReference="118" description="Wheel 1: alias of wheel_state.lin_vel.y (the same value reference)" causality="input" variability="continuous">
+      <Real declaredType="Velocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_state.lin_vel.z" valueReference="119" description="Wheel 1: alias of wheel_state.lin_vel.z (the same value reference)" causality="input" variability="continuous">
+      <Real declaredType="Velocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_state.ang_vel.x" valueReference="120" description="Wheel 1: alias of wheel_state.ang_vel.x (the same value reference)" causality="input" variability="continuous">
+      <Real declaredType="AngularVelocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_state.ang_vel.y" valueReference="121" description="Wheel 1: alias of wheel_state.ang_vel.y (the same value reference)" causality="input" variability="continuous">
+      <Real declaredType="AngularVelocity" start="0.36492802392970647"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_state.ang_vel.z" valueReference="122" description="Wheel 1: alias of wheel_state.ang_vel.z (the same value reference)" causality="input" variability="continuous">
+      <Real declaredType="AngularVelocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_load.force.x" valueReference="230" description="Wheel 1: alias of wheel_load.force.x (the same value reference)" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_load.force.y" valueReference="231" description="Wheel 1: alias of wheel_load.force.y (the same value reference)" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_load.force.z" valueReference="232" description="Wheel 1: alias of wheel_load.force.z (the same value reference)" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_load.moment.x" valueReference="233" description="Wheel 1: alias of wheel_load.moment.x (the same value reference)" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_load.moment.y" valueReference="234" description="Wheel 1: alias of wheel_load.moment.y (the same value reference)" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].wheel_load.moment.z" valueReference="235" description="Wheel 1: alias of wheel_load.moment.z (the same value reference)" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].slip_ratio" valueReference="209" description="Wheel 1: alias of slip_ratio (the same value reference)" causality="output" variability="continuous">
+      <Real declaredType="Dimensionless"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].slip_angle" valueReference="236" description="Wheel 1: alias of slip_angle_wheel (the same value reference)" causality="output" variability="continuous">
+      <Real declaredType="Angle"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].camber" valueReference="237" description="Wheel 1: alias of camber (the same value reference)" causality="output" variability="continuous">
+      <Real declaredType="Angle"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].sinkage" valueReference="208" description="Wheel 1: alias of sinkage (the same value reference)" causality="output" variability="continuous">
+      <Real declaredType="Length"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_state.pos.x" valueReference="300" description="Wheel 2 (used when wheels &gt;= 2): as wheel_state.pos.x of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Length" start="0.4"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_state.pos.y" valueReference="301" description="Wheel 2 (used when wheels &gt;= 2): as wheel_state.pos.y of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Length" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_state.pos.z" valueReference="302" description="Wheel 2 (used when wheels &gt;= 2): as wheel_state.pos.z of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Length" start="0.25"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_state.rot.e0" valueReference="303" description="Wheel 2 (used when wheels &gt;= 2): as wheel_state.rot.e0 of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_state.rot.e1" valueReference="304" description="Wheel 2 (used when wheels &gt;= 2): as wheel_state.rot.e1 of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_state.rot.e2" valueReference="305" description="Wheel 2 (used when wheels &gt;= 2): as wheel_state.rot.e2 of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_state.rot.e3" valueReference="306" description="Wheel 2 (used when wheels &gt;= 2): as wheel_state.rot.e3 of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_state.lin_vel.x" valueReference="307" description="Wheel 2 (used when wheels &gt;= 2): as wheel_state.lin_vel.x of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Velocity" start="0.07651840000000001"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_state.lin_vel.y" valueReference="308" description="Wheel 2 (used when wheels &gt;= 2): as wheel_state.lin_vel.y of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Velocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_state.lin_vel.z" valueReference="309" description="Wheel 2 (used when wheels &gt;= 2): as wheel_state.lin_vel.z of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Velocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_state.ang_vel.x" valueReference="310" description="Wheel 2 (used when wheels &gt;= 2): as wheel_state.ang_vel.x of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="AngularVelocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_state.ang_vel.y" valueReference="311" description="Wheel 2 (used when wheels &gt;= 2): as wheel_state.ang_vel.y of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="AngularVelocity" start="0.36492802392970647"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_state.ang_vel.z" valueReference="312" description="Wheel 2 (used when wheels &gt;= 2): as wheel_state.ang_vel.z of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="AngularVelocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_load.force.x" valueReference="320" description="Wheel 2 (used when wheels &gt;= 2): as wheel_load.force.x of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_load.force.y" valueReference="321" description="Wheel 2 (used when wheels &gt;= 2): as wheel_load.force.y of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_load.force.z" valueReference="322" description="Wheel 2 (used when wheels &gt;= 2): as wheel_load.force.z of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_load.moment.x" valueReference="323" description="Wheel 2 (used when wheels &gt;= 2): as wheel_load.moment.x of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_load.moment.y" valueReference="324" description="Wheel 2 (used when wheels &gt;= 2): as wheel_load.moment.y of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].wheel_load.moment.z" valueReference="325" description="Wheel 2 (used when wheels &gt;= 2): as wheel_load.moment.z of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].slip_ratio" valueReference="330" description="Wheel 2 (used when wheels &gt;= 2): as slip_ratio of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Dimensionless"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].slip_angle" valueReference="331" description="Wheel 2 (used when wheels &gt;= 2): as slip_angle_wheel of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Angle"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].camber" valueReference="332" description="Wheel 2 (used when wheels &gt;= 2): as camber of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Angle"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].sinkage" valueReference="333" description="Wheel 2 (used when wheels &gt;= 2): as sinkage of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Length"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_state.pos.x" valueReference="400" description="Wheel 3 (used when wheels &gt;= 3): as wheel_state.pos.x of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Length" start="0.4"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_state.pos.y" valueReference="401" description="Wheel 3 (used when wheels &gt;= 3): as wheel_state.pos.y of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Length" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_state.pos.z" valueReference="402" description="Wheel 3 (used when wheels &gt;= 3): as wheel_state.pos.z of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Length" start="0.25"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_state.rot.e0" valueReference="403" description="Wheel 3 (used when wheels &gt;= 3): as wheel_state.rot.e0 of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_state.rot.e1" valueReference="404" description="Wheel 3 (used when wheels &gt;= 3): as wheel_state.rot.e1 of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_state.rot.e2" valueReference="405" description="Wheel 3 (used when wheels &gt;= 3): as wheel_state.rot.e2 of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_state.rot.e3" valueReference="406" description="Wheel 3 (used when wheels &gt;= 3): as wheel_state.rot.e3 of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_state.lin_vel.x" valueReference="407" description="Wheel 3 (used when wheels &gt;= 3): as wheel_state.lin_vel.x of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Velocity" start="0.07651840000000001"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_state.lin_vel.y" valueReference="408" description="Wheel 3 (used when wheels &gt;= 3): as wheel_state.lin_vel.y of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Velocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_state.lin_vel.z" valueReference="409" description="Wheel 3 (used when wheels &gt;= 3): as wheel_state.lin_vel.z of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Velocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_state.ang_vel.x" valueReference="410" description="Wheel 3 (used when wheels &gt;= 3): as wheel_state.ang_vel.x of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="AngularVelocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_state.ang_vel.y" valueReference="411" description="Wheel 3 (used when wheels &gt;= 3): as wheel_state.ang_vel.y of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="AngularVelocity" start="0.36492802392970647"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_state.ang_vel.z" valueReference="412" description="Wheel 3 (used when wheels &gt;= 3): as wheel_state.ang_vel.z of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="AngularVelocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_load.force.x" valueReference="420" description="Wheel 3 (used when wheels &gt;= 3): as wheel_load.force.x of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_load.force.y" valueReference="421" description="Wheel 3 (used when wheels &gt;= 3): as wheel_load.force.y of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_load.force.z" valueReference="422" description="Wheel 3 (used when wheels &gt;= 3): as wheel_load.force.z of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_load.moment.x" valueReference="423" description="Wheel 3 (used when wheels &gt;= 3): as wheel_load.moment.x of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_load.moment.y" valueReference="424" description="Wheel 3 (used when wheels &gt;= 3): as wheel_load.moment.y of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].wheel_load.moment.z" valueReference="425" description="Wheel 3 (used when wheels &gt;= 3): as wheel_load.moment.z of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].slip_ratio" valueReference="430" description="Wheel 3 (used when wheels &gt;= 3): as slip_ratio of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Dimensionless"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].slip_angle" valueReference="431" description="Wheel 3 (used when wheels &gt;= 3): as slip_angle_wheel of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Angle"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].camber" valueReference="432" description="Wheel 3 (used when wheels &gt;= 3): as camber of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Angle"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].sinkage" valueReference="433" description="Wheel 3 (used when wheels &gt;= 3): as sinkage of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Length"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_state.pos.x" valueReference="500" description="Wheel 4 (used when wheels = 4): as wheel_state.pos.x of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Length" start="0.4"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_state.pos.y" valueReference="501" description="Wheel 4 (used when wheels = 4): as wheel_state.pos.y of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Length" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_state.pos.z" valueReference="502" description="Wheel 4 (used when wheels = 4): as wheel_state.pos.z of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Length" start="0.25"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_state.rot.e0" valueReference="503" description="Wheel 4 (used when wheels = 4): as wheel_state.rot.e0 of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_state.rot.e1" valueReference="504" description="Wheel 4 (used when wheels = 4): as wheel_state.rot.e1 of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_state.rot.e2" valueReference="505" description="Wheel 4 (used when wheels = 4): as wheel_state.rot.e2 of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_state.rot.e3" valueReference="506" description="Wheel 4 (used when wheels = 4): as wheel_state.rot.e3 of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Dimensionless" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_state.lin_vel.x" valueReference="507" description="Wheel 4 (used when wheels = 4): as wheel_state.lin_vel.x of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Velocity" start="0.07651840000000001"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_state.lin_vel.y" valueReference="508" description="Wheel 4 (used when wheels = 4): as wheel_state.lin_vel.y of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Velocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_state.lin_vel.z" valueReference="509" description="Wheel 4 (used when wheels = 4): as wheel_state.lin_vel.z of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="Velocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_state.ang_vel.x" valueReference="510" description="Wheel 4 (used when wheels = 4): as wheel_state.ang_vel.x of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="AngularVelocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_state.ang_vel.y" valueReference="511" description="Wheel 4 (used when wheels = 4): as wheel_state.ang_vel.y of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="AngularVelocity" start="0.36492802392970647"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_state.ang_vel.z" valueReference="512" description="Wheel 4 (used when wheels = 4): as wheel_state.ang_vel.z of wheel 1" causality="input" variability="continuous">
+      <Real declaredType="AngularVelocity" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_load.force.x" valueReference="520" description="Wheel 4 (used when wheels = 4): as wheel_load.force.x of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_load.force.y" valueReference="521" description="Wheel 4 (used when wheels = 4): as wheel_load.force.y of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_load.force.z" valueReference="522" description="Wheel 4 (used when wheels = 4): as wheel_load.force.z of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Force"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_load.moment.x" valueReference="523" description="Wheel 4 (used when wheels = 4): as wheel_load.moment.x of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_load.moment.y" valueReference="524" description="Wheel 4 (used when wheels = 4): as wheel_load.moment.y of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].wheel_load.moment.z" valueReference="525" description="Wheel 4 (used when wheels = 4): as wheel_load.moment.z of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].slip_ratio" valueReference="530" description="Wheel 4 (used when wheels = 4): as slip_ratio of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Dimensionless"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].slip_angle" valueReference="531" description="Wheel 4 (used when wheels = 4): as slip_angle_wheel of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Angle"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].camber" valueReference="532" description="Wheel 4 (used when wheels = 4): as camber of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Angle"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].sinkage" valueReference="533" description="Wheel 4 (used when wheels = 4): as sinkage of wheel 1" causality="output" variability="continuous">
+      <Real declaredType="Length"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
-      <Unknown index="65"/>
-      <Unknown index="66"/>
       <Unknown index="67"/>
       <Unknown index="68"/>
       <Unknown index="69"/>
@@ -432,12 +728,52 @@
       <Unknown index="89"/>
       <Unknown index="90"/>
       <Unknown index="91"/>
+      <Unknown index="92"/>
+      <Unknown index="93"/>
+      <Unknown index="94"/>
+      <Unknown index="95"/>
+      <Unknown index="109"/>
+      <Unknown index="110"/>
+      <Unknown index="111"/>
+      <Unknown index="112"/>
+      <Unknown index="113"/>
+      <Unknown index="114"/>
+      <Unknown index="115"/>
+      <Unknown index="116"/>
+      <Unknown index="117"/>
+      <Unknown index="118"/>
+      <Unknown index="132"/>
+      <Unknown index="133"/>
+      <Unknown index="134"/>
+      <Unknown index="135"/>
+      <Unknown index="136"/>
+      <Unknown index="137"/>
+      <Unknown index="138"/>
+      <Unknown index="139"/>
+      <Unknown index="140"/>
+      <Unknown index="141"/>
+      <Unknown index="155"/>
+      <Unknown index="156"/>
+      <Unknown index="157"/>
+      <Unknown index="158"/>
+      <Unknown index="159"/>
+      <Unknown index="160"/>
+      <Unknown index="161"/>
+      <Unknown index="162"/>
+      <Unknown index="163"/>
+      <Unknown index="164"/>
+      <Unknown index="178"/>
+      <Unknown index="179"/>
+      <Unknown index="180"/>
+      <Unknown index="181"/>
+      <Unknown index="182"/>
+      <Unknown index="183"/>
+      <Unknown index="184"/>
+      <Unknown index="185"/>
+      <Unknown index="186"/>
+      <Unknown index="187"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
-      <Unknown index="65"/>
-      <Unknown index="66"/>
       <Unknown index="67"/>
       <Unknown index="68"/>
       <Unknown index="69"/>
@@ -463,6 +799,50 @@
       <Unknown index="89"/>
       <Unknown index="90"/>
       <Unknown index="91"/>
+      <Unknown index="92"/>
+      <Unknown index="93"/>
+      <Unknown index="94"/>
+      <Unknown index="95"/>
+      <Unknown index="109"/>
+      <Unknown index="110"/>
+      <Unknown index="111"/>
+      <Unknown index="112"/>
+      <Unknown index="113"/>
+      <Unknown index="114"/>
+      <Unknown index="115"/>
+      <Unknown index="116"/>
+      <Unknown index="117"/>
+      <Unknown index="118"/>
+      <Unknown index="132"/>
+      <Unknown index="133"/>
+      <Unknown index="134"/>
+      <Unknown index="135"/>
+      <Unknown index="136"/>
+      <Unknown index="137"/>
+      <Unknown index="138"/>
+      <Unknown index="139"/>
+      <Unknown index="140"/>
+      <Unknown index="141"/>
+      <Unknown index="155"/>
+      <Unknown index="156"/>
+      <Unknown index="157"/>
+      <Unknown index="158"/>
+      <Unknown index="159"/>
+      <Unknown index="160"/>
+      <Unknown index="161"/>
+      <Unknown index="162"/>
+      <Unknown index="163"/>
+      <Unknown index="164"/>
+      <Unknown index="178"/>
+      <Unknown index="179"/>
+      <Unknown index="180"/>
+      <Unknown index="181"/>
+      <Unknown index="182"/>
+      <Unknown index="183"/>
+      <Unknown index="184"/>
+      <Unknown index="185"/>
+      <Unknown index="186"/>
+      <Unknown index="187"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -91,7 +91,11 @@ pub unsafe fn instantiate<M: Model>(
             },
         };
         let table = M::info().variables;
-        let index_of = table.iter().enumerate().map(|(i, v)| (v.vr, i)).collect();
+        // An alias (a value reference declared twice, FMI 2.0 2.2.7) reaches its first row.
+        let mut index_of = std::collections::HashMap::new();
+        for (i, v) in table.iter().enumerate() {
+            index_of.entry(v.vr).or_insert(i);
+        }
         let inst = Box::new(Instance::<M> {
             magic: INSTANCE_MAGIC,
             model: M::new(resources.clone()),

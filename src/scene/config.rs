@@ -16,6 +16,19 @@ pub struct Bin {
     pub depth: f64,
 }
 
+/// Where a wheel of a scene with several wheels starts (world frame).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WheelStart {
+    /// Wheel centre x [m].
+    pub x: f64,
+    /// Wheel centre y [m].
+    pub y: f64,
+    /// Heading [rad].
+    pub heading: f64,
+    /// Camber [rad].
+    pub camber: f64,
+}
+
 /// How to build the scene.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SceneConfig {
@@ -51,6 +64,9 @@ pub struct SceneConfig {
     pub heading0: f64,
     /// Start camber [rad].
     pub camber0: f64,
+    /// Start poses of several wheels in one soil; empty: one wheel at
+    /// (`x0`, `y0`, `heading0`, `camber0`).
+    pub starts: Vec<WheelStart>,
     /// Settling time before the velocities ramp up.
     pub settle_time: f64,
     /// Ramp time of the velocities.
@@ -121,6 +137,7 @@ impl SceneConfig {
             y0: 0.0,
             heading0: 0.0,
             camber0: 0.0,
+            starts: Vec::new(),
             settle_time: 0.5,
             ramp_time: 0.5,
             stress_bins: 36,

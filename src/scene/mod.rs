@@ -4,6 +4,7 @@
 pub mod config;
 pub mod guard;
 pub mod kinematics;
+pub mod many;
 pub mod mesh;
 pub mod run;
 pub mod stress;

@@ -10,6 +10,7 @@ use crate::dem::Material;
 use crate::fmi2::model::{Log, LogCategory, StepError, Values};
 use crate::io::container::CacheOutcome;
 use crate::scene::kinematics::{slip_ratio, SlipKinematics, WheelState};
+use crate::scene::config::WheelStart;
 use crate::scene::wheel::{Bin, Inputs, Placed, SceneConfig, WheelScene};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -409,9 +410,11 @@ impl DemSoil {
     pub fn new(
         values: &Values,
         resources: Option<&Path>,
-        state: Option<&(WheelState, SlipKinematics)>,
+        states: &[(WheelState, SlipKinematics)],
         log: Log,
     ) -> Result<DemSoil, String> {
+        // The slip interface: none; the wheel-state interface: one per wheel.
+        let state = states.first();
         let (effective, preset) = super::fidelity::effective(values)?;
         let values = &effective;
         if let Some((p, own)) = preset {
@@ -454,6 +457,11 @@ impl DemSoil {
             y0,
             heading0: state.map_or(0.0, |(_, k)| k.heading),
             camber0: state.map_or(0.0, |(_, k)| k.camber),
+            starts: if states.len() > 1 {
+                states.iter().map(|(st, k)| WheelStart { x: st.pos[0], y: st.pos[1], heading: k.heading, camber: k.camber }).collect()
+            } else {
+                Vec::new()
+            },
             settle_time: values.real(DEM_SETTLE_TIME),
             ramp_time: values.real(DEM_RAMP_TIME),
             stress_bins: 36,
@@ -465,6 +473,13 @@ impl DemSoil {
         let bed = find_bed(&spec, values, resources, log)?;
         let bodies: Vec<_> = bed.bodies.iter().map(|b| (b.template, b.position(), b.rotation())).collect();
         let scene = WheelScene::new(cfg, material, bed.templates.clone(), &bodies, bin)?;
+        let wheels = states.len().max(1);
+        if scene.wheel_count() != wheels {
+            return Err(format!(
+                "wheels = {wheels} with soil_model = dem: the DEM scene of this build carries {} wheel(s); several wheels in one DEM soil                  are not in it yet. Remedy: wheels = 1, or soil_model = bekker_janosi (1), whose ground carries up to 4 wheels with ruts",
+                scene.wheel_count()
+            ));
+        }
         let (ahead, behind) = (spec.length - r - END_MARGIN - x0, x0 - r - END_MARGIN);
         log(
             LogCategory::Event,
@@ -508,43 +523,58 @@ impl DemSoil {
         Ok(StepOutputs { beta: inp.beta, ..outputs_of(&o) })
     }
 
-    /// One communication step of the wheel-state interface: the wheel
-    /// follows the state (position-driven; the bin fixed in the world), the
-    /// load comes back in the world frame, and the derived kinematics are
-    /// reported as the wheel's.
-    pub fn step_state(
+    /// One communication step of the wheel-state interface: each wheel
+    /// follows its state (position-driven; the bin fixed in the world), the
+    /// loads come back in the world frame, and the derived kinematics are
+    /// reported as the wheels'. One output per state, in order.
+    pub fn step_states(
         &mut self,
         values: &Values,
-        st: &WheelState,
-        k: &SlipKinematics,
+        states: &[(WheelState, SlipKinematics)],
         t: f64,
         h: f64,
-    ) -> Result<StepOutputs, StepError> {
-        let p = Placed {
-            pos: Vector3::from(st.pos),
-            vel: Vector3::from(st.lin_vel),
-            heading: k.heading,
-            camber: k.camber,
-            heading_rate: k.heading_rate,
-            camber_rate: k.camber_rate,
-            omega: k.omega,
-        };
-        let o = self.scene.advance_placed(h, &p).map_err(|e| StepError { message: e.message, fatal: e.fatal })?;
+    ) -> Result<Vec<StepOutputs>, StepError> {
+        let p: Vec<Placed> = states
+            .iter()
+            .map(|(st, k)| Placed {
+                pos: Vector3::from(st.pos),
+                vel: Vector3::from(st.lin_vel),
+                heading: k.heading,
+                camber: k.camber,
+                heading_rate: k.heading_rate,
+                camber_rate: k.camber_rate,
+                omega: k.omega,
+            })
+            .collect();
+        let os = self.scene.advance_placed_many(h, &p).map_err(|e| StepError { message: e.message, fatal: e.fatal })?;
+        if os.len() != states.len() {
+            return Err(StepError {
+                message: format!("the DEM scene gave {} wheel outputs for {} wheel states", os.len(), states.len()),
+                fatal: true,
+            });
+        }
         self.write_stress(values, t, h)?;
         self.write_velocity(t + h)?;
-        let mut out = outputs_of(&o);
-        // Drawbar pull and side force in the slip interface's ground frame,
-        // whose x is the travel direction (reversed when reversing).
-        let (sn, cs) = k.travel_yaw.sin_cos();
-        let f = Vector3::from(o.force_world);
-        out.forces[6] = f.x * cs + f.y * sn;
-        out.forces[7] = -f.x * sn + f.y * cs;
-        out.slip = slip_ratio(k.v_travel, k.omega, k.beta, self.scene.radius());
-        out.v_travel = k.v_travel;
-        out.omega = k.omega;
-        out.beta = k.beta;
-        out.camber = k.camber;
-        Ok(out)
+        let r = self.scene.radius();
+        Ok(os
+            .iter()
+            .zip(states)
+            .map(|(o, (_, k))| {
+                let mut out = outputs_of(o);
+                // Drawbar pull and side force in the slip interface's ground frame,
+                // whose x is the travel direction (reversed when reversing).
+                let (sn, cs) = k.travel_yaw.sin_cos();
+                let f = Vector3::from(o.force_world);
+                out.forces[6] = f.x * cs + f.y * sn;
+                out.forces[7] = -f.x * sn + f.y * cs;
+                out.slip = slip_ratio(k.v_travel, k.omega, k.beta, r);
+                out.v_travel = k.v_travel;
+                out.omega = k.omega;
+                out.beta = k.beta;
+                out.camber = k.camber;
+                out
+            })
+            .collect())
     }
 
     /// Stress profiles to the CSV file when one is due.

@@ -12,15 +12,19 @@ pub mod bekker;
 pub mod coupling;
 pub mod dem;
 pub mod fidelity;
+mod filter;
+mod multi;
 pub mod variables;
 pub mod velocity_csv;
 pub mod wheel_state;
+pub mod wheel_vars;
 
 use crate::fmi2::model::{Log, LogCategory, Model, ModelInfo, RealVar, StepError, Values};
 use crate::materials::MaterialFile;
 use crate::scene::kinematics::{is_locked, slip_ratio, Drive, SlipKinematics, WheelState};
 use bekker::{BekkerOutput, BekkerParams, Wheel};
 use serde::{Deserialize, Serialize};
+use filter::Filter;
 use std::collections::VecDeque;
 use std::path::PathBuf;
 use variables::*;
@@ -104,63 +108,6 @@ fn write_outputs(values: &mut Values, o: &StepOutputs, forces: &[f64; N_FORCES],
     values.set_real(DEM_WALL_PER_SIM, wall_per_sim);
 }
 
-/// Time-weighted moving average over a window of simulated time.
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
-struct Filter {
-    window: f64,
-    /// (end time, step length, values) of past steps, oldest first.
-    history: VecDeque<(f64, f64, [f64; N_FORCES])>,
-}
-
-impl Filter {
-    fn push(&mut self, t_end: f64, h: f64, x: [f64; N_FORCES]) -> [f64; N_FORCES] {
-        if self.window <= 0.0 {
-            return x;
-        }
-        self.history.push_back((t_end, h, x));
-        let from = t_end - self.window;
-        while self.history.front().is_some_and(|(te, _, _)| *te <= from) {
-            self.history.pop_front();
-        }
-        // Weights over the largest one: a step near f64::MAX long would make
-        // w·x overflow to infinity (the FMI fuzzer, seed 16), and the mean is
-        // the same for weights scaled alike.
-        let wmax = self.history.iter().map(|(te, hh, _)| hh.min(te - from)).fold(0.0, f64::max);
-        let mut sum = [0.0; N_FORCES];
-        let mut wsum = 0.0;
-        for (te, hh, v) in &self.history {
-            let w = hh.min(te - from) / wmax;
-            wsum += w;
-            for (s, x) in sum.iter_mut().zip(v) {
-                *s += w * x;
-            }
-        }
-        // At a time so large that the window is below its resolution
-        // (t_end − window rounds to t_end) no step has weight: the latest
-        // step is then the mean.
-        if !(wsum > 0.0) {
-            return x;
-        }
-        sum.map(|s| s / wsum)
-    }
-
-    /// Whether a restored filter is one this model could have made: a finite
-    /// window ≥ 0, and a history of finite samples with steps > 0.
-    fn check(&self) -> Result<(), String> {
-        let ok = self.window.is_finite()
-            && self.window >= 0.0
-            && self
-                .history
-                .iter()
-                .all(|(te, h, v)| te.is_finite() && *h > 0.0 && h.is_finite() && v.iter().all(|x| x.is_finite()));
-        if ok {
-            Ok(())
-        } else {
-            Err("model state is corrupt: its output filter holds a negative or non-finite window or sample".into())
-        }
-    }
-}
-
 /// Bekker parameters as a plain serialisable record.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 struct BekkerRecord([f64; 11]);
@@ -201,13 +148,15 @@ struct Active {
     soil: Soil,
     filter: Filter,
     track: Option<wheel_state::Track>,
+    /// Wheels 2.. and the ground's rut memory.
+    many: multi::Many,
 }
 
 /// Serialised form of [`Active`].
 #[derive(Serialize, Deserialize)]
 enum Saved {
-    Bekker(Scene, Filter, Option<wheel_state::Track>),
-    Dem(Vec<u8>, Filter, Option<wheel_state::Track>),
+    Bekker(Scene, Filter, Option<wheel_state::Track>, multi::Many),
+    Dem(Vec<u8>, Filter, Option<wheel_state::Track>, multi::Many),
 }
 
 /// The wheel–soil FMU model.
@@ -275,18 +224,20 @@ impl Scene {
     }
 
     fn evaluate(&self, values: &Values) -> Result<StepOutputs, String> {
-        self.evaluate_at(values.real(V_TRAVEL), values.real(OMEGA), values.real(SLIP_ANGLE), values.real(Z))
+        self.evaluate_at(values.real(V_TRAVEL), values.real(OMEGA), values.real(SLIP_ANGLE), values.real(Z), 1.0)
     }
 
     /// The wheel-state interface: the slip interface at the derived
     /// kinematics (camber ignored: the wheel is taken upright at pos.z), its
-    /// load rotated into the world. `track` holds the one-time camber warning.
+    /// load rotated into the world. `track` holds the one-time camber
+    /// warning; `ground`, where there is one, the ruts the wheel may meet.
     fn evaluate_state(
         &self,
         st: &WheelState,
         k: &SlipKinematics,
         track: &mut wheel_state::Track,
         log: Log,
+        ground: Option<&bekker::rut::Ground>,
     ) -> Result<StepOutputs, String> {
         if k.camber.abs() > wheel_state::BEKKER_CAMBER_MAX {
             return Err(format!(
@@ -307,7 +258,11 @@ impl Scene {
             ));
             track.camber_warned = true;
         }
-        let mut o = self.evaluate_at(k.v_travel, k.omega, k.beta, st.pos[2]).map_err(|e| {
+        let ratio = ground.map_or(1.0, |g| {
+            let p = BekkerParams::from(self.bekker);
+            g.ratio(&self.footprint(st, k), self.radius - st.pos[2], p.kc / self.width + p.kphi, p.n)
+        });
+        let mut o = self.evaluate_at(k.v_travel, k.omega, k.beta, st.pos[2], ratio).map_err(|e| {
             format!(
                 "kinematics = wheel_state, derived travel speed {} m/s, spin {} rad/s, slip angle {} rad (camber {} rad ignored): {e}",
                 k.v_travel, k.omega, k.beta, k.camber
@@ -318,8 +273,28 @@ impl Scene {
         Ok(o)
     }
 
-    /// The slip interface at travel speed `v`, spin `omega`, side slip `beta`, height `z` (position mode).
-    fn evaluate_at(&self, v: f64, omega: f64, beta: f64, z: f64) -> Result<StepOutputs, String> {
+    /// The wheel's footprint on the ground: below its centre (camber
+    /// ignored, as the model does), along its direction of motion (its heading
+    /// when it stands).
+    fn footprint(&self, st: &WheelState, k: &SlipKinematics) -> bekker::rut::Footprint {
+        let [vx, vy, _] = st.lin_vel;
+        let v = vx.hypot(vy);
+        let dir = if v > 1e-9 { [vx / v, vy / v] } else { [k.heading.cos(), k.heading.sin()] };
+        bekker::rut::Footprint { at: [st.pos[0], st.pos[1]], dir, radius: self.radius, width: self.width }
+    }
+
+    /// The footprint now and how far its bottom point moved forward along
+    /// its direction of motion since the position `prev`.
+    fn swept(&self, st: &WheelState, k: &SlipKinematics, prev: [f64; 3]) -> (bekker::rut::Footprint, f64) {
+        let f = self.footprint(st, k);
+        let back = (st.pos[0] - prev[0]) * f.dir[0] + (st.pos[1] - prev[1]) * f.dir[1];
+        (f, back.max(0.0))
+    }
+
+    /// The slip interface at travel speed `v`, spin `omega`, side slip `beta`,
+    /// height `z` (position mode), in soil whose pressure is `ratio` times the
+    /// virgin one (1: virgin; [`bekker::rut`]).
+    fn evaluate_at(&self, v: f64, omega: f64, beta: f64, z: f64, ratio: f64) -> Result<StepOutputs, String> {
         let p = BekkerParams::from(self.bekker);
         let w = Wheel { radius: self.radius, width: self.width };
         let r = self.radius;
@@ -339,7 +314,7 @@ impl Scene {
                 let s = if omega != 0.0 { dir(omega) } else { dir(v) };
                 let i = slip_ratio(v, omega, beta, r);
                 let o = if self.position_mode {
-                    bekker::evaluate_sinkage(&p, &w, r - z, i, beta)
+                    bekker::evaluate_sinkage_in(&p, &w, r - z, i, beta, ratio)
                 } else {
                     bekker::evaluate_load(&p, &w, self.load, i, beta)
                 }
@@ -421,7 +396,10 @@ impl Model for WheelSoil {
         let drive: Drive = values.enumeration(DRIVE_MODE)?;
         let position_mode = values.enumeration(VERTICAL_MODE)? == VerticalMode::Position;
         let filter = Filter { window: values.real(OUTPUT_FILTER_WINDOW), history: VecDeque::new() };
-        let state = match values.enumeration(KINEMATICS)? {
+        let kinematics = values.enumeration(KINEMATICS)?;
+        let wheels = multi::wheels(values, kinematics)?;
+        let mut states = Vec::new();
+        let state = match kinematics {
             Kinematics::Slip => None,
             Kinematics::WheelState => {
                 if !position_mode {
@@ -436,17 +414,21 @@ impl Model for WheelSoil {
                          velocity and the spin. Remedy: drive_mode = 1, or kinematics = slip (1) for a towed or self-propelled wheel"
                     ));
                 }
-                let (st, k) = wheel_state::read_checked(values).map_err(|e| format!("at the start inputs: {e}"))?;
-                Some((st, k))
+                states = multi::read_all(values, wheels).map_err(|e| format!("at the start inputs: {e}"))?;
+                Some(states[0])
             }
         };
         let track = state.as_ref().map(|(st, _)| wheel_state::Track::new(start_time, st));
+        let mut many = multi::Many::new(&states[states.len().min(1)..], start_time, &filter);
         self.coupling = Default::default();
         if values.enumeration(SOIL_MODEL)? == SoilModel::Dem {
-            let soil = dem::DemSoil::new(values, self.resources.as_deref(), state.as_ref(), log)?;
+            let soil = dem::DemSoil::new(values, self.resources.as_deref(), &states, log)?;
             let o = soil.initial_outputs();
             write_outputs(values, &o, &o.forces, 0.0);
-            self.active = Some(Active { soil: Soil::Dem(Box::new(soil)), filter, track });
+            for k in 1..wheels {
+                multi::write_wheel(values, k, &o, &o.forces);
+            }
+            self.active = Some(Active { soil: Soil::Dem(Box::new(soil)), filter, track, many });
             return Ok(());
         }
         if position_mode && drive != Drive::Prescribed {
@@ -475,13 +457,22 @@ impl Model for WheelSoil {
             bekker: BekkerRecord::from(&bekker),
         };
         let mut track = track;
+        if track.is_some() {
+            many.ground = Some(multi::new_ground(values)?);
+        }
         let o = match (&state, &mut track) {
-            (Some((st, k)), Some(tr)) => scene.evaluate_state(st, k, tr, log),
+            (Some((st, k)), Some(tr)) => scene.evaluate_state(st, k, tr, log, many.ground.as_ref()),
             _ => scene.evaluate(values),
         }
         .map_err(|e| format!("at the start inputs: {e}"))?;
         write_outputs(values, &o, &o.forces, 0.0);
-        self.active = Some(Active { soil: Soil::Bekker(scene), filter, track });
+        for (k, (st, kin)) in states.iter().enumerate().skip(1) {
+            let o = scene
+                .evaluate_state(st, kin, &mut many.more[k - 1].track, log, many.ground.as_ref())
+                .map_err(|m| format!("at the start inputs: {}", multi::of_wheel(k, m)))?;
+            multi::write_wheel(values, k, &o, &o.forces);
+        }
+        self.active = Some(Active { soil: Soil::Bekker(scene), filter, track, many });
         Ok(())
     }
 
@@ -499,14 +490,41 @@ impl Model for WheelSoil {
             },
             Some(track) => {
                 // Checked before anything moves, so a refused step leaves the state as it was.
-                let (st, k) = wheel_state::read_checked(values).map_err(refuse)?;
-                track.check_jump(t, &st).map_err(refuse)?;
-                let o = match &mut active.soil {
-                    Soil::Bekker(scene) => scene.evaluate_state(&st, &k, track, log).map_err(refuse)?,
-                    Soil::Dem(d) => d.step_state(values, &st, &k, t, h)?,
+                let states = multi::read_all(values, 1 + active.many.more.len()).map_err(refuse)?;
+                track.check_jump(t, &states[0].0).map_err(refuse)?;
+                for (k, e) in active.many.more.iter().enumerate() {
+                    e.track.check_jump(t, &states[k + 1].0).map_err(|m| refuse(multi::of_wheel(k + 1, m)))?;
+                }
+                let outs = match &mut active.soil {
+                    Soil::Bekker(scene) => {
+                        let m = &mut active.many;
+                        let mut outs = Vec::with_capacity(states.len());
+                        for (k, (st, kin)) in states.iter().enumerate() {
+                            let tr = if k == 0 { &mut *track } else { &mut m.more[k - 1].track };
+                            let o = scene.evaluate_state(st, kin, tr, log, m.ground.as_ref());
+                            outs.push(o.map_err(|e| refuse(multi::of_wheel(k, e)))?);
+                        }
+                        // Every wheel read the ground as it was at the step's start; now each marks its rut.
+                        if let Some(g) = &mut m.ground {
+                            for (k, ((st, kin), o)) in states.iter().zip(&outs).enumerate() {
+                                let prev = if k == 0 { track.pos() } else { m.more[k - 1].track.pos() };
+                                let (f, back) = scene.swept(st, kin, prev);
+                                g.mark(&f, back, o.sinkage);
+                            }
+                        }
+                        outs
+                    }
+                    Soil::Dem(d) => d.step_states(values, &states, t, h)?,
                 };
-                track.advance(t, &st);
-                o
+                track.advance(t, &states[0].0);
+                for (e, (st, _)) in active.many.more.iter_mut().zip(&states[1..]) {
+                    e.track.advance(t, st);
+                }
+                for (k, (e, o)) in active.many.more.iter_mut().zip(&outs[1..]).enumerate() {
+                    let f = e.filter.push(t + h, h, o.forces);
+                    multi::write_wheel(values, k + 1, o, &f);
+                }
+                outs[0]
             }
         };
         let f = active.filter.push(t + h, h, o.forces);
@@ -524,8 +542,8 @@ impl Model for WheelSoil {
 
     fn save_state(&self) -> Result<Vec<u8>, String> {
         let saved = self.active.as_ref().map(|a| match &a.soil {
-            Soil::Bekker(s) => Saved::Bekker(s.clone(), a.filter.clone(), a.track.clone()),
-            Soil::Dem(d) => Saved::Dem(d.save(), a.filter.clone(), a.track.clone()),
+            Soil::Bekker(s) => Saved::Bekker(s.clone(), a.filter.clone(), a.track.clone(), a.many.clone()),
+            Soil::Dem(d) => Saved::Dem(d.save(), a.filter.clone(), a.track.clone(), a.many.clone()),
         });
         bincode::serialize(&(saved, self.coupling)).map_err(|e| e.to_string())
     }
@@ -538,16 +556,18 @@ impl Model for WheelSoil {
         // the outputs after a restore stay finite.
         let active = match saved {
             None => None,
-            Some(Saved::Bekker(s, filter, track)) => {
+            Some(Saved::Bekker(s, filter, track, many)) => {
                 filter.check()?;
                 s.check()?;
                 track.as_ref().map_or(Ok(()), |t| t.check())?;
-                Some(Active { soil: Soil::Bekker(s), filter, track })
+                many.check(track.is_some())?;
+                Some(Active { soil: Soil::Bekker(s), filter, track, many })
             }
-            Some(Saved::Dem(b, filter, track)) => {
+            Some(Saved::Dem(b, filter, track, many)) => {
                 filter.check()?;
                 track.as_ref().map_or(Ok(()), |t| t.check())?;
-                Some(Active { soil: Soil::Dem(Box::new(dem::DemSoil::from_bytes(&b)?)), filter, track })
+                many.check(track.is_some())?;
+                Some(Active { soil: Soil::Dem(Box::new(dem::DemSoil::from_bytes(&b)?)), filter, track, many })
             }
         };
         self.active = active;
@@ -558,37 +578,3 @@ impl Model for WheelSoil {
 
 crate::export_fmi2!(crate::soil::WheelSoil);
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn moving_average_of_a_step_near_f64_max_stays_finite() {
-        // The FMI fuzzer (seed 16): a window of 1e308 and a step of 1.797e308
-        // made w·x overflow and Fx read infinity.
-        let mut f = Filter { window: 1e308, history: VecDeque::new() };
-        let mut x = [0.0; N_FORCES];
-        x[0] = 980.0;
-        assert_eq!(f.push(0.2, 0.2, x)[0], 980.0);
-        x[0] = 1000.0;
-        let m = f.push(0.2 + f64::MAX, f64::MAX, x)[0];
-        assert!(m.is_finite() && (980.0..=1000.0).contains(&m), "{m}");
-    }
-
-    #[test]
-    fn moving_average_weights_by_time_and_forgets_old_steps() {
-        let mut f = Filter { window: 1.0, history: VecDeque::new() };
-        let mut x = [0.0; N_FORCES];
-        x[0] = 1.0;
-        assert_eq!(f.push(0.5, 0.5, x)[0], 1.0);
-        x[0] = 3.0;
-        // 0.5 s at 1 and 0.5 s at 3.
-        assert_eq!(f.push(1.0, 0.5, x)[0], 2.0);
-        // Window [0.5, 1.5]: 0.5 s at 3, 0.5 s at 5.
-        x[0] = 5.0;
-        assert_eq!(f.push(1.5, 0.5, x)[0], 4.0);
-        // A step longer than the window counts only its last second.
-        x[0] = 7.0;
-        assert_eq!(f.push(4.0, 2.5, x)[0], 7.0);
-    }
-}

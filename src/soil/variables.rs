@@ -179,8 +179,9 @@ macro_rules! variables {
             #[doc = concat!("Handle of the row `", stringify!($h), "`.")]
             pub const $h: $hty = <$hty>::at(Row::$h as usize);
         )*
-        /// The variables, in modelDescription order.
-        pub static VARIABLES: &[Variable] = &[$($row),*];
+        /// The rows declared one by one; the per-wheel rows follow them in
+        /// [`VARIABLES`] ([`super::wheel_vars`]).
+        pub(super) const BASE: &[Variable] = &[$($row),*];
         /// Every handle's row and kind.
         #[cfg(test)]
         const HANDLES: &[(usize, HandleKind, &str)] = &[$((Row::$h as usize, <$hty>::KIND, stringify!($h))),*];
@@ -202,6 +203,8 @@ variables! {
       "Vertical mode: 1 load (z free under wheel.load), 2 position (z is an input)"),
     OUTPUT_FILTER_WINDOW: RealVar = par("output.filter_window", 8, 0.0, "Time", POS, None,
       "Moving-average window for the force and moment outputs; 0 = no filter"),
+    WHEELS: IntVar = ipar("wheels", 10, 1, Some(1.0), Some(4.0),
+      "Number of wheels on the one soil (1-4): wheel k is driven by wheel[k].wheel_state.* and reports wheel[k].wheel_load.*; wheel[1].* are aliases of the unprefixed wheel_state.*/wheel_load.*; more than 1 needs kinematics = wheel_state"),
     KINEMATICS: EnumVar<Kinematics> = v("kinematics", 9, VarType::Enumeration("Kinematics"), Causality::Parameter, Start::Integer(1), None, None, None,
       "Kinematic interface: 1 slip (v_travel, omega, slip_angle, z), 2 wheel_state (the wheel's position, orientation and velocities in the world frame; needs vertical_mode = position and drive_mode = prescribed)"),
     // --- Bekker/Janosi (start values: Table 4 for 1311) ---
@@ -218,6 +221,12 @@ variables! {
     BEKKER_E: RealVar = par("bekker.e", 28, 1.00, "Dimensionless", None, None, "Bulldozing slip scale E (eq. 22)"),
     BEKKER_MU_RR: RealVar = par("bekker.mu_rr", 29, 0.207, "Dimensionless", POS, None, "Running resistance coefficient mu_rr (eq. 26)"),
     BEKKER_ALPHA: RealVar = par("bekker.alpha", 30, 0.684, "Dimensionless", POS, None, "Slip exponent alpha of the contact area (eq. 21)"),
+    BEKKER_RUT_CELL: RealVar = par("bekker.rut_cell", 600, 0.0, "Length", POS, None,
+      "Cell size of the rut memory of the ground (kinematics = wheel_state): a square grid in world x/y; 0 = wheel.width/10"),
+    BEKKER_RUT_K0: RealVar = par("bekker.rut_k0", 601, 0.0, "BekkerReload", POS, None,
+      "Unloading/reloading modulus of pre-compacted soil, k_u = rut_k0 + rut_au*z_max (Wong): its constant part [Pa/m]"),
+    BEKKER_RUT_AU: RealVar = par("bekker.rut_au", 602, 5.0e8, "BekkerReloadSlope", POS, None,
+      "Unloading/reloading modulus k_u = rut_k0 + rut_au*z_max: its growth with the largest sinkage z_max so far [Pa/m^2]; k_u must exceed the virgin law's slope"),
     // --- DEM numerics and scene ---
     DEM_DT_FRACTION: RealVar = par("dem.dt_fraction", 40, crate::dem::DT_FRACTION_DEFAULT, "Dimensionless", Some(1e-4), Some(1.0), "DEM time step as a fraction of the Rayleigh time step"),
     DEM_THREADS: IntVar = ipar("dem.threads", 41, 0, POS, Some(1024.0), "Worker threads for the DEM (0 = all cores; more than the cores are clamped to the cores, with a log line); results do not depend on it"),
@@ -316,6 +325,9 @@ variables! {
     DEM_WALL_PER_SIM: RealVar = out("dem.wall_per_sim", 224, "Dimensionless", "Wall-clock seconds per simulated second of the last step"),
 }
 
+/// The variables, in modelDescription order: [`BASE`], then the per-wheel rows.
+pub static VARIABLES: &[Variable] = &super::wheel_vars::ALL;
+
 /// Units with their SI base exponents.
 pub static UNITS: &[Unit] = &[
     Unit { name: "m", base: &[("m", 1)], display: &[("mm", 1000.0)] },
@@ -330,6 +342,8 @@ pub static UNITS: &[Unit] = &[
     Unit { name: "1", base: &[], display: &[] },
     Unit { name: "N/m(n+1)", base: &[("kg", 1), ("s", -2)], display: &[] },
     Unit { name: "N/m(n+2)", base: &[("kg", 1), ("m", -1), ("s", -2)], display: &[] },
+    Unit { name: "Pa/m", base: &[("kg", 1), ("m", -2), ("s", -2)], display: &[] },
+    Unit { name: "Pa/m2", base: &[("kg", 1), ("m", -3), ("s", -2)], display: &[] },
 ];
 
 /// Declared real types.
@@ -347,6 +361,8 @@ pub static TYPES: &[RealType] = &[
     // Bekker moduli have exponent-dependent units; the base units shown are for n = 1.
     RealType { name: "BekkerKc", quantity: "BekkerCohesiveModulus", unit: "N/m(n+1)", display_unit: None },
     RealType { name: "BekkerKphi", quantity: "BekkerFrictionalModulus", unit: "N/m(n+2)", display_unit: None },
+    RealType { name: "BekkerReload", quantity: "ReloadingModulus", unit: "Pa/m", display_unit: None },
+    RealType { name: "BekkerReloadSlope", quantity: "ReloadingModulusSlope", unit: "Pa/m2", display_unit: None },
 ];
 
 /// Enumerations.
@@ -378,7 +394,7 @@ mod tests {
 
     #[test]
     fn every_handle_reads_its_row_by_type_and_name() {
-        assert_eq!(HANDLES.len(), VARIABLES.len());
+        assert_eq!(HANDLES.len(), BASE.len());
         for (row, kind, handle) in HANDLES {
             let v = &VARIABLES[*row];
             assert!(kind.reads(v.ty), "{handle} reads {kind:?} but {} is {:?}", v.name, v.ty);
@@ -458,10 +474,20 @@ mod tests {
     }
 
     #[test]
-    fn value_references_are_unique() {
-        let mut vrs: Vec<u32> = VARIABLES.iter().map(|v| v.vr).collect();
+    fn value_references_are_unique_but_for_wheel_1s_aliases() {
+        // FMI 2.0 allows variables with the same value reference (aliases):
+        // wheel[1].* share theirs with the unprefixed names, and nothing else does.
+        let mut vrs: Vec<u32> = BASE.iter().map(|v| v.vr).collect();
+        vrs.extend(VARIABLES[BASE.len() + super::super::wheel_vars::PER_WHEEL..].iter().map(|v| v.vr));
+        let n = vrs.len();
         vrs.sort();
         vrs.dedup();
-        assert_eq!(vrs.len(), VARIABLES.len());
+        assert_eq!(vrs.len(), n);
+        for v in &VARIABLES[BASE.len()..BASE.len() + super::super::wheel_vars::PER_WHEEL] {
+            let b = BASE.iter().find(|b| b.vr == v.vr).unwrap();
+            assert!(v.name.starts_with("wheel[1]."), "{}", v.name);
+            assert_eq!((b.ty, b.causality, b.declared_type), (v.ty, v.causality, v.declared_type), "{}", v.name);
+            assert_eq!(b.start, v.start, "{}", v.name);
+        }
     }
 }

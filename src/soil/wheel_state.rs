@@ -7,7 +7,7 @@
 
 use super::variables::*;
 use super::StepOutputs;
-use crate::fmi2::model::{RealVar, Values};
+use crate::fmi2::model::Values;
 use crate::scene::kinematics::{self, quaternion_norm, SlipKinematics, WheelState};
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
@@ -30,33 +30,52 @@ pub const BEKKER_CAMBER_WARN: f64 = 1e-3;
 /// upright contact patch is then no model of the wheel.
 pub const BEKKER_CAMBER_MAX: f64 = std::f64::consts::FRAC_PI_6;
 
-const POS: [RealVar; 3] = [WHEEL_STATE_POS_X, WHEEL_STATE_POS_Y, WHEEL_STATE_POS_Z];
-const ROT: [RealVar; 4] = [WHEEL_STATE_ROT_E0, WHEEL_STATE_ROT_E1, WHEEL_STATE_ROT_E2, WHEEL_STATE_ROT_E3];
-const LIN_VEL: [RealVar; 3] = [WHEEL_STATE_LIN_VEL_X, WHEEL_STATE_LIN_VEL_Y, WHEEL_STATE_LIN_VEL_Z];
-const ANG_VEL: [RealVar; 3] = [WHEEL_STATE_ANG_VEL_X, WHEEL_STATE_ANG_VEL_Y, WHEEL_STATE_ANG_VEL_Z];
+use super::wheel_vars::{WheelVars, WHEEL};
 
-/// The wheel state as set.
-pub fn read(values: &Values) -> WheelState {
-    WheelState {
-        pos: POS.map(|h| values.real(h)),
-        rot: ROT.map(|h| values.real(h)),
-        lin_vel: LIN_VEL.map(|h| values.real(h)),
-        ang_vel: ANG_VEL.map(|h| values.real(h)),
+/// The name prefix of wheel `k`'s (0-based) inputs: none for wheel 1 (its
+/// `wheel[1].*` are aliases of the unprefixed names), `wheel[k].` otherwise.
+pub fn prefix(k: usize) -> String {
+    if k == 0 {
+        String::new()
+    } else {
+        format!("wheel[{}].", k + 1)
     }
 }
 
-/// The wheel state as set, checked (finite, unit quaternion, a heading), and its slip kinematics.
+/// The wheel state as set (wheel 1).
+pub fn read(values: &Values) -> WheelState {
+    read_wheel(values, &WHEEL[0])
+}
+
+/// Wheel `w`'s state as set.
+pub fn read_wheel(values: &Values, w: &WheelVars) -> WheelState {
+    WheelState {
+        pos: w.pos.map(|h| values.real(h)),
+        rot: w.rot.map(|h| values.real(h)),
+        lin_vel: w.lin_vel.map(|h| values.real(h)),
+        ang_vel: w.ang_vel.map(|h| values.real(h)),
+    }
+}
+
+/// The wheel state as set (wheel 1), checked (finite, unit quaternion, a heading), and its slip kinematics.
 pub fn read_checked(values: &Values) -> Result<(WheelState, SlipKinematics), String> {
-    let st = read(values);
+    read_checked_wheel(values, 0)
+}
+
+/// Wheel `k`'s (0-based) state as set, checked, and its slip kinematics.
+pub fn read_checked_wheel(values: &Values, k: usize) -> Result<(WheelState, SlipKinematics), String> {
+    let w = &WHEEL[k];
+    let pre = prefix(k);
+    let st = read_wheel(values, w);
     for (group, hs, xs) in [
-        ("pos", &POS[..], &st.pos[..]),
-        ("rot", &ROT[..], &st.rot[..]),
-        ("lin_vel", &LIN_VEL[..], &st.lin_vel[..]),
-        ("ang_vel", &ANG_VEL[..], &st.ang_vel[..]),
+        ("pos", &w.pos[..], &st.pos[..]),
+        ("rot", &w.rot[..], &st.rot[..]),
+        ("lin_vel", &w.lin_vel[..], &st.lin_vel[..]),
+        ("ang_vel", &w.ang_vel[..], &st.ang_vel[..]),
     ] {
         if let Some((h, x)) = hs.iter().zip(xs).find(|(_, x)| !x.is_finite()) {
             return Err(format!(
-                "{} = {x} is not finite (wheel_state.{group}). Remedy: set every wheel_state input to a finite number",
+                "{} = {x} is not finite ({pre}wheel_state.{group}). Remedy: set every {pre}wheel_state input to a finite number",
                 VARIABLES[h.row()].name
             ));
         }
@@ -64,15 +83,15 @@ pub fn read_checked(values: &Values) -> Result<(WheelState, SlipKinematics), Str
     let n = quaternion_norm(&st.rot);
     if (n - 1.0).abs() > QUATERNION_TOLERANCE {
         return Err(format!(
-            "wheel_state.rot.{{e0,e1,e2,e3}} = ({}, {}, {}, {}) has norm {n}, not 1 (tolerance {QUATERNION_TOLERANCE}): it is no rotation. \
+            "{pre}wheel_state.rot.{{e0,e1,e2,e3}} = ({}, {}, {}, {}) has norm {n}, not 1 (tolerance {QUATERNION_TOLERANCE}): it is no rotation. \
              Remedy: pass the wheel body's unit orientation quaternion (e0 the scalar part), normalised",
             st.rot[0], st.rot[1], st.rot[2], st.rot[3]
         ));
     }
-    let k = kinematics::derive(&st).map_err(|e| {
-        format!("wheel_state.rot: {e}. Remedy: an orientation whose spin axis (body y) is not vertical")
+    let kin = kinematics::derive(&st).map_err(|e| {
+        format!("{pre}wheel_state.rot: {e}. Remedy: an orientation whose spin axis (body y) is not vertical")
     })?;
-    Ok((st, k))
+    Ok((st, kin))
 }
 
 /// What the model remembers of the wheel state between steps: the last
@@ -131,6 +150,11 @@ impl Track {
         Ok(())
     }
 
+    /// The position of the last state [m].
+    pub fn pos(&self) -> [f64; 3] {
+        self.pos
+    }
+
     /// Move on to the state at `t`.
     pub fn advance(&mut self, t: f64, st: &WheelState) {
         self.t = t;
@@ -174,7 +198,7 @@ mod tests {
 
     fn values_with(rot: [f64; 4]) -> Values {
         let mut v = Values::from_table(VARIABLES);
-        for (h, x) in ROT.iter().zip(rot) {
+        for (h, x) in WHEEL[0].rot.iter().zip(rot) {
             v.set_real(*h, x);
         }
         v

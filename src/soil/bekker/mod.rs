@@ -432,7 +432,25 @@ pub fn evaluate_sinkage(
     slip: f64,
     beta: f64,
 ) -> Result<BekkerOutput, String> {
-    let k = check(p, w, slip, beta)?;
+    evaluate_sinkage_in(p, w, sinkage, slip, beta, 1.0)
+}
+
+/// [`evaluate_sinkage`] in soil whose pressure at the sinkage is `ratio` ∈
+/// [0, 1] times the virgin `sigma(z)` over the contact patch (pre-compacted
+/// soil of a rut, [`rut::Ground::ratio`]); `ratio = 1` is
+/// [`evaluate_sinkage`] bit for bit (`k·1 = k`).
+pub fn evaluate_sinkage_in(
+    p: &BekkerParams,
+    w: &Wheel,
+    sinkage: f64,
+    slip: f64,
+    beta: f64,
+    ratio: f64,
+) -> Result<BekkerOutput, String> {
+    if !(0.0..=1.0).contains(&ratio) {
+        return Err(format!("pressure ratio of the rut = {ratio} outside [0, 1]"));
+    }
+    let k = check(p, w, slip, beta)? * ratio;
     if !sinkage.is_finite() {
         return Err(format!("sinkage = {sinkage} m is not finite"));
     }
@@ -561,5 +579,6 @@ pub fn solve_self_propelled(p: &BekkerParams, w: &Wheel, load: f64, beta: f64) -
     solve_slip(p, w, load, beta, "self-propelled equilibrium (DBP = 0)", |o| o.drawbar_pull)
 }
 
+pub mod rut;
 #[cfg(test)]
 mod tests;

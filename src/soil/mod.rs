@@ -531,6 +531,7 @@ impl Model for WheelSoil {
         // A subnormal h (a valid step) would make the ratio infinite.
         let wall_per_sim = (wall.elapsed().as_secs_f64() / h).min(f64::MAX);
         write_outputs(values, &o, &f, wall_per_sim);
+        multi::clear_unused(values, 1 + active.many.more.len());
         // After the step, so that a refused step the master retries is not counted twice.
         if values.enumeration(VERTICAL_MODE) == Ok(VerticalMode::Position) {
             if let Some(m) = self.coupling.observe(values.real(Z), t, h) {

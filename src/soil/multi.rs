@@ -106,3 +106,12 @@ pub(super) fn write_wheel(values: &mut Values, k: usize, o: &StepOutputs, forces
     values.set_real(w.camber, o.camber);
     values.set_real(w.sinkage, o.sinkage);
 }
+
+/// Zero the outputs of the wheels past the first `n`: every output is the
+/// step's own, none a value left from before (a restored FMU state included).
+pub(super) fn clear_unused(values: &mut Values, n: usize) {
+    let zero = StepOutputs::default();
+    for k in n.max(1)..MAX_WHEELS {
+        write_wheel(values, k, &zero, &zero.forces);
+    }
+}

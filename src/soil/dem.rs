@@ -9,8 +9,8 @@ use crate::bed::{self, BedSpec, TemplateSpec};
 use crate::dem::Material;
 use crate::fmi2::model::{Log, LogCategory, StepError, Values};
 use crate::io::container::CacheOutcome;
-use crate::scene::kinematics::{slip_ratio, SlipKinematics, WheelState};
 use crate::scene::config::WheelStart;
+use crate::scene::kinematics::{slip_ratio, SlipKinematics, WheelState};
 use crate::scene::wheel::{Bin, Inputs, Placed, SceneConfig, WheelScene};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -458,7 +458,10 @@ impl DemSoil {
             heading0: state.map_or(0.0, |(_, k)| k.heading),
             camber0: state.map_or(0.0, |(_, k)| k.camber),
             starts: if states.len() > 1 {
-                states.iter().map(|(st, k)| WheelStart { x: st.pos[0], y: st.pos[1], heading: k.heading, camber: k.camber }).collect()
+                states
+                    .iter()
+                    .map(|(st, k)| WheelStart { x: st.pos[0], y: st.pos[1], heading: k.heading, camber: k.camber })
+                    .collect()
             } else {
                 Vec::new()
             },

@@ -61,7 +61,6 @@ impl Filter {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -23,8 +23,8 @@ use crate::fmi2::model::{Log, LogCategory, Model, ModelInfo, RealVar, StepError,
 use crate::materials::MaterialFile;
 use crate::scene::kinematics::{is_locked, slip_ratio, Drive, SlipKinematics, WheelState};
 use bekker::{BekkerOutput, BekkerParams, Wheel};
-use serde::{Deserialize, Serialize};
 use filter::Filter;
+use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::path::PathBuf;
 use variables::*;
@@ -578,4 +578,3 @@ impl Model for WheelSoil {
 }
 
 crate::export_fmi2!(crate::soil::WheelSoil);
-

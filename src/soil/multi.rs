@@ -89,8 +89,9 @@ pub(super) fn new_ground(values: &Values) -> Result<Ground, String> {
         0.0 => values.real(WHEEL_WIDTH) / 10.0,
         c => c,
     };
-    Ground::new(cell, values.real(BEKKER_RUT_K0), values.real(BEKKER_RUT_AU))
-        .map_err(|e| format!("{e}. Remedy: bekker.rut_cell > 0 (0 for wheel.width/10), bekker.rut_k0 and bekker.rut_au >= 0"))
+    Ground::new(cell, values.real(BEKKER_RUT_K0), values.real(BEKKER_RUT_AU)).map_err(|e| {
+        format!("{e}. Remedy: bekker.rut_cell > 0 (0 for wheel.width/10), bekker.rut_k0 and bekker.rut_au >= 0")
+    })
 }
 
 /// Write wheel `k`'s (0-based, k ≥ 1) outputs: the world-frame load as

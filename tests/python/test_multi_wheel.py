@@ -172,22 +172,27 @@ def test_bekker_rear_wheel_in_the_front_wheels_rut_reloads_it_and_sinks_less_add
 def test_bekker_two_wheels_rollback_and_serialization_are_bitwise(slave_factory):
     zf = R - ref.evaluate_load(P, R, B, W, I, 0.0)["sinkage"]
     front = lambda s: line(1, 0.9, 0.0, zf, s)
-    rear = lambda s: state(2, [0.4 + 0.4 * s * H, 0.01 * math.sin(0.1 * s), zf + 0.002],
-                           0.0, [0.4, 0.1 * 0.01 / H * math.cos(0.1 * s), 0.0], speeds(I, 0.0)[1])
-    keys = wheel_names(1) + wheel_names(2)
-    a = slave_factory().init(params={**BEKKER_WS, "wheels": 2}, inputs={**front(0), **rear(0)})
-    run(a, [lambda s: front(s), lambda s: rear(s)], 150, keys)
+
+    def weaving(k, y0):
+        return lambda s: state(k, [0.4 + 0.4 * s * H, y0 + 0.01 * math.sin(0.1 * s), zf + 0.002],
+                               0.0, [0.4, 0.1 * 0.01 / H * math.cos(0.1 * s), 0.0], speeds(I, 0.0)[1])
+
+    rear, twin = weaving(2, 0.0), weaving(3, 1.0)   # the twin weaves beside the rut
+    keys = wheel_names(1) + wheel_names(2) + wheel_names(3)
+    params = {**BEKKER_WS, "wheels": 3}
+    a = slave_factory().init(params=params, inputs={**front(0), **rear(0), **twin(0)})
+    run(a, [front, rear, twin], 150, keys)
     st = a.fmu.getFMUstate()
     blob = a.fmu.serializeFMUstate(st)
     t0 = a.time
-    shifted = [lambda s: front(s + 150), lambda s: rear(s + 150)]
+    shifted = [lambda s, p=p: p(s + 150) for p in (front, rear, twin)]
     first = run(a, shifted, 150, keys)
-    # the rear wheel met the rut: its load moved away from the virgin one
-    assert len({r["wheel[2].wheel_load.force.z"] for r in first}) > 10
+    # the rear wheel runs in the rut: it carries less than its twin on virgin soil
+    assert all(r["wheel[2].wheel_load.force.z"] < r["wheel[3].wheel_load.force.z"] for r in first[10:])
     a.fmu.setFMUstate(st)
     a.time = t0
     assert bits(run(a, shifted, 150, keys)) == bits(first)
-    b = slave_factory().init(params={**BEKKER_WS, "wheels": 2}, inputs={**front(0), **rear(0)})
+    b = slave_factory().init(params=params, inputs={**front(0), **rear(0), **twin(0)})
     b.fmu.setFMUstate(b.fmu.deSerializeFMUstate(blob))
     b.time = t0
     assert bits(run(b, shifted, 150, keys)) == bits(first)

@@ -76,3 +76,22 @@ def test_the_two_turns_mirror_each_other(runs):
     assert a["y"] == pytest.approx(-b["y"], abs=1e-6)
     assert a["yaw"] == pytest.approx(-b["yaw"], abs=1e-6)
     assert a["fz1"] == pytest.approx(b["fz2"], rel=1e-6)
+
+
+@pytest.mark.skip(reason="needs several wheels in one DEM soil: src/scene/many.rs is the one-wheel stand-in of "
+                         "WheelScene::advance_placed_many, and the fixed DEM bin cannot hold a vehicle; runs once "
+                         "the scene carries SceneConfig::starts in a moving patch")
+def test_the_vehicle_runs_on_dem_at_preview_fidelity_and_its_wheels_carry_load(fmu_path, tmp_path):
+    t_end = 0.5
+    subprocess.run([sys.executable, str(ROOT / "examples/vehicle_on_sand.py"), "--fmu", str(fmu_path),
+                    "--soil", "dem", "--fidelity", "preview", "--time", str(t_end), "--out", str(tmp_path)],
+                   check=True, capture_output=True, text=True, timeout=1800)
+    with open(tmp_path / "vehicle_on_sand.csv") as f:
+        rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+    assert rows[-1]["t"] == pytest.approx(t_end)
+    assert all(math.isfinite(x) for r in rows for x in r.values())
+    last = [r for r in rows if r["t"] > t_end - 0.1]
+    total = sum(sum(r[f"fz{k}"] for k in range(1, 5)) for r in last) / len(last)
+    assert 0.3 * veh.M * veh.G < total < 2.0 * veh.M * veh.G
+    for k in range(1, 5):
+        assert sum(r[f"fz{k}"] for r in last) > 0

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{ab4a3b80-59b8-8641-d7d4-6d86ab5341de}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{6ac4b640-55c9-00ab-726c-9c08e780bab8}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WheelSoil" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -213,6 +213,9 @@
     </ScalarVariable>
     <ScalarVariable name="bekker.rut_au" valueReference="602" description="Unloading/reloading modulus k_u = rut_k0 + rut_au*z_max: its growth with the largest sinkage z_max so far [Pa/m^2]; k_u must exceed the virgin law&apos;s slope" causality="parameter" variability="fixed">
       <Real declaredType="BekkerReloadSlope" min="0.0" start="500000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="bekker.rut_keep" valueReference="603" description="How long a rut is remembered: a cell is forgotten once the wheel that marked it last has travelled this much further; 0 = for ever (the memory then grows with the distance)" causality="parameter" variability="fixed">
+      <Real declaredType="Length" min="0.0" start="20.0"/>
     </ScalarVariable>
     <ScalarVariable name="dem.dt_fraction" valueReference="40" description="DEM time step as a fraction of the Rayleigh time step" causality="parameter" variability="fixed">
       <Real declaredType="Dimensionless" min="0.0001" max="1.0" start="0.2"/>
@@ -703,7 +706,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="67"/>
       <Unknown index="68"/>
       <Unknown index="69"/>
       <Unknown index="70"/>
@@ -732,7 +734,7 @@
       <Unknown index="93"/>
       <Unknown index="94"/>
       <Unknown index="95"/>
-      <Unknown index="109"/>
+      <Unknown index="96"/>
       <Unknown index="110"/>
       <Unknown index="111"/>
       <Unknown index="112"/>
@@ -742,7 +744,7 @@
       <Unknown index="116"/>
       <Unknown index="117"/>
       <Unknown index="118"/>
-      <Unknown index="132"/>
+      <Unknown index="119"/>
       <Unknown index="133"/>
       <Unknown index="134"/>
       <Unknown index="135"/>
@@ -752,7 +754,7 @@
       <Unknown index="139"/>
       <Unknown index="140"/>
       <Unknown index="141"/>
-      <Unknown index="155"/>
+      <Unknown index="142"/>
       <Unknown index="156"/>
       <Unknown index="157"/>
       <Unknown index="158"/>
@@ -762,7 +764,7 @@
       <Unknown index="162"/>
       <Unknown index="163"/>
       <Unknown index="164"/>
-      <Unknown index="178"/>
+      <Unknown index="165"/>
       <Unknown index="179"/>
       <Unknown index="180"/>
       <Unknown index="181"/>
@@ -772,9 +774,9 @@
       <Unknown index="185"/>
       <Unknown index="186"/>
       <Unknown index="187"/>
+      <Unknown index="188"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="67"/>
       <Unknown index="68"/>
       <Unknown index="69"/>
       <Unknown index="70"/>
@@ -803,7 +805,7 @@
       <Unknown index="93"/>
       <Unknown index="94"/>
       <Unknown index="95"/>
-      <Unknown index="109"/>
+      <Unknown index="96"/>
       <Unknown index="110"/>
       <Unknown index="111"/>
       <Unknown index="112"/>
@@ -813,7 +815,7 @@
       <Unknown index="116"/>
       <Unknown index="117"/>
       <Unknown index="118"/>
-      <Unknown index="132"/>
+      <Unknown index="119"/>
       <Unknown index="133"/>
       <Unknown index="134"/>
       <Unknown index="135"/>
@@ -823,7 +825,7 @@
       <Unknown index="139"/>
       <Unknown index="140"/>
       <Unknown index="141"/>
-      <Unknown index="155"/>
+      <Unknown index="142"/>
       <Unknown index="156"/>
       <Unknown index="157"/>
       <Unknown index="158"/>
@@ -833,7 +835,7 @@
       <Unknown index="162"/>
       <Unknown index="163"/>
       <Unknown index="164"/>
-      <Unknown index="178"/>
+      <Unknown index="165"/>
       <Unknown index="179"/>
       <Unknown index="180"/>
       <Unknown index="181"/>
@@ -843,6 +845,7 @@
       <Unknown index="185"/>
       <Unknown index="186"/>
       <Unknown index="187"/>
+      <Unknown index="188"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -458,7 +458,7 @@ impl Model for WheelSoil {
         };
         let mut track = track;
         if track.is_some() {
-            many.ground = Some(multi::new_ground(values)?);
+            many.ground = Some(multi::new_ground(values, wheels)?);
         }
         let o = match (&state, &mut track) {
             (Some((st, k)), Some(tr)) => scene.evaluate_state(st, k, tr, log, many.ground.as_ref()),
@@ -509,7 +509,7 @@ impl Model for WheelSoil {
                             for (k, ((st, kin), o)) in states.iter().zip(&outs).enumerate() {
                                 let prev = if k == 0 { track.pos() } else { m.more[k - 1].track.pos() };
                                 let (f, back) = scene.swept(st, kin, prev);
-                                g.mark(&f, back, o.sinkage);
+                                g.mark(k, &f, back, o.sinkage);
                             }
                         }
                         outs

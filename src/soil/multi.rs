@@ -84,13 +84,13 @@ pub(super) fn read_all(values: &Values, n: usize) -> Result<Vec<(WheelState, Sli
 }
 
 /// The rut memory the Bekker/Janosi ground starts with.
-pub(super) fn new_ground(values: &Values) -> Result<Ground, String> {
+pub(super) fn new_ground(values: &Values, wheels: usize) -> Result<Ground, String> {
     let cell = match values.real(BEKKER_RUT_CELL) {
         0.0 => values.real(WHEEL_WIDTH) / 10.0,
         c => c,
     };
-    Ground::new(cell, values.real(BEKKER_RUT_K0), values.real(BEKKER_RUT_AU)).map_err(|e| {
-        format!("{e}. Remedy: bekker.rut_cell > 0 (0 for wheel.width/10), bekker.rut_k0 and bekker.rut_au >= 0")
+    Ground::new(cell, values.real(BEKKER_RUT_K0), values.real(BEKKER_RUT_AU), values.real(BEKKER_RUT_KEEP), wheels).map_err(|e| {
+        format!("{e}. Remedy: bekker.rut_cell > 0 (0 for wheel.width/10), bekker.rut_k0, bekker.rut_au and bekker.rut_keep >= 0")
     })
 }
 

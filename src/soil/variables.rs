@@ -227,6 +227,8 @@ variables! {
       "Unloading/reloading modulus of pre-compacted soil, k_u = rut_k0 + rut_au*z_max (Wong): its constant part [Pa/m]"),
     BEKKER_RUT_AU: RealVar = par("bekker.rut_au", 602, 5.0e8, "BekkerReloadSlope", POS, None,
       "Unloading/reloading modulus k_u = rut_k0 + rut_au*z_max: its growth with the largest sinkage z_max so far [Pa/m^2]; k_u must exceed the virgin law's slope"),
+    BEKKER_RUT_KEEP: RealVar = par("bekker.rut_keep", 603, 20.0, "Length", POS, None,
+      "How long a rut is remembered: a cell is forgotten once the wheel that marked it last has travelled this much further; 0 = for ever (the memory then grows with the distance)"),
     // --- DEM numerics and scene ---
     DEM_DT_FRACTION: RealVar = par("dem.dt_fraction", 40, crate::dem::DT_FRACTION_DEFAULT, "Dimensionless", Some(1e-4), Some(1.0), "DEM time step as a fraction of the Rayleigh time step"),
     DEM_THREADS: IntVar = ipar("dem.threads", 41, 0, POS, Some(1024.0), "Worker threads for the DEM (0 = all cores; more than the cores are clamped to the cores, with a log line); results do not depend on it"),

@@ -169,6 +169,26 @@ def test_bekker_rear_wheel_in_the_front_wheels_rut_reloads_it_and_sinks_less_add
         assert rows[5]["wheel[2].wheel_load.force.z"] == pytest.approx(inside[-1]["wheel[3].wheel_load.force.z"], rel=1e-12)
 
 
+def test_bekker_rut_is_forgotten_once_its_wheel_has_travelled_rut_keep_further(slave_factory):
+    """The rear wheel 0.8 m behind, 2 mm higher: in the rut (kept 20 m) it carries less than
+    alone; with bekker.rut_keep = 0.5 m the rut is gone before it arrives: bitwise alone."""
+    zf = R - ref.evaluate_load(P, R, B, W, I, 0.0)["sinkage"]
+    front, rear = (lambda s: line(1, 1.2, 0.0, zf, s)), (lambda s: line(2, 0.4, 0.0, zf + 0.002, s))
+    alone_path = lambda s: {n.replace("wheel[2].", "wheel[1]."): x for n, x in rear(s).items()}
+    alone = run(slave_factory().init(params=BEKKER_WS, inputs=alone_path(0)), [alone_path], 400, wheel_names(1))
+    for keep, forgotten in ((20.0, False), (0.5, True)):
+        s = slave_factory().init(params={**BEKKER_WS, "wheels": 2, "bekker.rut_keep": keep},
+                                 inputs={**front(0), **rear(0)})
+        rows = run(s, [front, rear], 400, wheel_names(1) + wheel_names(2))
+        got = [{n: r[n.replace("wheel[1].", "wheel[2].")] for n in wheel_names(1)} for r in rows]
+        late = slice(360, 400)   # the rear wheel 1.44-1.6 m on, in the front one's track
+        if forgotten:
+            assert bits(got[late]) == bits(alone[late])
+        else:
+            assert all(g["wheel[1].wheel_load.force.z"] < a["wheel[1].wheel_load.force.z"]
+                       for g, a in zip(got[late], alone[late]))
+
+
 def test_bekker_two_wheels_rollback_and_serialization_are_bitwise(slave_factory):
     zf = R - ref.evaluate_load(P, R, B, W, I, 0.0)["sinkage"]
     front = lambda s: line(1, 0.9, 0.0, zf, s)

@@ -25,9 +25,13 @@
 //! last step (behind it: the model's exit angle is 0, the rim leaves the soil
 //! at the bottom), so a wheel moving forward never reads its own marks; a
 //! following wheel, or one reversing, does.
+//!
+//! A cell is forgotten once the wheel that marked it last has travelled
+//! `keep` metres further (0: never), so the memory stays bounded however far
+//! the wheels go: a wheel following within `keep` meets the rut.
 
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
 
 /// The rut memory of the ground.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -38,8 +42,17 @@ pub struct Ground {
     k0: f64,
     /// Growth of the reloading modulus with z_max, A_u [Pa/m²].
     au: f64,
-    /// Largest sinkage so far [m] of each marked cell (ix, iy); deterministic order.
-    cells: BTreeMap<(i64, i64), f64>,
+    /// How far a wheel travels before its marks are forgotten [m] (0: never).
+    keep: f64,
+    /// Largest sinkage so far [m] of each marked cell (ix, iy), and the
+    /// number of its last mark; deterministic order.
+    cells: BTreeMap<(i64, i64), (f64, u64)>,
+    /// Marks made so far.
+    seq: u64,
+    /// Distance each wheel's bottom point swept so far [m].
+    odometer: Vec<f64>,
+    /// Each wheel's marks, oldest first: (its odometer then, the mark's number, the cell).
+    queue: Vec<VecDeque<(f64, u64, (i64, i64))>>,
 }
 
 /// A wheel's footprint on the ground: the bottom point, the unit direction
@@ -57,26 +70,41 @@ pub struct Footprint {
 }
 
 impl Ground {
-    /// An untouched ground with cells of edge `cell` and reloading modulus `k0 + au·z_max`.
-    pub fn new(cell: f64, k0: f64, au: f64) -> Result<Ground, String> {
+    /// An untouched ground for `wheels` wheels with cells of edge `cell`,
+    /// reloading modulus `k0 + au·z_max`, and marks kept for `keep` metres of
+    /// the marking wheel's travel (0: for ever).
+    pub fn new(cell: f64, k0: f64, au: f64, keep: f64, wheels: usize) -> Result<Ground, String> {
         if !(cell.is_finite() && cell > 0.0) {
             return Err(format!("bekker.rut_cell = {cell} m must be finite and > 0"));
         }
-        for (name, v) in [("bekker.rut_k0", k0), ("bekker.rut_au", au)] {
+        for (name, v) in [("bekker.rut_k0", k0), ("bekker.rut_au", au), ("bekker.rut_keep", keep)] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("{name} = {v} must be finite and >= 0"));
             }
         }
-        Ok(Ground { cell, k0, au, cells: BTreeMap::new() })
+        Ok(Ground {
+            cell,
+            k0,
+            au,
+            keep,
+            cells: BTreeMap::new(),
+            seq: 0,
+            odometer: vec![0.0; wheels],
+            queue: vec![VecDeque::new(); wheels],
+        })
     }
 
     /// Whether a restored ground is one [`Ground::new`] and [`Ground::mark`] could have made.
     pub fn check(&self) -> Result<(), String> {
-        Ground::new(self.cell, self.k0, self.au).map_err(|e| format!("model state is corrupt: {e}"))?;
-        if self.cells.values().all(|z| z.is_finite() && *z > 0.0) {
+        Ground::new(self.cell, self.k0, self.au, self.keep, 0).map_err(|e| format!("model state is corrupt: {e}"))?;
+        let fine = self.cells.values().all(|(z, n)| z.is_finite() && *z > 0.0 && *n <= self.seq)
+            && self.odometer.len() == self.queue.len()
+            && self.odometer.iter().all(|d| d.is_finite() && *d >= 0.0)
+            && self.queue.iter().flatten().all(|(d, n, _)| d.is_finite() && *n <= self.seq);
+        if fine {
             Ok(())
         } else {
-            Err("model state is corrupt: its rut memory holds a non-finite or non-positive depth".into())
+            Err("model state is corrupt: its rut memory holds a non-finite or non-positive depth or distance".into())
         }
     }
 
@@ -87,7 +115,7 @@ impl Ground {
 
     /// The largest sinkage so far at world (x, y) (0 where no wheel passed).
     pub fn depth_at(&self, x: f64, y: f64) -> f64 {
-        self.cells.get(&self.index(x, y)).copied().unwrap_or(0.0)
+        self.cells.get(&self.index(x, y)).map_or(0.0, |c| c.0)
     }
 
     fn index(&self, x: f64, y: f64) -> (i64, i64) {
@@ -145,7 +173,7 @@ impl Ground {
         let length = (z * (2.0 * r - z)).max(0.0).sqrt();
         let (mut sum, mut count, mut all_virgin) = (0.0, 0usize, true);
         self.each_cell(f, 0.0, length, true, |c, _| {
-            let zmax = self.cells.get(&c).copied().unwrap_or(0.0);
+            let zmax = self.cells.get(&c).map_or(0.0, |c| c.0);
             let q = self.cell_ratio(z, zmax, k, n);
             all_virgin &= q == 1.0;
             sum += q;
@@ -158,18 +186,34 @@ impl Ground {
         }
     }
 
-    /// Record that the wheel's bottom point swept `back` metres behind it
+    /// Record that wheel `wheel`'s bottom point swept `back` metres behind it
     /// (`s ∈ [−back, 0]`) at sinkage `z`: each cell there keeps the larger of
-    /// its depth and `z`.
-    pub fn mark(&mut self, f: &Footprint, back: f64, z: f64) {
-        if !(z > 0.0 && back.is_finite() && back >= 0.0) {
+    /// its depth and `z`. Then forget what this wheel marked more than `keep`
+    /// metres of its travel ago (unless marked again since).
+    pub fn mark(&mut self, wheel: usize, f: &Footprint, back: f64, z: f64) {
+        if !(back.is_finite() && back >= 0.0) || wheel >= self.odometer.len() {
             return;
         }
-        let mut hit = Vec::new();
-        self.each_cell(f, -back, 0.0, false, |c, _| hit.push(c));
-        for c in hit {
-            let e = self.cells.entry(c).or_insert(z);
-            *e = e.max(z);
+        self.odometer[wheel] += back;
+        let odo = self.odometer[wheel];
+        if z > 0.0 {
+            let mut hit = Vec::new();
+            self.each_cell(f, -back, 0.0, false, |c, _| hit.push(c));
+            for c in hit {
+                self.seq += 1;
+                let e = self.cells.entry(c).or_insert((z, 0));
+                *e = (e.0.max(z), self.seq);
+                if self.keep > 0.0 {
+                    self.queue[wheel].push_back((odo, self.seq, c));
+                }
+            }
+        }
+        let q = &mut self.queue[wheel];
+        while q.front().is_some_and(|(d, _, _)| odo - d > self.keep) {
+            let (_, n, c) = q.pop_front().expect("front checked");
+            if self.cells.get(&c).is_some_and(|e| e.1 == n) {
+                self.cells.remove(&c);
+            }
         }
     }
 }
@@ -187,11 +231,11 @@ mod tests {
 
     #[test]
     fn untouched_or_deeper_is_virgin_exactly_and_a_rut_reloads_along_the_stiff_line() {
-        let mut g = Ground::new(0.017, 0.0, 5e8).unwrap();
+        let mut g = Ground::new(0.017, 0.0, 5e8, 0.0, 1).unwrap();
         let z = 0.03;
         assert_eq!(g.ratio(&fp(1.0, 0.0), z, K, N), 1.0);
         // a wheel from x = 0 to 2 m at 3 cm
-        g.mark(&fp(2.0, 0.0), 2.0, z);
+        g.mark(0, &fp(2.0, 0.0), 2.0, z);
         // beside the rut: virgin
         assert_eq!(g.ratio(&fp(1.0, 0.5), 0.02, K, N), 1.0);
         // in the rut at its own depth or deeper: virgin law again
@@ -209,13 +253,13 @@ mod tests {
 
     #[test]
     fn a_wheel_does_not_read_what_it_marked_behind_itself() {
-        let mut g = Ground::new(0.017, 0.0, 5e8).unwrap();
+        let mut g = Ground::new(0.017, 0.0, 5e8, 0.0, 1).unwrap();
         let mut x = 0.5;
         for _ in 0..100 {
             // rising from 3 cm: soil it pressed deeper lies only behind it
             let z = 0.03 - (x - 0.5) * 0.01;
             assert_eq!(g.ratio(&fp(x, 0.0), z, K, N), 1.0, "x = {x}");
-            g.mark(&fp(x + 0.01, 0.0), 0.01, z);
+            g.mark(0, &fp(x + 0.01, 0.0), 0.01, z);
             x += 0.01;
         }
         assert!(g.marked() > 100);
@@ -226,9 +270,41 @@ mod tests {
 
     #[test]
     fn a_line_softer_than_the_virgin_slope_is_capped_at_virgin() {
-        let mut g = Ground::new(0.017, 1.0, 0.0).unwrap();
-        g.mark(&fp(2.0, 0.0), 2.0, 0.03);
+        let mut g = Ground::new(0.017, 1.0, 0.0, 0.0, 1).unwrap();
+        g.mark(0, &fp(2.0, 0.0), 2.0, 0.03);
         assert_eq!(g.ratio(&fp(1.0, 0.0), 0.0299, K, N), 1.0);
-        assert!(Ground::new(0.0, 0.0, 1.0).is_err() && Ground::new(0.01, -1.0, 1.0).is_err());
+        assert!(Ground::new(0.0, 0.0, 1.0, 0.0, 1).is_err() && Ground::new(0.01, -1.0, 1.0, 0.0, 1).is_err());
+        assert!(Ground::new(0.01, 0.0, 1.0, f64::NAN, 1).is_err());
+    }
+
+    #[test]
+    fn a_mark_is_forgotten_once_its_wheel_travelled_keep_further_unless_marked_again() {
+        let mut g = Ground::new(0.017, 0.0, 5e8, 1.0, 2).unwrap();
+        // wheel 0 from x = 0 to 3 m in 1 cm steps; wheel 1 re-marks [0.5, 0.6] m at once
+        g.mark(1, &fp(0.6, 0.0), 0.1, 0.02);
+        let mut x = 0.0;
+        while x < 3.0 - 1e-9 {
+            g.mark(0, &fp(x + 0.01, 0.0), 0.01, 0.03);
+            x += 0.01;
+        }
+        // kept within 1 m of travel behind wheel 0, forgotten beyond
+        assert_eq!(g.depth_at(2.5, 0.0), 0.03);
+        assert_eq!(g.depth_at(2.05, 0.0), 0.03);
+        assert_eq!(g.depth_at(1.9, 0.0), 0.0);
+        assert_eq!(g.depth_at(0.2, 0.0), 0.0);
+        // wheel 1 marked [0.5, 0.6] before wheel 0 passed: wheel 0's marks there (the deeper,
+        // and the last) are gone with wheel 0's horizon, wheel 1 has not moved since
+        assert_eq!(g.depth_at(0.55, 0.0), 0.0);
+        let bounded = g.marked();
+        assert!(bounded < 1000, "{bounded}");
+        // wheel 1 marks again while wheel 0 goes on: what wheel 1 marked last stays
+        g.mark(1, &fp(2.7, 0.0), 0.1, 0.02);
+        for _ in 0..150 {
+            g.mark(0, &fp(x + 0.01, 0.0), 0.01, 0.03);
+            x += 0.01;
+        }
+        assert_eq!(g.depth_at(2.65, 0.0), 0.03);
+        assert_eq!(g.depth_at(2.2, 0.0), 0.0);
+        assert!(g.check().is_ok());
     }
 }

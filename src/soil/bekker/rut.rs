@@ -33,6 +33,12 @@
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, VecDeque};
 
+/// A cell (ix, iy) of the grid.
+type Cell = (i64, i64);
+
+/// A wheel's mark: its odometer then [m], the mark's number, the cell.
+type Mark = (f64, u64, Cell);
+
 /// The rut memory of the ground.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Ground {
@@ -46,13 +52,13 @@ pub struct Ground {
     keep: f64,
     /// Largest sinkage so far [m] of each marked cell (ix, iy), and the
     /// number of its last mark; deterministic order.
-    cells: BTreeMap<(i64, i64), (f64, u64)>,
+    cells: BTreeMap<Cell, (f64, u64)>,
     /// Marks made so far.
     seq: u64,
     /// Distance each wheel's bottom point swept so far [m].
     odometer: Vec<f64>,
     /// Each wheel's marks, oldest first: (its odometer then, the mark's number, the cell).
-    queue: Vec<VecDeque<(f64, u64, (i64, i64))>>,
+    queue: Vec<VecDeque<Mark>>,
 }
 
 /// A wheel's footprint on the ground: the bottom point, the unit direction

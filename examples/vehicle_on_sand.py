@@ -59,9 +59,10 @@ CORNERS = np.array([[WHEELBASE / 2, TRACK / 2], [WHEELBASE / 2, -TRACK / 2],
                     [-WHEELBASE / 2, TRACK / 2], [-WHEELBASE / 2, -TRACK / 2]])
 SUBSTEPS = 1                 # master integration steps per communication step
 #: Communication step [s]. The Bekker/Janosi side force reaches its full value within a side slip
-#: of a few Ky/r (bekker.ky = 1.24 mm: 0.005 rad), a cornering stiffness C of about 1.4e5 N/rad a
-#: wheel; this explicit master's lateral loop is stable for h < 2 M u / (4 C), about 1 ms at
-#: 0.7 m/s. At 5 ms the side slip chatters (bounded by the force's saturation).
+#: of a few Ky/r (bekker.ky = 1.24 mm: 0.005 rad); its slope at zero side slip (eq. 24) is about
+#: C = W tan(phi) r / Ky = 1.4e5 N/rad a wheel, and this explicit master's lateral loop is stable
+#: for h < 2 M u / (4 C), about 1 ms at 0.7 m/s. At 5 ms the side slip chatters (bounded by the
+#: force's saturation).
 STEP = 0.0005
 V0 = 0.4                     # start speed [m/s]
 SLIP0 = 0.15                 # the first commanded spin: V0 at this slip ratio

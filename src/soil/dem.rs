@@ -677,40 +677,5 @@ impl DemSoil {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn long_bed_make_logs_progress_at_regular_wall_intervals() {
-        // issue 11: a 3 mm bed ran for minutes with one log line, because the
-        // factory's fraction moves slowly while each stage runs.
-        let mut t = Throttle::default();
-        let mut logged = Vec::new();
-        for k in 0..=600 {
-            let wall = k as f64; // one call a second, for ten minutes
-            let f = 0.05 * wall / 600.0; // 5 % of the work in all
-            if t.due(f, wall) {
-                logged.push(wall);
-            }
-        }
-        assert_eq!(logged.first(), Some(&0.0));
-        let gaps: Vec<f64> = logged.windows(2).map(|w| w[1] - w[0]).collect();
-        assert!(gaps.iter().all(|g| *g <= Throttle::EVERY_SECONDS), "{gaps:?}");
-        assert!(logged.len() >= 60, "{} lines in ten minutes", logged.len());
-        // and fast work is logged by tenths, not flooded
-        let mut t = Throttle::default();
-        let n = (0..=1000).filter(|k| t.due(*k as f64 / 1000.0, 0.001 * *k as f64)).count();
-        assert_eq!(n, 11);
-    }
-
-    #[test]
-    fn auto_start_mirrors_for_a_wheel_that_starts_reversing() {
-        let r = 0.26745;
-        assert!((auto_x0(1.2, r, false) - 0.4).abs() < 1e-12);
-        assert!((auto_x0(1.2, r, true) - 0.8).abs() < 1e-12);
-        assert_eq!(auto_x0(3.015, r, false), 0.5);
-        assert!((auto_x0(3.015, r, true) - 2.515).abs() < 1e-12);
-        // a short bin still keeps r + 5 cm from the start end
-        assert_eq!(auto_x0(0.6, r, false), r + 0.05);
-    }
-}
+#[path = "dem_tests.rs"]
+mod tests;

@@ -2,8 +2,8 @@
 
 At the preview fidelity (20 mm particles, 0.48 m tiles 0.15 m deep). README, "Moving soil
 patch"; the Rust tests in src/scene/patch_tests.rs check the same physics on the scene
-(force on steps where tiles change, two wheels in one soil, rollback with two wheels), and
-`cargo run --release --example moving_patch -- circle --travel 20` runs the full 20 m circle.
+(force on steps where tiles change, two wheels in one soil, rollback with two wheels); the
+circle here is the full 20 m (as `cargo run --release --example moving_patch -- circle --travel 20`).
 """
 
 import math
@@ -82,15 +82,18 @@ def circle_run(s, rc, v, beta, slip, n, z0):
 
 def test_dem_wheel_on_a_5m_circle_in_the_moving_patch_carries_the_load_and_is_pushed_to_the_centre(
         unzipdir, md, bed_cache):
-    """5 m radius, 1 m/s, heading 15 deg into the turn, 20 % slip; 3 m of travel here (six tiles
-    crossed; the 20 m run is the example's), averaged from 0.5 m on. The fixed bin (1.2 m)
-    would end the run."""
+    """5 m radius, 1 m/s, heading 15 deg into the turn, 20 % slip, 20 m of travel (issue 14:
+    four radians of the circle, tiles laid and dropped all the way), averaged from 0.5 m on.
+    The fixed bin (1.2 m) would end the run within a metre."""
     rc, v = 5.0, 1.0
     z0 = R - 0.03  # the wheel sinks to it through the settle, then follows the load
     s = Slave(unzipdir, md, name="circle").init(params=params(bed_cache), inputs=state([0, 0, z0], 15 * DEG, [0, 0, 0], 0))
-    rows = circle_run(s, rc, v, 15 * DEG, 0.2, int(round((SETTLE + 3.0 / v) / H)), z0)
+    travel = 20.0
+    rows = circle_run(s, rc, v, 15 * DEG, 0.2, int(round((SETTLE + travel / v) / H)), z0)
     s.free()
-    assert rows[-1][0][0] > 2.8  # past the 1.2 m bin
+    # Round the circle to phi = 4 rad: out to x = rc and on to y = rc (1 - cos 4).
+    assert max(p[0] for p, _ in rows) > 0.99 * rc
+    assert rows[-1][0][1] == pytest.approx(rc * (1 - math.cos(travel / rc)), abs=0.05)
     half = rows[int(round((SETTLE + 0.5 / v) / H)):]
     fz = [o["wheel_load.force.z"] for _, o in half]
     assert abs(np.mean(fz) - W) < 3 * ar1_sem(fz) + 0.02 * W, (np.mean(fz), ar1_sem(fz))

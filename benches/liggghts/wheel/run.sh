@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Wheel cross-check: our engine against LIGGGHTS 3.8.0, the same bed and the
+# same wheel motion (README.md, "LIGGGHTS wheel cross-check").
+#
+#   benches/liggghts/wheel/run.sh               # both sinkages, 30 and 45 mm
+#   SINKAGES="0.03" benches/liggghts/wheel/run.sh
+#   WORK=dir (default target/liggghts-wheel): bed, series and the table stay there;
+#   a bed.dump already in WORK is reused (FRESH=1 settles a new one).
+#
+# 1. in.bed settles 7,539 two-sphere clumps in a 0.8 x 0.48 m box (LIGGGHTS);
+# 2. examples/liggghts_wheel.rs reads the sphere dump, measures the mean
+#    surface, and prints the heights of each run;
+# 3. for each sinkage: in.wheel (LIGGGHTS, from the restart) and our example
+#    (from the dump), one after the other;
+# 4. compare.py writes WORK/table.md and WORK/table.csv.
+set -euo pipefail
+HERE="$(cd "$(dirname "$0")" && pwd)"
+ROOT="$(cd "$HERE/../../.." && pwd)"
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$ROOT/target}"
+WORK="${WORK:-$CARGO_TARGET_DIR/liggghts-wheel}"
+SINKAGES="${SINKAGES:-0.03 0.045}"
+RIM=0.3; SLIP=0.216; X0=0.28; SETTLE=0.4; TEND=1.2
+command -v liggghts >/dev/null || { echo "liggghts not found (apt-get install -y liggghts)" >&2; exit 1; }
+mkdir -p "$WORK"
+cp "$HERE"/in.bed "$HERE"/in.wheel "$HERE"/mkwheel.py "$WORK"/
+(cd "$ROOT" && cargo build --release --example liggghts_wheel >&2)
+OURS="$CARGO_TARGET_DIR/release/examples/liggghts_wheel"
+cd "$WORK"
+python3 mkwheel.py 0.5349 0.1699 72 wheel.stl
+if [ ! -f bed.dump ] || [ "${FRESH:-0}" = 1 ]; then
+  echo "== LIGGGHTS: fill and settle" >&2
+  liggghts -in in.bed -var fillz 0.34 -var settle 10000 -log log.bed > out.bed 2>&1
+fi
+"$OURS" --dump bed.dump surface | tee surface.txt
+VX="$(python3 -c "print($RIM*(1-$SLIP))")"
+PERIOD="$(python3 -c "import math; print(2*math.pi*0.5349/2/$RIM)")"
+args=(); ndowns=()
+for d in $SINKAGES; do
+  line="$("$OURS" --dump bed.dump surface | grep "^PLAN sinkage=$d ")" || { echo "no plan for sinkage $d (the example prints 0.03 and 0.045)" >&2; exit 1; }
+  val() { echo "$line" | sed -n "s/.* $1=\([^ ]*\).*/\1/p"; }
+  wz="$(val wz)"; wzs="$(val wzs)"; nd="$(val ndown)"
+  nhold=$(python3 -c "print(round($SETTLE/1e-4) - $nd)")
+  ntravel=$(python3 -c "print(round(($TEND-$SETTLE)/1e-4))")
+  mm=$(python3 -c "print(round($d*1000))")
+  echo "== LIGGGHTS, sinkage $d m (wz $wz, $nd steps down)" >&2
+  /usr/bin/time -f "%e s wall" liggghts -in in.wheel -var x0 $X0 -var wzs "$wzs" -var wz "$wz" -var ndown "$nd" -var nhold "$nhold" \
+    -var ntravel "$ntravel" -var vx "$VX" -var period "$PERIOD" -var out "lig_$mm.txt" -log none > "out.lig_$mm" 2>&1
+  tail -1 "out.lig_$mm" >&2
+  echo "== ours, sinkage $d m" >&2
+  /usr/bin/time -f "%e s wall" "$OURS" --dump bed.dump run --sinkage "$d" --rim $RIM --slip $SLIP --settle $SETTLE --t-end $TEND --x0 $X0 \
+    --out "ours_$mm.csv" 2> "out.ours_$mm"
+  tail -1 "out.ours_$mm" >&2
+  args+=("${mm}mm" "ours_$mm.csv" "lig_$mm.txt"); ndowns+=("$nd")
+done
+python3 "$HERE/compare.py" --window 0.7 1.2 --hold 0.32 0.4 --x0 $X0 --vx "$VX" --settle $SETTLE --wzs-lig "$wzs" \
+  --ndown "${ndowns[@]}" --out table "${args[@]}"
+echo "wrote $WORK/table.md and $WORK/table.csv" >&2

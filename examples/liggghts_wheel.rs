@@ -43,6 +43,15 @@ struct Args {
     /// Box width along y [m] (walls at ± half).
     #[arg(long, default_value_t = 0.48)]
     width: f64,
+    /// Particle–geometry friction (default: material 1311's 0.45).
+    #[arg(long)]
+    mu_pg: Option<f64>,
+    /// Particle–geometry rolling friction (default: 1311's 0.15).
+    #[arg(long)]
+    mu_r_pg: Option<f64>,
+    /// Particle–geometry restitution (default: 1311's 0.5).
+    #[arg(long)]
+    e_pg: Option<f64>,
     #[command(subcommand)]
     cmd: Cmd,
 }
@@ -96,7 +105,11 @@ fn read_dump(path: &std::path::Path) -> Result<Vec<[f64; 3]>, String> {
     }
     let mut rows: Vec<(u64, [f64; 3])> = Vec::new();
     for l in lines {
-        let v: Vec<f64> = l.split_whitespace().map(|s| s.parse::<f64>()).collect::<Result<_, _>>().map_err(|e| format!("{l}: {e}"))?;
+        let v: Vec<f64> = l
+            .split_whitespace()
+            .map(|s| s.parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|e| format!("{l}: {e}"))?;
         if v.len() != 5 {
             return Err(format!("{}: row {l:?} has {} columns", path.display(), v.len()));
         }
@@ -113,7 +126,7 @@ fn read_dump(path: &std::path::Path) -> Result<Vec<[f64; 3]>, String> {
 /// consecutively; each pair is checked to sit at the template's centre
 /// distance (to the dump's 15 digits), so a misnumbered dump is refused.
 fn clumps(spheres: &[[f64; 3]], t: &ClumpTemplate, dist: f64) -> Result<Vec<BedBody>, String> {
-    if spheres.len() % 2 != 0 {
+    if !spheres.len().is_multiple_of(2) {
         return Err(format!("{} spheres: not pairs", spheres.len()));
     }
     let o0 = t.offsets[0];
@@ -162,7 +175,11 @@ fn plan(surf: &measure::Surface, r: f64, sinkage: f64) -> Plan {
 
 fn main() -> Result<(), String> {
     let a = Args::parse();
-    let material = Material::resolve("1311")?;
+    let mut material = Material::resolve("1311")?;
+    material.friction_pg = a.mu_pg.unwrap_or(material.friction_pg);
+    material.rolling_friction_pg = a.mu_r_pg.unwrap_or(material.rolling_friction_pg);
+    material.restitution_pg = a.e_pg.unwrap_or(material.restitution_pg);
+    material.validate()?;
     let ts = TemplateSpec::default();
     let template = ts.template(material.density)?;
     let templates = vec![template.clone()];
@@ -212,7 +229,14 @@ fn main() -> Result<(), String> {
             let bin = Bin { length: a.length, width: a.width, depth: p.zero };
             let list: Vec<_> = bodies.iter().map(|b| (b.template, b.position(), b.rotation())).collect();
             let mut scene = WheelScene::new(cfg, material, templates, &list, bin)?;
-            eprintln!("bed: {} clumps, surface {s:.5} m, wz {:.6}, zero {:.6}, {} steps down, dt {:.3e} s", list.len(), p.wz, p.zero, p.ndown, scene.dt());
+            eprintln!(
+                "bed: {} clumps, surface {s:.5} m, wz {:.6}, zero {:.6}, {} steps down, dt {:.3e} s",
+                list.len(),
+                p.wz,
+                p.zero,
+                p.ndown,
+                scene.dt()
+            );
             let inp = Inputs { v_travel: rim * (1.0 - slip), omega: rim / r, beta: 0.0, z: p.wz - p.zero };
             let mut f = std::io::BufWriter::new(std::fs::File::create(&out).map_err(|e| e.to_string())?);
             writeln!(f, "t,x,z,fx,fy,fz,mx,my,mz").map_err(|e| e.to_string())?;
@@ -237,7 +261,15 @@ fn main() -> Result<(), String> {
                 )
                 .map_err(|e| e.to_string())?;
                 if (k + 1) % 10 == 0 {
-                    eprintln!("t {:.2} s  x {:.4}  Fx {:8.1}  Fz {:8.1}  My {:8.2}  wall {:.0} s", (k + 1) as f64 * h, o.x, fw[0], fw[2], mw[1], t0.elapsed().as_secs_f64());
+                    eprintln!(
+                        "t {:.2} s  x {:.4}  Fx {:8.1}  Fz {:8.1}  My {:8.2}  wall {:.0} s",
+                        (k + 1) as f64 * h,
+                        o.x,
+                        fw[0],
+                        fw[2],
+                        mw[1],
+                        t0.elapsed().as_secs_f64()
+                    );
                 }
             }
         }

@@ -20,8 +20,19 @@ unless told otherwise.
 Means over each window, with the standard error of the mean of an
 autocorrelated series from its lag-1 autocorrelation (an AR(1) model, as the
 crate's `scene::run::ar1_sem`), and a batch-means error as a check (10
-batches). Difference in standard errors: (ours - LIGGGHTS) / sqrt(se_o^2 + se_l^2).
+batches). Difference in standard errors: (ours - LIGGGHTS) / sqrt(se_o^2 + se_l^2); and
+paired, row by row (both sides sample the same times): the mean of
+ours_k - LIGGGHTS_k with its AR(1) error, which removes what both share (the
+plunge's ramp of the force with depth).
 Writes OUT.md and OUT.csv.
+
+Cases labelled `NAME@X0` (the wheel's start x, overriding --x0 for that case)
+that share NAME are also pooled: each code's mean over the placements, with
+the larger of two errors: the within-run errors combined, sqrt(sum se^2)/n,
+and the scatter of the placements' means, sd/sqrt(n). A placement is another
+realisation of the contact network under the wheel; for forces set by a
+jammed network (the wheel at rest) that scatter is far larger than any one
+run's standard error. In pooled rows the *_se_batch column holds that scatter.
 """
 import argparse
 import csv
@@ -94,6 +105,7 @@ def main():
     p = argparse.ArgumentParser()
     p.add_argument("--window", nargs=2, type=float, required=True)
     p.add_argument("--hold", nargs=2, type=float)
+    p.add_argument("--plunge", nargs=2, type=float)
     p.add_argument("--x0", type=float, required=True)
     p.add_argument("--vx", type=float, required=True)
     p.add_argument("--settle", type=float, required=True)
@@ -105,36 +117,73 @@ def main():
     a = p.parse_args()
     cases = [a.cases[i:i + 3] for i in range(0, len(a.cases), 3)]
     table = []
+    x0_default = a.x0
     for k, (label, ours_p, lig_p) in enumerate(cases):
+        a.x0 = float(label.split("@")[1]) if "@" in label else x0_default
         ours = read_ours(ours_p)
         lig = read_lig(lig_p, a, a.ndown[k] if len(a.ndown) > 1 else a.ndown[0])
-        wins = [("rolling", a.window)] + ([("hold", a.hold)] if a.hold else [])
+        wins = [("rolling", a.window)] + ([("hold", a.hold)] if a.hold else []) \
+            + ([("plunge", a.plunge)] if a.plunge else [])
         for wname, (lo, hi) in wins:
             wo, wl = window(ours, lo, hi), window(lig, lo, hi)
+            if not wo or not wl:
+                continue
             for name, io, il in [("Fx", 1, 1), ("Fz", 2, 2), ("My", 3, 3 if a.ref == "moving" else 4),
                                  ("My (LIGGGHTS ref fixed)", None, 4 if a.ref == "moving" else 3)]:
                 so = stats([r[io] for r in wo]) if io is not None else (float("nan"),) * 3
                 sl = stats([r[il] for r in wl])
                 diff = so[0] - sl[0]
                 z = diff / math.sqrt(so[1] ** 2 + sl[1] ** 2) if io is not None else float("nan")
+                # Row by row (the same times on both sides): the plunge's common ramp cancels.
+                if io is not None and len(wo) == len(wl):
+                    d = [ro[io] - rl[il] for ro, rl in zip(wo, wl)]
+                    pd, pse = sum(d) / len(d), ar1_sem(d)
+                else:
+                    pd, pse = float("nan"), float("nan")
                 table.append(dict(case=label, window=f"{wname} {lo}-{hi} s", quantity=name,
                                   ours=so[0], ours_se=so[1], ours_se_batch=so[2],
                                   liggghts=sl[0], liggghts_se=sl[1], liggghts_se_batch=sl[2],
-                                  diff=diff, diff_se=z, samples=f"{len(wo)}/{len(wl)}"))
+                                  diff=diff, diff_se=z, paired=pd, paired_se=pse,
+                                  samples=f"{len(wo)}/{len(wl)}"))
+    groups = {}
+    for r in table:
+        if "@" in r["case"] and not math.isnan(r["ours"]):
+            groups.setdefault((r["case"].split("@")[0], r["window"], r["quantity"]), []).append(r)
+    for (name, win, q), rs in groups.items():
+        if len(rs) < 2:
+            continue
+        n = len(rs)
+        row = dict(case=f"{name} pooled ({n})", window=win, quantity=q)
+        for side in ("ours", "liggghts"):
+            ms = [r[side] for r in rs]
+            mu = sum(ms) / n
+            within = math.sqrt(sum(r[side + "_se"] ** 2 for r in rs)) / n
+            between = math.sqrt(sum((m - mu) ** 2 for m in ms) / (n - 1) / n)
+            row[side], row[side + "_se"], row[side + "_se_batch"] = mu, max(within, between), between
+        row["diff"] = row["ours"] - row["liggghts"]
+        row["diff_se"] = row["diff"] / math.sqrt(row["ours_se"] ** 2 + row["liggghts_se"] ** 2)
+        ps = [r["paired"] for r in rs]
+        row["paired"] = sum(ps) / n
+        row["paired_se"] = max(math.sqrt(sum(r["paired_se"] ** 2 for r in rs)) / n,
+                               math.sqrt(sum((v - row["paired"]) ** 2 for v in ps) / (n - 1) / n))
+        row["samples"] = "+".join(r["samples"] for r in rs)
+        table.append(row)
     keys = list(table[0].keys())
     with open(a.out + ".csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
         for r in table:
             w.writerow({k: (f"{v:.4g}" if isinstance(v, float) else v) for k, v in r.items()})
-    lines = ["| case | window | quantity | ours | LIGGGHTS | ours − LIGGGHTS | in SE | samples |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    lines = ["| case | window | quantity | ours | LIGGGHTS | ours − LIGGGHTS | in SE | paired diff | in SE | rows |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in table:
         o = "-" if math.isnan(r["ours"]) else f"{r['ours']:.1f} ± {r['ours_se']:.1f}"
         d = "-" if math.isnan(r["diff"]) else f"{r['diff']:+.1f}"
         z = "-" if math.isnan(r["diff_se"]) else f"{r['diff_se']:+.1f}"
+        pz = "-" if math.isnan(r["paired"]) else f"{r['paired'] / r['paired_se']:+.1f}"
+        pdv = "-" if math.isnan(r["paired"]) else f"{r['paired']:+.1f} ± {r['paired_se']:.1f}"
         lines.append(f"| {r['case']} | {r['window']} | {r['quantity']} | {o} | "
-                     f"{r['liggghts']:.1f} ± {r['liggghts_se']:.1f} | {d} | {z} | {r['samples']} |")
+                     f"{r['liggghts']:.1f} ± {r['liggghts_se']:.1f} | {d} | {z} | {pdv} | {pz} | {r['samples']} |")
     open(a.out + ".md", "w").write("\n".join(lines) + "\n")
     print("\n".join(lines))
 

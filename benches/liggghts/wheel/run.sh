@@ -6,6 +6,9 @@
 #   SINKAGES="0.03" benches/liggghts/wheel/run.sh
 #   WORK=dir (default target/liggghts-wheel): bed, series and the table stay there;
 #   a bed.dump already in WORK is reused (FRESH=1 settles a new one).
+#   Protocol checks (README): TEND=0.4 stops at the end of the hold; TAG=name
+#   suffixes the files; LIG_VARS="-var mu_pw 0 ..." and OURS_ARGS="--mu-pg 0 ..."
+#   change the particle-wall coefficients on both sides.
 #
 # 1. in.bed settles 7,539 two-sphere clumps in a 0.8 x 0.48 m box (LIGGGHTS);
 # 2. examples/liggghts_wheel.rs reads the sphere dump, measures the mean
@@ -19,7 +22,8 @@ ROOT="$(cd "$HERE/../../.." && pwd)"
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$ROOT/target}"
 WORK="${WORK:-$CARGO_TARGET_DIR/liggghts-wheel}"
 SINKAGES="${SINKAGES:-0.03 0.045}"
-RIM=0.3; SLIP=0.216; X0=0.28; SETTLE=0.4; TEND=1.2
+RIM=0.3; SLIP=0.216; X0="${X0:-0.28}"; SETTLE=0.4; TEND="${TEND:-1.2}"; TAG="${TAG:-}"
+read -r -a LIGV <<< "${LIG_VARS:-}"; read -r -a OURA <<< "${OURS_ARGS:-}"
 command -v liggghts >/dev/null || { echo "liggghts not found (apt-get install -y liggghts)" >&2; exit 1; }
 mkdir -p "$WORK"
 cp "$HERE"/in.bed "$HERE"/in.wheel "$HERE"/mkwheel.py "$WORK"/
@@ -41,17 +45,17 @@ for d in $SINKAGES; do
   wz="$(val wz)"; wzs="$(val wzs)"; nd="$(val ndown)"
   nhold=$(python3 -c "print(round($SETTLE/1e-4) - $nd)")
   ntravel=$(python3 -c "print(round(($TEND-$SETTLE)/1e-4))")
-  mm=$(python3 -c "print(round($d*1000))")
+  mm=$(python3 -c "print(round($d*1000))")$TAG
   echo "== LIGGGHTS, sinkage $d m (wz $wz, $nd steps down)" >&2
   /usr/bin/time -f "%e s wall" liggghts -in in.wheel -var x0 $X0 -var wzs "$wzs" -var wz "$wz" -var ndown "$nd" -var nhold "$nhold" \
-    -var ntravel "$ntravel" -var vx "$VX" -var period "$PERIOD" -var out "lig_$mm.txt" -log none > "out.lig_$mm" 2>&1
+    -var ntravel "$ntravel" -var vx "$VX" -var period "$PERIOD" -var out "lig_$mm.txt" "${LIGV[@]}" -log none > "out.lig_$mm" 2>&1
   tail -1 "out.lig_$mm" >&2
   echo "== ours, sinkage $d m" >&2
-  /usr/bin/time -f "%e s wall" "$OURS" --dump bed.dump run --sinkage "$d" --rim $RIM --slip $SLIP --settle $SETTLE --t-end $TEND --x0 $X0 \
+  /usr/bin/time -f "%e s wall" "$OURS" --dump bed.dump "${OURA[@]}" run --sinkage "$d" --rim $RIM --slip $SLIP --settle $SETTLE --t-end $TEND --x0 $X0 \
     --out "ours_$mm.csv" 2> "out.ours_$mm"
   tail -1 "out.ours_$mm" >&2
   args+=("${mm}mm" "ours_$mm.csv" "lig_$mm.txt"); ndowns+=("$nd")
 done
-python3 "$HERE/compare.py" --window 0.7 1.2 --hold 0.32 0.4 --x0 $X0 --vx "$VX" --settle $SETTLE --wzs-lig "$wzs" \
-  --ndown "${ndowns[@]}" --out table "${args[@]}"
-echo "wrote $WORK/table.md and $WORK/table.csv" >&2
+python3 "$HERE/compare.py" --window 0.7 1.2 --hold 0.36 0.4 --plunge 0.15 0.24 --x0 $X0 --vx "$VX" --settle $SETTLE --wzs-lig "$wzs" \
+  --ndown "${ndowns[@]}" --out "table$TAG" "${args[@]}"
+echo "wrote $WORK/table$TAG.md and $WORK/table$TAG.csv" >&2

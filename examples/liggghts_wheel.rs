@@ -243,8 +243,25 @@ fn main() -> Result<(), String> {
             let h = 100.0 * DT;
             let n = (t_end / h).round() as usize;
             let t0 = std::time::Instant::now();
+            let start = scene.body_positions();
             for k in 0..n {
                 let o = scene.advance(h, &inp).map_err(|e| e.message)?;
+                if k == 0 || k == 3 {
+                    // At 0.01 s the wheel reaches the highest sphere top, at 0.04 s it
+                    // carries a few newtons: how far the bed moved in our engine, which
+                    // starts it from positions alone, without LIGGGHTS' contact history.
+                    let now = scene.body_positions();
+                    let m = now.len() as f64;
+                    let dz = now.iter().zip(&start).map(|(a, b)| a.z - b.z).sum::<f64>() / m;
+                    let dmax = now.iter().zip(&start).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+                    eprintln!(
+                        "BED t {:.2} s: mean dz {:.3e} m, largest displacement {:.3e} m, wheel Fz {:.2} N",
+                        (k + 1) as f64 * h,
+                        dz,
+                        dmax,
+                        o.force_world[2]
+                    );
+                }
                 let (fw, mw) = (o.force_world, o.moment_world);
                 writeln!(
                     f,

@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """Compare the wheel's Fx, Fz and My between our engine and LIGGGHTS.
 
-    compare.py --window 0.7 1.2 --hold 0.32 0.4 --x0 0.28 --vx 0.2352 --settle 0.4 \
-        --wzs-lig 0.4748 --ndown 2404 3154 --out table \
-        30mm ours_30.csv lig_30.txt [45mm ours_45.csv lig_45.txt ...]
+    compare.py --window 0.7 1.2 --hold 0.36 0.4 --plunge 0.15 0.24 --x0 0.28 --vx 0.2352 \
+        --settle 0.4 --wzs-lig 0.4748 --ndown 2404 3154 --out table \
+        30mm@0.28 ours_30_x0.28.csv lig_30_x0.28.txt 45mm@0.28 ours_45_x0.28.csv lig_45_x0.28.txt ...
 
-Inputs: our CSV (examples/liggghts_wheel.rs: t,x,z,fx,fy,fz,mx,my,mz; soil force
+(run.sh calls it so.) Inputs: our CSV (examples/liggghts_wheel.rs: t,x,z,fx,fy,fz,mx,my,mz; soil force
 on the wheel and its moment about the wheel centre, world frame, each row the
 mean of 100 DEM steps) and the LIGGGHTS `fix ave/time` file (step, force and
 torque on the mesh about `reference_point`, each row the mean of 100 steps).

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{6e1cbfe0-ed22-2e10-fbc9-80ee35c07e5d}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{0effce61-97cd-5a06-ad93-611df9784783}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WheelSoil" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -442,6 +442,9 @@
     <ScalarVariable name="dem.wall_per_sim" valueReference="224" description="Wall-clock seconds per simulated second of the last step" causality="output" variability="continuous">
       <Real declaredType="Dimensionless"/>
     </ScalarVariable>
+    <ScalarVariable name="dem.patch_tiles" valueReference="225" description="Tiles of the moving patch laid and dropped so far (DEM, dem.patch = moving; 0 otherwise): a step that changes it moved the patch" causality="output" variability="discrete">
+      <Integer/>
+    </ScalarVariable>
     <ScalarVariable name="wheel[1].wheel_state.pos.x" valueReference="110" description="Wheel 1: alias of wheel_state.pos.x (the same value reference)" causality="input" variability="continuous">
       <Real declaredType="Length" start="0.4"/>
     </ScalarVariable>
@@ -750,7 +753,7 @@
       <Unknown index="97"/>
       <Unknown index="98"/>
       <Unknown index="99"/>
-      <Unknown index="113"/>
+      <Unknown index="100"/>
       <Unknown index="114"/>
       <Unknown index="115"/>
       <Unknown index="116"/>
@@ -760,7 +763,7 @@
       <Unknown index="120"/>
       <Unknown index="121"/>
       <Unknown index="122"/>
-      <Unknown index="136"/>
+      <Unknown index="123"/>
       <Unknown index="137"/>
       <Unknown index="138"/>
       <Unknown index="139"/>
@@ -770,7 +773,7 @@
       <Unknown index="143"/>
       <Unknown index="144"/>
       <Unknown index="145"/>
-      <Unknown index="159"/>
+      <Unknown index="146"/>
       <Unknown index="160"/>
       <Unknown index="161"/>
       <Unknown index="162"/>
@@ -780,7 +783,7 @@
       <Unknown index="166"/>
       <Unknown index="167"/>
       <Unknown index="168"/>
-      <Unknown index="182"/>
+      <Unknown index="169"/>
       <Unknown index="183"/>
       <Unknown index="184"/>
       <Unknown index="185"/>
@@ -790,6 +793,7 @@
       <Unknown index="189"/>
       <Unknown index="190"/>
       <Unknown index="191"/>
+      <Unknown index="192"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="71"/>
@@ -821,7 +825,7 @@
       <Unknown index="97"/>
       <Unknown index="98"/>
       <Unknown index="99"/>
-      <Unknown index="113"/>
+      <Unknown index="100"/>
       <Unknown index="114"/>
       <Unknown index="115"/>
       <Unknown index="116"/>
@@ -831,7 +835,7 @@
       <Unknown index="120"/>
       <Unknown index="121"/>
       <Unknown index="122"/>
-      <Unknown index="136"/>
+      <Unknown index="123"/>
       <Unknown index="137"/>
       <Unknown index="138"/>
       <Unknown index="139"/>
@@ -841,7 +845,7 @@
       <Unknown index="143"/>
       <Unknown index="144"/>
       <Unknown index="145"/>
-      <Unknown index="159"/>
+      <Unknown index="146"/>
       <Unknown index="160"/>
       <Unknown index="161"/>
       <Unknown index="162"/>
@@ -851,7 +855,7 @@
       <Unknown index="166"/>
       <Unknown index="167"/>
       <Unknown index="168"/>
-      <Unknown index="182"/>
+      <Unknown index="169"/>
       <Unknown index="183"/>
       <Unknown index="184"/>
       <Unknown index="185"/>
@@ -861,6 +865,7 @@
       <Unknown index="189"/>
       <Unknown index="190"/>
       <Unknown index="191"/>
+      <Unknown index="192"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

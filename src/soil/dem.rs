@@ -185,6 +185,7 @@ fn outputs_of(o: &crate::scene::wheel::Outputs) -> StepOutputs {
         active: o.active as i32,
         kinetic_energy: o.kinetic_energy,
         max_overlap_ratio: o.max_overlap_ratio,
+        patch_tiles: 0,
     }
 }
 
@@ -552,7 +553,12 @@ impl DemSoil {
 
     /// Outputs at the start (before any step): all zero, the wheel above the bed.
     pub fn initial_outputs(&self) -> StepOutputs {
-        outputs_of(&self.scene.outputs())
+        StepOutputs { patch_tiles: self.patch_tiles(), ..outputs_of(&self.scene.outputs()) }
+    }
+
+    /// Tiles of the moving patch laid and dropped so far (0 without a patch).
+    fn patch_tiles(&self) -> i32 {
+        self.scene.patch().map_or(0, |p| (p.st.laid + p.st.dropped).min(i32::MAX as u64) as i32)
     }
 
     /// One communication step.
@@ -566,7 +572,7 @@ impl DemSoil {
         let o = self.scene.advance(h, &inp).map_err(|e| StepError { message: e.message, fatal: e.fatal })?;
         self.write_stress(values, t, h)?;
         self.write_velocity(t + h)?;
-        Ok(StepOutputs { beta: inp.beta, ..outputs_of(&o) })
+        Ok(StepOutputs { beta: inp.beta, patch_tiles: self.patch_tiles(), ..outputs_of(&o) })
     }
 
     /// One communication step of the wheel-state interface: each wheel
@@ -602,6 +608,7 @@ impl DemSoil {
         self.write_stress(values, t, h)?;
         self.write_velocity(t + h)?;
         let r = self.scene.radius();
+        let tiles = self.patch_tiles();
         Ok(os
             .iter()
             .zip(states)
@@ -618,6 +625,7 @@ impl DemSoil {
                 out.omega = k.omega;
                 out.beta = k.beta;
                 out.camber = k.camber;
+                out.patch_tiles = tiles;
                 out
             })
             .collect())

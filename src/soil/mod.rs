@@ -86,6 +86,8 @@ pub struct StepOutputs {
     pub kinetic_energy: f64,
     /// Largest overlap over radius (DEM; 0 otherwise).
     pub max_overlap_ratio: f64,
+    /// Tiles of the moving patch laid and dropped so far (DEM; 0 otherwise).
+    pub patch_tiles: i32,
 }
 
 /// Write a step's outputs, with the forces as filtered, and the wall time per
@@ -107,6 +109,7 @@ fn write_outputs(values: &mut Values, o: &StepOutputs, forces: &[f64; N_FORCES],
     values.set_real(DEM_KINETIC_ENERGY, o.kinetic_energy);
     values.set_real(DEM_MAX_OVERLAP_RATIO, o.max_overlap_ratio);
     values.set_real(DEM_WALL_PER_SIM, wall_per_sim);
+    values.set_int(DEM_PATCH_TILES, o.patch_tiles);
 }
 
 /// Bekker parameters as a plain serialisable record.

@@ -344,6 +344,7 @@ variables! {
     DEM_KINETIC_ENERGY: RealVar = out("dem.kinetic_energy", 222, "Energy", "Kinetic energy of the soil bed (DEM)"),
     DEM_MAX_OVERLAP_RATIO: RealVar = out("dem.max_overlap_ratio", 223, "Dimensionless", "Largest overlap over sphere radius (DEM)"),
     DEM_WALL_PER_SIM: RealVar = out("dem.wall_per_sim", 224, "Dimensionless", "Wall-clock seconds per simulated second of the last step"),
+    DEM_PATCH_TILES: IntVar = iout("dem.patch_tiles", 225, "Tiles of the moving patch laid and dropped so far (DEM, dem.patch = moving; 0 otherwise): a step that changes it moved the patch"),
 }
 
 /// The variables, in modelDescription order: [`BASE`], then the per-wheel rows.

@@ -127,6 +127,36 @@ def line_run(s, ks):
     return rows
 
 
+def test_dem_patch_moving_causes_no_force_jump_beyond_the_noise(unzipdir, md, bed_cache):
+    """2 m/s along x for 8 m: a tile laid or dropped about every fifth step, about 40 such steps
+    (with 3 m, 8 of them, their scatter alone reached 3 standard errors: the run is sized for it). The step-to-step
+    change of the wheel load on the steps where dem.patch_tiles changed must not exceed the
+    change on the other steps by more than 3 standard errors of the difference (a tile laid
+    under or against the wheel, or soil spilling at a dropped edge, kicks the load by far
+    more than that)."""
+    s = Slave(unzipdir, md, name="jump").init(params=params(bed_cache), inputs=line_path(0))
+    vr_tiles = s.vr["dem.patch_tiles"]
+    n0 = int(round(SETTLE / H))
+    rows = []
+    for k in range(n0 + int(round(8.0 / 2.0 / H))):
+        s.set(**line_path(k))
+        s.step(H)
+        o = s.getd(["wheel_load.force.x", "wheel_load.force.z"])
+        o["tiles"] = s.fmu.getInteger([vr_tiles])[0]
+        rows.append(o)
+    s.free()
+    rows = rows[n0 + int(round(0.5 / H)):]  # rolling, past the start-up
+    tiles = [r["tiles"] for r in rows]
+    assert tiles[-1] - tiles[0] >= 30, tiles  # the patch moved: tiles laid and dropped
+    for q in ("wheel_load.force.x", "wheel_load.force.z"):
+        d = np.abs(np.diff([r[q] for r in rows]))
+        moved = np.diff(tiles) > 0
+        assert moved.sum() >= 20 and (~moved).sum() > 200
+        a, b = d[moved], d[~moved]
+        se = math.sqrt(np.var(a) / len(a) + ar1_sem(b) ** 2)
+        assert a.mean() - b.mean() < 3 * se, (q, a.mean(), b.mean(), se, len(a))
+
+
 def test_dem_patch_rollback_and_serialization_are_bitwise(unzipdir, md, bed_cache):
     """Saved mid-run, then 0.4 s at 2 m/s (tiles laid and dropped after the save)."""
     a = Slave(unzipdir, md, name="a").init(params=params(bed_cache), inputs=line_path(0))

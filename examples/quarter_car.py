@@ -27,7 +27,6 @@ out/quarter_car.png.
 """
 
 import argparse
-import ctypes
 import json
 import math
 import os
@@ -40,13 +39,8 @@ import time
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (
-    FMU2Slave,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-)
+from fmpy.fmi2 import FMU2Slave
+from wheelsoil.fmu_log import callbacks as _callbacks
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 G = 9.81
@@ -61,34 +55,6 @@ STABLE_PP = 0.005        # largest peak-to-peak of z's fast part over the last w
 FAST = 0.1               # z's fast part: z less its centred moving mean over this [s]
 DIVERGED = 0.10          # |z - Z0| beyond this ends a run as diverged [m]
 LADDER = (0.001, 0.002, 0.003, 0.005, 0.007, 0.01, 0.02, 0.05)  # communication steps [s]
-
-#: Logger callbacks, kept alive for the life of the process (fmpy's own proxy keeps one global).
-_KEEP = []
-_LOGGER6 = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int,
-                            ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p)
-_libc = ctypes.CDLL(None)
-_libc.calloc.restype = ctypes.c_void_p
-_libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
-_libc.free.argtypes = [ctypes.c_void_p]
-
-
-def _callbacks(records):
-    """fmi2CallbackFunctions whose logger appends (status, message) to `records`. The FMU always
-    logs through the format "%s", so the message is the first variadic (sixth) argument."""
-
-    def logger(env, name, status, category, fmt, arg):
-        msg = arg if fmt == b"%s" else fmt
-        records.append((status, (msg or b"").decode("utf-8", "replace")))
-
-    cb = _LOGGER6(logger)
-    cbs = fmi2CallbackFunctions()
-    cbs.logger = ctypes.cast(cb, fmi2CallbackLoggerTYPE)
-    cbs.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_libc.calloc)
-    cbs.freeMemory = fmi2CallbackFreeMemoryTYPE(_libc.free)
-    cbs.componentEnvironment = None
-    _KEEP.extend([logger, cb, cbs])
-    return cbs
-
 
 def fidelity_params(fidelity):
     """FMU parameters of a fidelity level: 1 custom (the default scene), 2 preview, 3 standard."""

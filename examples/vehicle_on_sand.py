@@ -28,7 +28,6 @@ loads, slip ratios, sinkages).
 
 import argparse
 import csv
-import ctypes
 import math
 import os
 import pathlib
@@ -37,13 +36,8 @@ import time
 
 import numpy as np
 from fmpy import extract, read_model_description
-from fmpy.fmi2 import (
-    FMU2Slave,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-)
+from fmpy.fmi2 import FMU2Slave
+from wheelsoil.fmu_log import callbacks as _callbacks
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 G = 9.81
@@ -67,31 +61,6 @@ STEP = 0.0005
 V0 = 0.4                     # start speed [m/s]
 SLIP0 = 0.15                 # the first commanded spin: V0 at this slip ratio
 FIDELITY = {"preview": 2, "standard": 3, "paper": 4}
-
-_KEEP = []
-_LOGGER6 = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int,
-                            ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p)
-_libc = ctypes.CDLL(None)
-_libc.calloc.restype = ctypes.c_void_p
-_libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
-_libc.free.argtypes = [ctypes.c_void_p]
-
-
-def _callbacks(records):
-    """Callbacks whose logger appends (status, message) to `records` (the FMU logs with "%s": the
-    message is the first variadic, sixth, argument; fmpy's own logger proxy is not used)."""
-
-    def logger(env, name, status, category, fmt, arg):
-        records.append((status, ((arg if fmt == b"%s" else fmt) or b"").decode("utf-8", "replace")))
-
-    cb = _LOGGER6(logger)
-    cbs = fmi2CallbackFunctions()
-    cbs.logger = ctypes.cast(cb, fmi2CallbackLoggerTYPE)
-    cbs.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_libc.calloc)
-    cbs.freeMemory = fmi2CallbackFreeMemoryTYPE(_libc.free)
-    cbs.componentEnvironment = None
-    _KEEP.extend([logger, cb, cbs])
-    return cbs
 
 
 def spin_command(t, t_end):

@@ -20,7 +20,6 @@ freed.
 from __future__ import annotations
 
 import atexit
-import ctypes
 import math
 import os
 import shutil
@@ -39,37 +38,17 @@ OUTPUTS = ["drawbar_pull", "gross_traction", "sinkage", "side_force", "Fx", "Fy"
            "Mx", "My", "Mz", "slip_ratio", "omega_wheel", "v_wheel", "entry_angle",
            "exit_angle"]
 
-_LOGGER6 = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int,
-                            ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p)
 _KEEP = []          # the process's callback objects, alive until exit
 _LOG = []           # (status, message) of the current run
 _EXTRACTED = {}     # (path, size, mtime_ns) -> (model description, unzip dir)
 
 
 def _callbacks():
-    if _KEEP:
-        return _KEEP[-1]
-    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+    if not _KEEP:
+        from .fmu_log import callbacks
 
-    libc = ctypes.CDLL(None)
-    libc.calloc.restype = ctypes.c_void_p
-    libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
-    libc.free.argtypes = [ctypes.c_void_p]
-
-    def logger(env, name, status, category, fmt, arg):
-        f = fmt.decode("utf-8", "replace") if fmt is not None else ""
-        msg = arg.decode("utf-8", "replace") if (f == "%s" and arg is not None) else f
-        _LOG.append((int(status), msg))
-
-    cb6 = _LOGGER6(logger)
-    cbs = fmi2CallbackFunctions()
-    cbs.logger = ctypes.cast(cb6, fmi2CallbackLoggerTYPE)
-    cbs.allocateMemory = fmi2CallbackAllocateMemoryTYPE(libc.calloc)
-    cbs.freeMemory = fmi2CallbackFreeMemoryTYPE(libc.free)
-    cbs.componentEnvironment = None
-    _KEEP.extend([libc, logger, cb6, cbs])
-    return cbs
+        _KEEP.append(callbacks(_LOG))
+    return _KEEP[-1]
 
 
 def _cleanup():

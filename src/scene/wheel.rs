@@ -244,6 +244,10 @@ impl WheelScene {
     /// Lay and drop the patch's tiles for the wheels' positions (when a
     /// wheel moved an eighth of a tile); returns whether anything changed.
     fn update_patch(&mut self) -> Result<bool, SceneError> {
+        // Called every DEM step: without a patch it must cost nothing.
+        if self.patch.is_none() {
+            return Ok(false);
+        }
         let centres: Vec<[f64; 2]> = (0..self.wheels.len()).map(|k| self.wheel_k(k).centre.xy().into()).collect();
         let Some(patch) = self.patch.as_mut() else { return Ok(false) };
         if !patch.due(&centres) {

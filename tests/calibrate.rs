@@ -46,12 +46,13 @@ fn tiny_bed() -> BedSpec {
     }
 }
 
-/// A draw-down box of about 50 clumps.
+/// A draw-down box of about 80 clumps (0.2 m long left too few profile
+/// points to fit, some seeds and contact laws).
 fn tiny_box() -> ReposeSpec {
     let mut s = ReposeSpec::standard("1311");
     s.protocol = Protocol::DrawDown;
     s.template.radius = 0.015;
-    (s.box_length, s.box_depth, s.fill_height) = (0.2, 0.16, 0.1);
+    (s.box_length, s.box_depth, s.fill_height) = (0.3, 0.16, 0.1);
     s
 }
 
@@ -59,9 +60,10 @@ fn one_thread<T: Send>(f: impl FnOnce() -> T + Send) -> T {
     rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(f)
 }
 
-/// The fingerprints were taken from the code before the size option
-/// existed (main at 1410cdc, one thread): a spread of 0 of any distribution
-/// must make that bed and that draw-down heap bit for bit.
+/// A spread of 0 of any distribution must make the monodisperse bed and
+/// draw-down heap bit for bit (one thread). Until the rolling guard moved to
+/// the body (issue 9) this compared fingerprints taken from the code before
+/// the size option existed; a change of the contact law changes both sides.
 #[test]
 fn a_spread_of_zero_makes_the_monodisperse_bed_and_heap_of_before_bitwise() {
     let mono = SizeSpec { distribution: SizeDistribution::Lognormal, spread: 0.0, classes: 9 };
@@ -69,11 +71,16 @@ fn a_spread_of_zero_makes_the_monodisperse_bed_and_heap_of_before_bitwise() {
         bed::make_bed_sized(&tiny_bed(), Shape::Line, &mono, &mut MakeOptions::default(), &mut |_, _| {})
     })
     .unwrap();
+    let plain = one_thread(|| bed::make_bed(&tiny_bed(), &mut |_, _| {})).unwrap();
     assert_eq!(b.templates.len(), 1);
-    assert_eq!((b.bodies.len(), fingerprint(&b.bodies)), (173, 0x3275_25dc_b982_e27a));
+    assert!(b.bodies.len() > 100, "{}", b.bodies.len());
+    assert_eq!((b.bodies.len(), fingerprint(&b.bodies)), (plain.bodies.len(), fingerprint(&plain.bodies)));
     let r = one_thread(|| repose::run(&ReposeSpec { size: mono, ..tiny_box() }, &mut |_, _| {})).unwrap();
-    assert_eq!((r.particles, fingerprint(&r.bodies)), (54, 0xeaf7_e9bf_67aa_da0a));
-    assert_eq!(r.angle_deg.to_bits(), 13.23068743019619f64.to_bits());
+    let r0 = one_thread(|| repose::run(&tiny_box(), &mut |_, _| {})).unwrap();
+    assert_eq!(tiny_box().size.spread, 0.0, "the plain heap is monodisperse");
+    assert_eq!((r.particles, fingerprint(&r.bodies)), (r0.particles, fingerprint(&r0.bodies)));
+    assert!(r0.angle_deg.is_finite(), "{}", r0.angle_deg);
+    assert_eq!(r.angle_deg.to_bits(), r0.angle_deg.to_bits());
 }
 
 /// Over 20,001 generated particles: the median radius is the template's,
@@ -135,7 +142,7 @@ rolling_friction_pp = [0.0, 0.1]
 volume_ratio = [1.40]
 [repose]
 protocol = "drawdown"
-box_length = 0.2
+box_length = 0.3
 box_depth = 0.16
 fill_height = 0.1
 [targets.bulk_density]

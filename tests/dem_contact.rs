@@ -253,17 +253,7 @@ fn jkr_pull_off_and_break_distance() {
     assert!(pc.parts.jkr);
     let r_star = 0.005;
     let mut h = History::default();
-    let data = |delta: f64| ContactData {
-        n: Vector3::z(),
-        delta,
-        r_star,
-        m_star: 1e-3,
-        v_rel: zero(),
-        w_i: zero(),
-        w_j: zero(),
-        resp_i: 0.0,
-        resp_j: 0.0,
-    };
+    let data = |delta: f64| ContactData { n: Vector3::z(), delta, r_star, m_star: 1e-3, v_rel: zero() };
     // Not yet touching at negative overlap: no force.
     assert!(interact::<false, false, true>(&pc, &data(-1e-7), &mut h, 1e-6).is_none());
     // Press in, then withdraw quasi-statically (displacement control).
@@ -348,31 +338,75 @@ fn rolling_friction_acts_against_own_spin_not_the_walls() {
 }
 
 /// Two spheres turning together (relative spin zero, own spin not): eq. 11
-/// gives each a couple against its own spin, both in the same direction, so
-/// the pair's couples do not cancel.
+/// gives each a couple against its own spin, so both are braked at
+/// μ_r F_n d / I (the relative law gave none), and the contact law's couple
+/// magnitude is μ_r F_n.
 #[test]
 fn rolling_couple_with_equal_spins_is_not_zero() {
     let mut mat = Material::resolve("1311").unwrap();
     mat.rolling_friction_pp = 0.2;
     let pc = mat.pair_pp();
     assert!(pc.parts.rolling);
-    let spin = Vector3::new(0.3, -2.0, 0.5);
-    let c = ContactData {
-        n: Vector3::z(),
-        delta: 1e-5,
-        r_star: 0.005,
-        m_star: 1e-3,
-        v_rel: zero(),
-        w_i: spin,
-        w_j: spin,
-        resp_i: 0.0,
-        resp_j: 0.0,
-    };
+    let c = ContactData { n: Vector3::z(), delta: 1e-5, r_star: 0.005, m_star: 1e-3, v_rel: zero() };
     let mut h = History::default();
     let cf = interact::<true, true, false>(&pc, &c, &mut h, 1e-6).unwrap();
-    let want = -spin.normalize() * (pc.mu_r * cf.f_n);
-    assert!(cf.f_n > 0.0);
-    for (got, who) in [(cf.roll_i, "i"), (cf.roll_j, "j")] {
-        assert!((got - want).norm() <= 1e-12 * want.norm(), "{who}: {got} vs {want}");
+    assert!(cf.f_n > 0.0 && cf.roll == pc.mu_r * cf.f_n, "roll {} vs mu_r f_n {}", cf.roll, pc.mu_r * cf.f_n);
+    // In a world: two spheres side by side along x, slightly pressed, both
+    // spinning about x (their common axis) at the same rate: the contact
+    // point does not slide and no tangential force acts.
+    let r = 0.0095;
+    let mut cfg = WorldConfig::new(mat.clone(), vec![ClumpTemplate::sphere(r, mat.density).unwrap()]);
+    cfg.gravity = zero();
+    let mut w = World::new(cfg).unwrap();
+    let (delta, spin) = (2e-5, Vector3::new(3.0, 0.0, 0.0));
+    let a = w.add_body(0, Vector3::new(0.0, 0.0, 0.0), zero(), UnitQuaternion::identity(), spin).unwrap();
+    let b = w.add_body(0, Vector3::new(2.0 * r - delta, 0.0, 0.0), zero(), UnitQuaternion::identity(), spin).unwrap();
+    w.step();
+    let m = mat.density * 4.0 / 3.0 * PI * r.powi(3);
+    let e_star = mat.pair_pp().e_star;
+    let f_n = 4.0 / 3.0 * e_star * (0.5 * r * delta).sqrt() * delta;
+    let want = 0.2 * f_n * (r - 0.5 * delta) / (0.4 * m * r * r) * w.dt();
+    for (s, who) in [(a, "first"), (b, "second")] {
+        let dw = spin.norm() - w.body(s).omega.norm();
+        assert!(rel(dw, want) < 0.05, "{who} sphere braked by {dw} rad/s in one step, eq. 11 gives {want}");
     }
+}
+
+/// A sphere pressed into a corner by gravity touches three walls, so three
+/// rolling couples act on it at once, and without wall friction nothing else
+/// holds its spin. Eq. 11's friction may only slow a spin. With the guard per
+/// contact (each couple alone could not reverse the spin in a step) the three
+/// together changed the spin by three times its size each step: it reversed
+/// and doubled every step up to the guard's scale and chattered there, and a
+/// bed of clumps with particle rolling friction never came to rest. The guard
+/// acts on the sum of a body's couples now.
+#[test]
+fn rolling_couples_of_several_contacts_do_not_pump_the_spin() {
+    let mut mat = Material::resolve("1311").unwrap();
+    mat.friction_pg = 0.0;
+    let r = 0.0095;
+    let mut cfg = WorldConfig::new(mat.clone(), vec![ClumpTemplate::sphere(r, mat.density).unwrap()]);
+    let g = 9.81;
+    cfg.gravity = Vector3::new(-1.0, -1.0, -1.0) * (g / 3f64.sqrt());
+    let mut w = World::new(cfg).unwrap();
+    for n in [Vector3::x(), Vector3::y(), Vector3::z()] {
+        w.add_geometry(Box::new(PlaneWall::new(zero(), n)));
+    }
+    let m = mat.density * 4.0 / 3.0 * PI * r.powi(3);
+    let e_star = mat.pair_pg().e_star;
+    // Each wall carries m g / sqrt(3).
+    let d_eq = (m * g / 3f64.sqrt() / (4.0 / 3.0 * e_star * r.sqrt())).powf(2.0 / 3.0);
+    let a = r - d_eq;
+    let w0 = Vector3::new(1e-4, -2e-4, 1.5e-4);
+    let s = w.add_body(0, Vector3::repeat(a), zero(), UnitQuaternion::identity(), w0).unwrap();
+    let mut peak: f64 = 0.0;
+    for k in 0..4000 {
+        w.step();
+        if k >= 20 {
+            peak = peak.max(w.body(s).omega.norm());
+        }
+    }
+    let last = w.body(s).omega.norm();
+    assert!(peak <= w0.norm(), "the spin grew from {} to {peak} rad/s", w0.norm());
+    assert!(last < 1e-6, "not at rest: spin {last} rad/s after 4000 steps");
 }

@@ -215,6 +215,7 @@ fn mesh_body_velocity_wrench_and_prescribed_motion() {
         f_normal: v(0.0, 0.0, -100.0),
         f_tangential: v(10.0, 0.0, 0.0),
         torque: Vector3::zeros(),
+        roll: 0.0,
         v_rel: Vector3::zeros(),
         hist: History::default(),
     };

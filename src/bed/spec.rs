@@ -6,9 +6,10 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 /// Version of the factory's method. Part of every bed key: bump it whenever a
-/// change to the factory (insertion, settle criteria, trimming) would make a
-/// different bed from the same spec, so that cached beds are remade.
-pub const FACTORY_VERSION: u32 = 1;
+/// change to the factory (insertion, settle criteria, trimming) or to the
+/// contact law would make a different bed from the same spec, so that cached
+/// beds are remade. 2: eq. 11's rolling guard acts on each body's sum of couples.
+pub const FACTORY_VERSION: u32 = 2;
 
 /// A multi-sphere particle: `spheres` equal spheres of `radius` with centres
 /// on a straight line, neighbouring centres `distance` radii apart.

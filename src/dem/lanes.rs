@@ -124,10 +124,6 @@ pub struct Batch {
     pub arm_i: V3,
     /// The partner's.
     pub arm_j: V3,
-    /// Inverse smallest principal inertia of the bodies (rolling only).
-    pub ii: L,
-    /// The partner's.
-    pub ij: L,
 }
 
 impl Batch {
@@ -148,7 +144,7 @@ impl Batch {
             v.y[to] = v.y[from];
             v.z[to] = v.z[from];
         }
-        for s in [&mut self.ri, &mut self.rj, &mut self.inv_m, &mut self.ii, &mut self.ij] {
+        for s in [&mut self.ri, &mut self.rj, &mut self.inv_m] {
             s[to] = s[from];
         }
     }
@@ -167,6 +163,10 @@ pub struct BatchOut {
     pub ti: V3,
     /// Torque on j about its centre.
     pub tj: V3,
+    /// Eq. 11's couple magnitude on i, μ_r F_n d_i (direction and guard per body).
+    pub roll_i: L,
+    /// The same on j.
+    pub roll_j: L,
     /// New tangential displacement.
     pub xi: V3,
 }
@@ -233,34 +233,23 @@ pub fn pair_batch<const DAMP: bool, const ROLL: bool>(p: &PairCoeffs, b: &Batch,
     // --- torques (tangential lever, and type-A rolling, eq. 11) ---
     let f = n.scale(&f_n).add(&f_t);
     let nxf = n.cross(&f_t);
-    let mut ti = nxf.neg().scale(&ai);
-    let mut tj = nxf.neg().scale(&aj);
+    let ti = nxf.neg().scale(&ai);
+    let tj = nxf.neg().scale(&aj);
+    let (mut roll_i, mut roll_j) = ([0.0; W], [0.0; W]);
     if ROLL {
         let di_v = b.arm_i.sub(&n.scale(&ai));
         let dj_v = b.arm_j.add(&n.scale(&aj));
-        let di = map(|l| di_v.dot(&di_v)[l].sqrt());
-        let dj = map(|l| dj_v.dot(&dj_v)[l].sqrt());
         let mag = map(|l| p.mu_r * f_lim[l]);
-        // Eq. 11: each sphere's couple acts against its own spin, limited so
-        // that it alone cannot reverse that spin in one step (`rolling_couple`).
-        let couple = |w: &V3, d: &L, inv_i: &L| {
-            let w2 = w.dot(w);
-            let wn = map(|l| w2[l].sqrt());
-            let dw = map(|l| dt * mag[l] * (d[l] * inv_i[l]));
-            let lim = map(|l| if dw[l] > wn[l] { wn[l] / dw[l] } else { 1.0 });
-            let k = map(|l| if w2[l] > 0.0 { -mag[l] * lim[l] / wn[l].max(f64::MIN_POSITIVE) } else { 0.0 });
-            w.scale(&k)
-        };
-        let roll_i = couple(&b.wi, &di, &b.ii);
-        let roll_j = couple(&b.wj, &dj, &b.ij);
-        ti = ti.add(&roll_i.scale(&di));
-        tj = tj.add(&roll_j.scale(&dj));
+        roll_i = map(|l| mag[l] * di_v.dot(&di_v)[l].sqrt() * on[l]);
+        roll_j = map(|l| mag[l] * dj_v.dot(&dj_v)[l].sqrt() * on[l]);
     }
     let mut out = BatchOut {
         delta,
         f: f.scale(&on),
         ti: ti.scale(&on),
         tj: tj.scale(&on),
+        roll_i,
+        roll_j,
         xi: xi.scale(&on),
         ..Default::default()
     };
@@ -290,7 +279,7 @@ mod tests {
         l: usize,
         h: &mut History,
         dt: f64,
-    ) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
+    ) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>, f64, f64)> {
         let d = b.d.get(l);
         let (ri, rj) = (b.ri[l], b.rj[l]);
         let dist = d.norm();
@@ -301,18 +290,11 @@ mod tests {
         let vj = b.vj.get(l) + b.wj.get(l).cross(&nrm) * aj;
         let di = (b.arm_i.get(l) - nrm * ai).norm();
         let dj = (b.arm_j.get(l) + nrm * aj).norm();
-        let c = ContactData {
-            n: nrm,
-            delta,
-            r_star: ri * rj / (ri + rj),
-            m_star: 1.0 / b.inv_m[l],
-            v_rel: vi - vj,
-            w_i: b.wi.get(l),
-            w_j: b.wj.get(l),
-            resp_i: di * b.ii[l],
-            resp_j: dj * b.ij[l],
-        };
-        interact::<D, R, false>(pc, &c, h, dt).map(|cf| pair_wrench::<R>(&nrm, &cf, (ai, aj), (di, dj)))
+        let c = ContactData { n: nrm, delta, r_star: ri * rj / (ri + rj), m_star: 1.0 / b.inv_m[l], v_rel: vi - vj };
+        interact::<D, R, false>(pc, &c, h, dt).map(|cf| {
+            let (f, ti, tj) = pair_wrench(&nrm, &cf, (ai, aj));
+            (f, ti, tj, cf.roll * di, cf.roll * dj)
+        })
     }
 
     fn check<const D: bool, const R: bool>(pc: &PairCoeffs) {
@@ -343,8 +325,6 @@ mod tests {
                 hs[l] = History { xi: xi.into(), touching: xi != Vector3::zeros() };
                 b.arm_i.set(l, &g.centered_vec(0.004));
                 b.arm_j.set(l, &g.centered_vec(0.004));
-                b.ii[l] = 1.0 / (1e-8 * (g.centered() + 0.6));
-                b.ij[l] = 1.0 / (1e-8 * (g.centered() + 0.6));
             }
             let o = pair_batch::<D, R>(pc, &b, dt);
             for l in 0..W {
@@ -355,8 +335,9 @@ mod tests {
                         assert!(!o.touching[l]);
                         assert_eq!(o.f.get(l), Vector3::zeros());
                     }
-                    Some((f, ti, tj)) => {
+                    Some((f, ti, tj, ri, rj)) => {
                         assert!(o.touching[l]);
+                        assert!(o.roll_i[l] == ri && o.roll_j[l] == rj, "rolling couples differ");
                         let xi_s = Vector3::from(h.xi);
                         let rel = |a: Vector3<f64>, b: Vector3<f64>| (a - b).norm() / b.norm().max(1e-300);
                         worst = worst.max(rel(o.f.get(l), f)).max(rel(o.ti.get(l), ti)).max(rel(o.tj.get(l), tj));

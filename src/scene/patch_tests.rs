@@ -82,15 +82,19 @@ fn the_tile_is_periodic_in_x_and_y_so_copies_join_without_gaps_or_overlap() {
 
 #[test]
 fn wheel_on_a_circle_in_the_moving_patch_carries_its_load_and_is_pushed_to_the_centre() {
-    // 5 m radius, 1 m/s, heading 15° into the turn, 20 % slip; 3 m of travel
-    // crosses six tiles (examples/moving_patch.rs runs the full 20 m)
+    // 5 m radius, 1 m/s, heading 15° into the turn, 20 % slip; 5 m of travel
+    // crosses ten tiles (examples/moving_patch.rs runs the full 20 m). The
+    // force to the centre is about 65 N against a standard error of 25 N on
+    // the second half of a 3 m run, under 3 standard errors after a change of
+    // the contact law moved it by noise: 5 m, averaged after the first third,
+    // resolves it.
     let (rc, v) = (5.0, 1.0);
     let path = circle(0.0, rc, rc, v, -std::f64::consts::FRAC_PI_2, 15f64.to_radians());
     let mut s = scene(vec![start(path(0.0))], 0.8).unwrap();
-    let log = drive(&mut s, &[&path], 0.2, SETTLE, H, steps(3.0, v), None, &mut |_, _| {}).unwrap();
+    let log = drive(&mut s, &[&path], 0.2, SETTLE, H, steps(5.0, v), None, &mut |_, _| {}).unwrap();
     let p = s.patch().unwrap();
     assert!(p.st.laid > 40 && p.st.dropped > 5, "the patch moved: laid {}, dropped {}", p.st.laid, p.st.dropped);
-    let from = log.outs.len() / 2;
+    let from = log.outs.len() / 3;
     let fz = log.series(0, from, |o| o.force_world[2]);
     let w = s.load();
     assert!(

@@ -36,17 +36,6 @@ pub struct ContactData {
     pub m_star: f64,
     /// Velocity of i's material point at the contact minus the partner's.
     pub v_rel: Vector3<f64>,
-    /// Angular velocity Ω_i of body i (eq. 11 acts against each object's own spin).
-    pub w_i: Vector3<f64>,
-    /// Angular velocity of the partner (unused for a geometry partner, whose
-    /// rolling couple is not applied).
-    pub w_j: Vector3<f64>,
-    /// Lever d_i of eq. 11 (contact point to i's centre of mass) times i's
-    /// inverse (scalar) inertia: i's spin response per unit rolling torque per
-    /// unit lever.
-    pub resp_i: f64,
-    /// The same for the partner (0 for a geometry).
-    pub resp_j: f64,
 }
 
 /// Result of a contact evaluation (forces on body i; the partner gets the
@@ -57,33 +46,27 @@ pub struct ContactForce {
     pub f_n: f64,
     /// Tangential force on i.
     pub f_t: Vector3<f64>,
-    /// Rolling torque on i per unit lever (eq. 11: −μ_r F_n Ω̂_i): the torque
-    /// on i is `d_i * roll_i`.
-    pub roll_i: Vector3<f64>,
-    /// The partner's, against its own spin: the torque on j is `d_j * roll_j`.
-    /// Not the opposite of `roll_i`: eq. 11 gives each object its own couple.
-    pub roll_j: Vector3<f64>,
+    /// Eq. 11's rolling couple per unit lever, μ_r F_n (0 without rolling):
+    /// each object of the contact gets −`roll` d Ω̂ against its *own* spin
+    /// (lever d, spin Ω), so the two couples are not opposite. The couples
+    /// are applied per body, where the guard acts on their sum
+    /// ([`rolling_couple`]).
+    pub roll: f64,
 }
 
 /// Force on sphere i and the torques on i and on its partner j about their
-/// centres, from a contact result: `n` the unit normal j → i, `ai`, `aj` the
-/// distances from the centres to the contact point, `di`, `dj` the rolling
-/// levers (used when `ROLL`).
+/// centres from the contact forces, from a contact result: `n` the unit
+/// normal j → i, `ai`, `aj` the distances from the centres to the contact
+/// point. Rolling couples are not in these torques (see [`ContactForce::roll`]).
 #[inline(always)]
-pub fn pair_wrench<const ROLL: bool>(
+pub fn pair_wrench(
     n: &Vector3<f64>,
     cf: &ContactForce,
     (ai, aj): (f64, f64),
-    (di, dj): (f64, f64),
 ) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
     let f = n * cf.f_n + cf.f_t;
     let nxf = n.cross(&cf.f_t);
-    let (mut ti, mut tj) = (-nxf * ai, -nxf * aj);
-    if ROLL {
-        ti += cf.roll_i * di;
-        tj += cf.roll_j * dj;
-    }
-    (f, ti, tj)
+    (f, -nxf * ai, -nxf * aj)
 }
 
 /// Equivalent mass of two bodies (eq. 5); `inv_mj = 0` for a geometry.
@@ -195,23 +178,21 @@ pub fn interact<const DAMP: bool, const ROLL: bool, const JKR: bool>(
     let xi_slide = if s_t > 0.0 { -f_t * (1.0 / s_t) } else { Vector3::zeros() };
     xi = xi * (1.0 - slide) + xi_slide * slide;
     h.xi = xi.into();
-    // --- rolling part (type A, eq. 11) --------------------------------------
-    let (mut roll_i, mut roll_j) = (Vector3::zeros(), Vector3::zeros());
-    if ROLL {
-        let mag = p.mu_r * f_lim;
-        roll_i = rolling_couple(&c.w_i, mag, dt * mag * c.resp_i);
-        roll_j = rolling_couple(&c.w_j, mag, dt * mag * c.resp_j);
-    }
-    Some(ContactForce { f_n, f_t, roll_i, roll_j })
+    // --- rolling part (type A, eq. 11): the magnitude; direction and guard per body
+    let roll = if ROLL { p.mu_r * f_lim } else { 0.0 };
+    Some(ContactForce { f_n, f_t, roll })
 }
 
-/// Eq. 11's couple per unit lever on an object spinning at `w`: −`mag` Ω̂,
-/// limited so that it alone cannot reverse the object's own spin within one
-/// step (`dw`: the change of |Ω| the full couple would make in a step). Below
+/// The sum of eq. 11's couples on one body spinning at `w`: −`mag` Ω̂, where
+/// `mag` = Σ μ_r F_n d over the body's contacts, limited so that together
+/// they cannot reverse the body's spin within one step (`dw`: the change of
+/// |Ω| the full couple would make in a step, dt `mag` / I_min). Below
 /// |Ω| = `dw` the couple is `mag` |Ω|/`dw`, proportional to the spin, so it
 /// goes to zero with Ω instead of flipping direction every step (the chatter
 /// of lethe#1433); at Ω = 0 there is no direction and no couple
-/// (docs/modelling.md, "Rolling friction").
+/// (docs/modelling.md, "Rolling friction"). The guard acts on the sum: a
+/// guard per contact let n contacts change the spin by n times its size in a
+/// step, which reverses and grows it for n ≥ 3 (a bed that never came to rest).
 #[inline(always)]
 pub fn rolling_couple(w: &Vector3<f64>, mag: f64, dw: f64) -> Vector3<f64> {
     let w2 = w.norm_squared();

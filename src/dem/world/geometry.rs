@@ -32,8 +32,12 @@ pub struct GeoContact {
     pub f_normal: Vector3<f64>,
     /// Tangential force on the sphere.
     pub f_tangential: Vector3<f64>,
-    /// Torque on the sphere about its centre (tangential lever + rolling).
+    /// Torque on the sphere about its centre from the contact forces.
     pub torque: Vector3<f64>,
+    /// Eq. 11's couple magnitude on the sphere's body, μ_r F_n d (its
+    /// direction, against the body's spin, and the guard are applied per body
+    /// in the gather).
+    pub roll: f64,
     /// Velocity of the sphere's material point minus the surface's, at the point.
     pub v_rel: Vector3<f64>,
     /// Tangential history.
@@ -196,19 +200,13 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
                         r_star: r,
                         m_star: 1.0 / p.s_inv_mass[s],
                         v_rel,
-                        // Eq. 11: the particle's couple acts against its own
-                        // spin, whatever the surface's.
-                        w_i: p.s_omega[s],
-                        w_j: Vector3::zeros(),
-                        resp_i: di * p.s_inv_inertia[s],
-                        resp_j: 0.0,
                     };
                     if let Some(cf) = interact::<D, R, J>(pc, &c, &mut h, dt) {
                         let fnv = sc.normal * cf.f_n;
-                        let mut torque = lever.cross(&(fnv + cf.f_t));
-                        if R {
-                            torque += cf.roll_i * di;
-                        }
+                        let torque = lever.cross(&(fnv + cf.f_t));
+                        // Eq. 11: the particle's couple acts against its own
+                        // spin, whatever the surface's; the wheel's is not applied.
+                        let roll = if R { cf.roll * di } else { 0.0 };
                         recs.push(GeoContact {
                             sphere: s as u32,
                             sphere_tag: p.s_tag[s],
@@ -220,6 +218,7 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
                             f_normal: fnv,
                             f_tangential: cf.f_t,
                             torque,
+                            roll,
                             v_rel,
                             hist: h,
                         });

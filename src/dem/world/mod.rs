@@ -146,6 +146,11 @@ pub struct World {
     s_force: Vec<Vector3<f64>>,
     s_torque: Vec<Vector3<f64>>,
     out_j: Vec<PairOutJ>,
+    /// Each sphere's own rolling-couple magnitudes summed along its row, and
+    /// the partner's per pair in reverse-list order (only with particle–particle
+    /// rolling friction; empty otherwise).
+    s_roll: Vec<f64>,
+    out_roll: Vec<f64>,
     stats: PairStats,
     near: NearPlanes,
     /// Per-chunk geometry contact buffers (reused scratch).
@@ -229,6 +234,8 @@ impl World {
             s_force: Vec::new(),
             s_torque: Vec::new(),
             out_j: Vec::new(),
+            s_roll: Vec::new(),
+            out_roll: Vec::new(),
             stats: PairStats::default(),
             near: NearPlanes::new(),
             geo_chunks: Vec::new(),
@@ -528,6 +535,19 @@ impl World {
         self.timers.steps += 1;
     }
 
+    /// Zero the per-pair output slots for the current list: slots are
+    /// rewritten only while a pair touches (or just stopped), so they start
+    /// from zero after a build.
+    fn reset_pair_slots(&mut self) {
+        let np = self.st.list.pair_i.len();
+        self.out_j.clear();
+        self.out_j.resize(np, PairOutJ::default());
+        self.out_roll.clear();
+        if self.st.pp.parts.rolling {
+            self.out_roll.resize(np, 0.0);
+        }
+    }
+
     /// Stages 3 to 5 (pairs, geometry, gather), and stage 6, the closing half
     /// kick, when `kick`.
     fn forces_and_kick(&mut self, kick: bool) {
@@ -536,6 +556,9 @@ impl World {
         let n = self.st.particles.n_spheres();
         self.s_force.resize(n, Vector3::zeros());
         self.s_torque.resize(n, Vector3::zeros());
+        if pp.parts.rolling {
+            self.s_roll.resize(n, 0.0);
+        }
         self.stats = dispatch_parts!(
             pp.parts,
             pair_stage(
@@ -545,6 +568,7 @@ impl World {
                 &mut self.st.list,
                 &mut self.s_force,
                 &mut self.s_torque,
+                (&mut self.s_roll, &mut self.out_roll),
                 &mut self.out_j,
                 self.st.dt
             )

@@ -2,7 +2,6 @@
 //! rebuild; contact histories follow the spheres to their new indices.
 
 use super::geometry::rebuild_geo_start;
-use super::pairs::PairOutJ;
 use super::World;
 use crate::dem::neighbor::cell_order;
 use std::time::Instant;
@@ -49,10 +48,7 @@ impl World {
                 st.list.rebuild(&st.particles, &st.domain, None);
                 st.builds_since_reorder += 1;
             }
-            // Slots are rewritten only while a pair touches (or just stopped), so
-            // they start from zero after a build.
-            self.out_j.clear();
-            self.out_j.resize(st.list.pair_i.len(), PairOutJ::default());
+            self.reset_pair_slots();
             self.timers.rebuilds += 1;
         }
         self.timers.neighbors += t0.elapsed();

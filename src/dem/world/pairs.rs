@@ -33,6 +33,7 @@ pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(
     list: &mut NeighborList,
     s_force: &mut [Vector3<f64>],
     s_torque: &mut [Vector3<f64>],
+    (s_roll, out_roll): (&mut [f64], &mut [f64]),
     out_j: &mut [PairOutJ],
     dt: f64,
 ) -> PairStats {
@@ -41,6 +42,9 @@ pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(
     let hist = Disjoint::new(&mut list.hist);
     let (fo, to) = (Disjoint::new(s_force), Disjoint::new(s_torque));
     let outj = Disjoint::new(out_j);
+    // Eq. 11's couple magnitudes (only with rolling; empty otherwise): each
+    // sphere's own in its slot, the partner's at the pair's reverse slot.
+    let (ro, rj_out) = (Disjoint::new(s_roll), Disjoint::new(out_roll));
     // Chunks of rows (spheres): a row's pairs and its sphere's slot belong to
     // the chunk, and so does each pair's reverse slot (rev_pos is a permutation).
     let parts = map_ranges(n, |a, b| {
@@ -64,6 +68,9 @@ pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(
                 // Just separated: clear the history and the partner's slot.
                 *h = History::default();
                 unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() };
+                if R {
+                    unsafe { *rj_out.at(rp[q] as usize) = 0.0 };
+                }
             }
         }
         for i in a..b {
@@ -71,16 +78,27 @@ pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(
             unsafe {
                 *fo.at(i) = Vector3::zeros();
                 *to.at(i) = Vector3::zeros();
+                if R {
+                    *ro.at(i) = 0.0;
+                }
             }
         }
         // Both frozen (until the next build drops the pair): nothing moves.
         let movable = |q: usize| p.s_inv_mass[pi[q] as usize] + p.s_inv_mass[pj[q] as usize] != 0.0;
         // The result of one contact, applied in pair order (so each sphere's
         // sum has the same order whatever the batching).
-        let mut apply = |q: usize, i: usize, f: Vector3<f64>, ti: Vector3<f64>, tj: Vector3<f64>, ovl: f64| unsafe {
+        let mut apply = |q: usize,
+                         i: usize,
+                         (f, ti, tj): (Vector3<f64>, Vector3<f64>, Vector3<f64>),
+                         (ri, rj): (f64, f64),
+                         ovl: f64| unsafe {
             *fo.at(i) += f;
             *to.at(i) += ti;
             *outj.at(rp[q] as usize) = PairOutJ { f: -f, t: tj };
+            if R {
+                *ro.at(i) += ri;
+                *rj_out.at(rp[q] as usize) = rj;
+            }
             st.contacts += 1;
             st.max_overlap_ratio = st.max_overlap_ratio.max(ovl);
         };
@@ -112,8 +130,6 @@ pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(
                     if R {
                         bt.arm_i.set(cnt, &p.s_arm[i]);
                         bt.arm_j.set(cnt, &p.s_arm[j]);
-                        bt.ii[cnt] = p.s_inv_inertia[i];
-                        bt.ij[cnt] = p.s_inv_inertia[j];
                     }
                     qs[cnt] = q;
                     cnt += 1;
@@ -133,9 +149,12 @@ pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(
                     let i = pi[q] as usize;
                     if o.touching[l] {
                         let ovl = o.delta[l] / bt.ri[l].min(bt.rj[l]);
-                        apply(q, i, o.f.get(l), o.ti.get(l), o.tj.get(l), ovl);
+                        apply(q, i, (o.f.get(l), o.ti.get(l), o.tj.get(l)), (o.roll_i[l], o.roll_j[l]), ovl);
                     } else {
                         unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() };
+                        if R {
+                            unsafe { *rj_out.at(rp[q] as usize) = 0.0 };
+                        }
                     }
                 }
             }
@@ -169,16 +188,17 @@ pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(
                     r_star: ri * rj / sum,
                     m_star: 1.0 / (p.s_inv_mass[i] + p.s_inv_mass[j]),
                     v_rel: vi - vj,
-                    w_i: p.s_omega[i],
-                    w_j: p.s_omega[j],
-                    resp_i: di * p.s_inv_inertia[i],
-                    resp_j: dj * p.s_inv_inertia[j],
                 };
                 match interact::<D, R, J>(pc, &c, h, dt) {
-                    None => unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() },
+                    None => unsafe {
+                        *outj.at(rp[q] as usize) = PairOutJ::default();
+                        if R {
+                            *rj_out.at(rp[q] as usize) = 0.0;
+                        }
+                    },
                     Some(cf) => {
-                        let (f, ti, tj) = pair_wrench::<R>(&nrm, &cf, (ai, aj), (di, dj));
-                        apply(q, i, f, ti, tj, delta / ri.min(rj));
+                        let w = pair_wrench(&nrm, &cf, (ai, aj));
+                        apply(q, i, w, (cf.roll * di, cf.roll * dj), delta / ri.min(rj));
                     }
                 }
             }

@@ -5,7 +5,6 @@
 //! not grow its tag tables.
 
 use super::geometry::rebuild_geo_start;
-use super::pairs::PairOutJ;
 use super::World;
 
 impl World {
@@ -95,8 +94,7 @@ impl World {
         rebuild_geo_start(&st.geo, &mut st.geo_start, perm.len());
         // The list, rebuilt with the histories carried from the old indices.
         st.list.rebuild(&st.particles, &st.domain, Some(&perm));
-        self.out_j.clear();
-        self.out_j.resize(st.list.pair_i.len(), PairOutJ::default());
+        self.reset_pair_slots();
         self.near.invalidate();
         self.timers.rebuilds += 1;
         Ok(tag_map)

@@ -2,7 +2,7 @@
 //! per-step scratch that restore rebuilds.
 
 use super::geometry::{GeoContact, GeometryLoad};
-use super::pairs::{PairOutJ, PairStats};
+use super::pairs::PairStats;
 use super::World;
 use crate::dem::clump::ClumpTemplate;
 use crate::dem::material::{Material, PairCoeffs};
@@ -64,7 +64,7 @@ impl World {
         }
         self.st = s.state.clone();
         // Pair outputs are per-step scratch; the body forces they produced are in the state.
-        self.out_j = vec![PairOutJ::default(); self.st.list.pair_i.len()];
+        self.reset_pair_slots();
         self.stats = PairStats::default();
         // The near-plane masks belong to the list they were made with.
         self.near.invalidate();

@@ -272,6 +272,9 @@ mod tests {
     use crate::dem::material::Material;
     use crate::test_rng::Lcg;
 
+    /// Force on i, torques on i and j, rolling couples on i and j.
+    type Scalar = (Vector3<f64>, Vector3<f64>, Vector3<f64>, f64, f64);
+
     /// The scalar law with the same kinematics as the pair stage builds them.
     fn scalar<const D: bool, const R: bool>(
         pc: &PairCoeffs,
@@ -279,7 +282,7 @@ mod tests {
         l: usize,
         h: &mut History,
         dt: f64,
-    ) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>, f64, f64)> {
+    ) -> Option<Scalar> {
         let d = b.d.get(l);
         let (ri, rj) = (b.ri[l], b.rj[l]);
         let dist = d.norm();

@@ -481,3 +481,21 @@ fn csv_rows_have_the_header_s_fields() {
     assert!(n.len() == 4 && n.iter().all(|&k| k == n[0]), "{n:?}\n{csv}");
     assert!(csv.lines().next().unwrap().contains("dbp_s21.6_b12_run_sem"));
 }
+
+/// Every calibration file shipped under resources/calibrate/ (the example and
+/// issue 9's 1311 fit, its variants and the 1111 hold-out) parses and plans:
+/// the README's commands for them cannot rot unnoticed.
+#[test]
+fn every_shipped_calibration_file_dry_runs() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("resources").join("calibrate");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let (ok, stdout, err) = wheelsoil(&["calibrate", p.to_str().unwrap(), "--dry-run"], &[]);
+            assert!(ok && stdout.contains("candidates x"), "{}: {err}", p.display());
+            n += 1;
+        }
+    }
+    assert!(n >= 7, "{n} calibration files");
+}

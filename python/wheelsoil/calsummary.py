@@ -15,6 +15,8 @@ import re
 import sys
 from pathlib import Path
 
+from .report import _f
+
 __all__ = ["load", "table", "main"]
 
 
@@ -27,16 +29,8 @@ def load(folder):
         return list(csv.DictReader(f))
 
 
-def _num(s):
-    try:
-        v = float(s)
-    except (TypeError, ValueError):
-        return float("nan")
-    return v
-
-
 def _pm(row, key, scale=1.0, digits=1):
-    m, s = _num(row.get(f"{key}_mean")) * scale, _num(row.get(f"{key}_sem")) * scale
+    m, s = _f(row.get(f"{key}_mean")) * scale, _f(row.get(f"{key}_sem")) * scale
     if not math.isfinite(m):
         return "–"
     return f"{m:.{digits}f} ± {s:.{digits}f}" if math.isfinite(s) else f"{m:.{digits}f}"
@@ -54,8 +48,8 @@ def _slips(header):
 
 def _choice(r):
     shape = r["shape"] if r["shape"] != "line" else f"line of {r['spheres']}"
-    size = "one size" if _num(r["size_spread"]) == 0 else f"{r['size_distribution']} {r['size_spread']}"
-    return (f"{shape}, d {_num(r['distance_r']):.2f} r, V {_num(r['mean_volume_ratio']):.2f}, {size}, "
+    size = "one size" if _f(r["size_spread"]) == 0 else f"{r['size_distribution']} {r['size_spread']}"
+    return (f"{shape}, d {_f(r['distance_r']):.2f} r, V {_f(r['mean_volume_ratio']):.2f}, {size}, "
             f"μr,pp {r['rolling_friction_pp_surrogate']}")
 
 
@@ -79,19 +73,19 @@ def table(folders):
             for s, b in points:
                 k = f"s{s}_b{b}"
                 cells += [_pm(r, f"dbp_{k}"), _pm(r, f"gte_{k}"), _pm(r, f"sink_{k}", 1000.0)]
-            cells.append(f"{_num(r['score']):.2f}")
+            cells.append(f"{_f(r['score']):.2f}")
             lines.append("| " + " | ".join(cells) + " |")
     targets = {}
     for name, rows in runs:
         if rows:
             r = rows[0]
-            t = [f"density {_num(r.get('bulk_density_target')):.0f} ± {_num(r.get('bulk_density_tol')):.0f}",
-                 f"draw-down {_num(r.get('repose_drawdown_deg_target')):.0f} ± {_num(r.get('repose_drawdown_deg_tol')):.0f}°"]
+            t = [f"density {_f(r.get('bulk_density_target')):.0f} ± {_f(r.get('bulk_density_tol')):.0f}",
+                 f"draw-down {_f(r.get('repose_drawdown_deg_target')):.0f} ± {_f(r.get('repose_drawdown_deg_tol')):.0f}°"]
             for s, b in _slips(r.keys()):
                 k = f"s{s}_b{b}"
-                t.append(f"{s} %: DBP {_num(r[f'dbp_{k}_target']):.1f} ± {_num(r[f'dbp_{k}_tol']):.1f} N, "
-                         f"GTE {_num(r[f'gte_{k}_target']):.1f} ± {_num(r[f'gte_{k}_tol']):.1f} N, "
-                         f"sinkage {1000 * _num(r[f'sink_{k}_target']):.1f} ± {1000 * _num(r[f'sink_{k}_tol']):.1f} mm")
+                t.append(f"{s} %: DBP {_f(r[f'dbp_{k}_target']):.1f} ± {_f(r[f'dbp_{k}_tol']):.1f} N, "
+                         f"GTE {_f(r[f'gte_{k}_target']):.1f} ± {_f(r[f'gte_{k}_tol']):.1f} N, "
+                         f"sinkage {1000 * _f(r[f'sink_{k}_target']):.1f} ± {1000 * _f(r[f'sink_{k}_tol']):.1f} mm")
             targets.setdefault("; ".join(t), []).append(name)
     return lines, [f"{', '.join(names)}: {text}" for text, names in targets.items()]
 

@@ -44,6 +44,7 @@ import textwrap
 
 import numpy as np
 
+from .stats import seed_mean
 from .table import latest_by_id, read_rows
 
 __all__ = ["main", "build_report", "paper_table4", "average_profile"]
@@ -155,11 +156,7 @@ def aggregate(rows, keys, outputs):
             if not ok.any():
                 d[o] = (float("nan"), float("nan"))
                 continue
-            m, s = m[ok], s[ok]
-            mean = float(m.mean())
-            within = float(math.sqrt(np.nansum(s ** 2)) / m.size)
-            between = float(np.std(m, ddof=1) / math.sqrt(m.size)) if m.size > 1 else 0.0
-            d[o] = (mean, max(within, between))
+            d[o] = seed_mean(m[ok], s[ok])
         out[k] = d
     return out
 

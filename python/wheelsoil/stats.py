@@ -100,3 +100,14 @@ def mean_sem(x):
     if x.size == 0:
         return float("nan"), float("nan")
     return float(x.mean()), iat_sem(x)
+
+
+def seed_mean(means, sems):
+    """(mean, standard error) over seeds of per-run means with their standard errors: the
+    larger of the combined within-run error sqrt(sum sem^2)/n and the scatter between
+    the runs std/sqrt(n) (the sweep report's rule; one run: its own error)."""
+    m = np.asarray(means, dtype=float)
+    s = np.asarray(sems, dtype=float)
+    within = float(math.sqrt(np.nansum(s ** 2)) / m.size)
+    between = float(np.std(m, ddof=1) / math.sqrt(m.size)) if m.size > 1 else 0.0
+    return float(m.mean()), max(within, between)

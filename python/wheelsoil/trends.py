@@ -17,6 +17,8 @@ import sys
 
 import numpy as np
 
+from .stats import seed_mean
+
 __all__ = ["load", "evaluate", "main", "MATERIALS"]
 
 MATERIALS = ("1311", "1111")
@@ -42,10 +44,7 @@ def _seeds(runs):
 
 
 def _stat(d, var):
-    d = np.asarray(d, dtype=float)
-    within = math.sqrt(sum(var)) / d.size
-    between = float(d.std(ddof=1)) / math.sqrt(d.size) if d.size > 1 else 0.0
-    return float(d.mean()), max(within, between)
+    return seed_mean(d, np.sqrt(var))
 
 
 def paired(runs, out, a, b, materials=MATERIALS):

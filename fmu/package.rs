@@ -76,7 +76,7 @@ fn run(args: Args) -> Result<(), String> {
     add_dir(&mut add, &root.join("resources"), "resources")?;
     // The default scene's bed, prebuilt, so a default DEM instance needs no factory run.
     let values = wheelsoil::fmi2::model::Values::from_table(wheelsoil::soil::variables::VARIABLES);
-    let spec = wheelsoil::soil::dem::bed_spec(&values);
+    let spec = wheelsoil::soil::dem::bed_spec(&values)?;
     let cache = wheelsoil::bed::default_cache_dir();
     let (bed, _) = wheelsoil::bed::load_or_make(&spec, &cache, &mut |_, _| {})?;
     let name = wheelsoil::soil::dem::prebuilt_bed_name(&spec);

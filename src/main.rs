@@ -60,7 +60,7 @@ struct TemplateArgs {
     #[arg(long, value_parser = Shape::parse)]
     shape: Option<Shape>,
     /// Width of the clump-scale distribution about the median (0: one size;
-    /// a polydisperse bed is neither cached nor saved).
+    /// part of the bed's key, so a line bed of several sizes is cached too).
     #[arg(long)]
     size_spread: Option<f64>,
     /// Shape of the size distribution: uniform (scale in 1 ± spread) or
@@ -534,13 +534,14 @@ fn bed_cmd(
     let t0 = Instant::now();
     let mut p = Progress::new(quiet);
     let cache = Cache { dir: cache_dir.unwrap_or_else(bed::default_cache_dir) };
-    let line = shape == Shape::Line && size.is_mono();
+    // The size is part of the bed's spec and key; the shape is not.
+    let spec = BedSpec { size, ..spec };
+    let line = shape == Shape::Line;
     if !line && (load.is_some() || out.is_some()) {
         return Err(format!(
-            "--shape {} --size-spread {}: the shape and size are not part of the bed key, so such a bed is neither \
-             cached, loaded nor saved (--load/--out); it is made, measured and optionally written as VTK",
+            "--shape {}: the shape is not part of the bed key, so such a bed is neither cached, loaded nor saved \
+             (--load/--out); it is made, measured and optionally written as VTK",
             shape.name(),
-            size.spread
         ));
     }
     let (bed, how) = if let Some(path) = &load {
@@ -569,7 +570,7 @@ fn bed_cmd(
             bed::save(&bed, &path)?;
             (bed, format!("made and cached in {}", path.display()))
         } else {
-            (bed, "made (not cached: non-line shape or several sizes)".to_string())
+            (bed, "made (not cached: non-line shape)".to_string())
         }
     } else {
         let (bed, outcome) = bed::load_or_make(&spec, &cache.dir, &mut |m, f| p.update(m, f))?;

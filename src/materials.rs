@@ -129,14 +129,31 @@ pub fn is_preset_name(name: &str) -> bool {
         && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
 }
 
-/// The folder of calibrated presets: `$WHEELSOIL_PRESETS`, else the
-/// crate's `resources/presets` (where `wheelsoil calibrate --save-preset`
-/// writes by default).
-pub fn preset_dir() -> std::path::PathBuf {
-    match std::env::var_os("WHEELSOIL_PRESETS").filter(|v| !v.is_empty()) {
-        Some(d) => d.into(),
-        None => std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("resources").join("presets"),
+/// The presets folder of the FMU's unpacked resources, once an instance has
+/// been given one ([`use_fmu_presets`]).
+static FMU_PRESETS: std::sync::RwLock<Option<std::path::PathBuf>> = std::sync::RwLock::new(None);
+
+/// Take calibrated presets from `dir` (the FMU's `resources/presets`, which
+/// the packager fills from the repo's) when `$WHEELSOIL_PRESETS` is not set:
+/// on a machine without this source tree the crate's folder does not exist.
+/// Every instance of one FMU has the same resources, so the last call wins.
+pub fn use_fmu_presets(dir: std::path::PathBuf) {
+    if dir.is_dir() {
+        *FMU_PRESETS.write().unwrap_or_else(|e| e.into_inner()) = Some(dir);
     }
+}
+
+/// The folder of calibrated presets: `$WHEELSOIL_PRESETS`, else the FMU's
+/// (see [`use_fmu_presets`]), else the crate's `resources/presets` (where
+/// `wheelsoil calibrate --save-preset` writes by default).
+pub fn preset_dir() -> std::path::PathBuf {
+    if let Some(d) = std::env::var_os("WHEELSOIL_PRESETS").filter(|v| !v.is_empty()) {
+        return d.into();
+    }
+    if let Some(d) = FMU_PRESETS.read().unwrap_or_else(|e| e.into_inner()).clone() {
+        return d;
+    }
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("resources").join("presets")
 }
 
 /// Read a required key of a section, naming the material and key when missing.

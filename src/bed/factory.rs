@@ -402,13 +402,13 @@ pub fn make_bed_shaped(
     opts: &mut MakeOptions,
     progress: &mut dyn FnMut(&str, f64),
 ) -> Result<(Bed, FactoryLog), String> {
-    make_bed_sized(spec, shape, &SizeSpec::mono(), opts, progress)
+    make_bed_sized(spec, shape, &spec.size, opts, progress)
 }
 
 /// [`make_bed_shaped`] with a size distribution ([`super::size`]): the bed's
-/// templates are the size classes. As the shape, the size is not part of
-/// [`BedSpec::key`], so such a bed must not be cached under its spec's key;
-/// at spread 0 the bed is [`make_bed_shaped`]'s bitwise.
+/// templates are the size classes. The bed's spec carries `size` (so a line
+/// bed of it is cached under a key of its own); `spec.size` must be mono or
+/// equal to `size`. At spread 0 the bed is [`make_bed_shaped`]'s bitwise.
 pub fn make_bed_sized(
     spec: &BedSpec,
     shape: Shape,
@@ -417,6 +417,10 @@ pub fn make_bed_sized(
     progress: &mut dyn FnMut(&str, f64),
 ) -> Result<(Bed, FactoryLog), String> {
     let t_start = Instant::now();
+    if !spec.size.is_mono() && spec.size != *size {
+        return Err(format!("bed: the spec's size distribution {:?} and the one asked for {size:?} differ", spec.size));
+    }
+    let spec = &BedSpec { size: *size, ..spec.clone() };
     spec.validate()?;
     let mat = spec.material()?;
     let templates = size.templates(&spec.template, shape, mat.density).map_err(|e| format!("bed: {e}"))?;

@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 /// Container kind of bed files.
 pub const BED_KIND: &[u8; 8] = b"BED\0\0\0\0\0";
 /// Format version of bed files: bump it when [`Bed`]'s serialised layout changes.
-pub const BED_FORMAT_VERSION: u32 = 1;
+/// 2: [`BedSpec`](super::BedSpec) holds the size distribution.
+pub const BED_FORMAT_VERSION: u32 = 2;
 
 /// Write a bed file (atomically: a crash never leaves a half-written file).
 pub fn save(bed: &Bed, path: &Path) -> Result<(), String> {

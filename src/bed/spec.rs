@@ -1,6 +1,7 @@
 //! What a bed is made from: the bin, the particle template, the material and
 //! the numerics, validated, and the canonical key the cache is indexed by.
 
+use super::size::SizeSpec;
 use crate::dem::{ClumpTemplate, Material};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -233,6 +234,10 @@ pub struct BedSpec {
     /// Side walls at y = ±width/2 (the paper's bin). `false`: the bed is
     /// periodic along y instead (a strip of an infinitely wide bed).
     pub side_walls: bool,
+    /// Size distribution of the clump scale about `template` ([`SizeSpec::mono`]:
+    /// every particle the template). Part of the key only when not mono, so
+    /// the monodisperse beds keep their keys.
+    pub size: SizeSpec,
 }
 
 impl BedSpec {
@@ -249,6 +254,7 @@ impl BedSpec {
             seed: 1,
             dt_fraction: crate::dem::DT_FRACTION_DEFAULT,
             side_walls: true,
+            size: SizeSpec::mono(),
         }
     }
 
@@ -287,6 +293,7 @@ impl BedSpec {
             return Err("bed: blocks = 0 must be at least 1".into());
         }
         self.template.validate().map_err(|e| format!("bed: {e}"))?;
+        self.size.validate().map_err(|e| format!("bed: {e}"))?;
         crate::dem::check_dt_fraction("bed: dt_fraction", self.dt_fraction)?;
         // A particle's extent: the bin must hold several across every side,
         // and a periodic block must exceed the engine's three cut-off lengths.
@@ -350,7 +357,7 @@ impl BedSpec {
         };
         format!(
             "wheelsoil-bed factory={FACTORY_VERSION}; length={:?}; width={:?}; depth={:?}; blocks={}; \
-             template=spheres={},radius={:?},distance={:?}; material={:?}{{{mat}}}; seed={}; dt_fraction={:?}; side_walls={}",
+             template=spheres={},radius={:?},distance={:?}; material={:?}{{{mat}}}; seed={}; dt_fraction={:?}; side_walls={}{}",
             self.length,
             self.width,
             self.depth,
@@ -361,7 +368,8 @@ impl BedSpec {
             self.material,
             self.seed,
             self.dt_fraction,
-            self.side_walls
+            self.side_walls,
+            self.size.key()
         )
     }
 }

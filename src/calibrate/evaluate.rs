@@ -86,6 +86,7 @@ pub fn wheel_bed_spec(plan: &Plan, c: &Candidate, seed: u64, material: &str) -> 
         seed,
         dt_fraction: plan.config.dt_fraction,
         side_walls: true,
+        size: c.size,
     };
     spec.validate().map_err(|e| format!("calibrate: [wheel] with {}: {e}", c.describe()))?;
     Ok(spec)

@@ -249,6 +249,12 @@ pub fn choices_of(material: &str) -> Result<Option<(Shape, TemplateSpec, SizeSpe
     f.template.choices().map(Some).map_err(|e| format!("preset {material}: {e}"))
 }
 
+/// The literal material a preset in the default folder starts from (None
+/// when `material` is no readable preset).
+pub fn base_of(material: &str) -> Option<String> {
+    load(&crate::materials::preset_dir(), material).ok().map(|(_, f)| f.base_material)
+}
+
 #[cfg(test)]
 mod tests {
     use super::utc_date;

@@ -67,4 +67,4 @@ pub use clump::ClumpTemplate;
 pub use geometry::{BodyMotion, GeometryBody, PlaneWall};
 pub use material::{Material, PairCoeffs};
 pub use neighbor::Domain;
-pub use world::{GeoContact, GeometryLoad, Stability, StageTimers, World, WorldConfig, WorldSnapshot};
+pub use world::{GeoContact, GeometryLoad, Stability, StageTimers, Workers, World, WorldConfig, WorldSnapshot};

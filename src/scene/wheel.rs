@@ -512,32 +512,38 @@ impl WheelScene {
         let mut sum_t16 = vec![0.0; nw];
         let mut load = self.world.geometry_load(self.wheel);
         let mut guard_peak = vec![0.0f64; nw];
-        for _ in 0..n {
-            match cmd {
-                Command::Placed(ps) => {
-                    for (k, p) in ps.iter().enumerate() {
-                        self.control_placed(k, p, placed[k].0, placed[k].1)
+        // The whole loop on the DEM's workers: a hand-off to them per DEM
+        // step cost more than the default scene's serial work between steps.
+        let workers = self.world.workers();
+        workers.install(|| -> Result<(), SceneError> {
+            for _ in 0..n {
+                match cmd {
+                    Command::Placed(ps) => {
+                        for (k, p) in ps.iter().enumerate() {
+                            self.control_placed(k, p, placed[k].0, placed[k].1)
+                        }
+                    }
+                    Command::Slip(inp) => self.control(inp, load.force, load.moment, h),
+                }
+                self.world.step_n(1);
+                self.st.t += dt;
+                for k in 0..nw {
+                    let l = self.world.geometry_load(self.wheels[k]);
+                    self.st.guards[k].observe(l.force.norm(), dt);
+                    guard_peak[k] = guard_peak[k].max(self.st.guards[k].mean);
+                    sum_f[k] += l.force;
+                    sum_m[k] += l.moment;
+                    sum_t16[k] += self.accumulate_contacts(k);
+                    if k == 0 {
+                        load = l;
                     }
                 }
-                Command::Slip(inp) => self.control(inp, load.force, load.moment, h),
-            }
-            self.world.step_n(1);
-            self.st.t += dt;
-            for k in 0..nw {
-                let l = self.world.geometry_load(self.wheels[k]);
-                self.st.guards[k].observe(l.force.norm(), dt);
-                guard_peak[k] = guard_peak[k].max(self.st.guards[k].mean);
-                sum_f[k] += l.force;
-                sum_m[k] += l.moment;
-                sum_t16[k] += self.accumulate_contacts(k);
-                if k == 0 {
-                    load = l;
+                if !self.update_patch()? {
+                    self.update_zone(false);
                 }
             }
-            if !self.update_patch()? {
-                self.update_zone(false);
-            }
-        }
+            Ok(())
+        })?;
         let stab = self.world.stability();
         let active = self.world.particles().body_active.iter().filter(|a| **a).count();
         let mut outs = Vec::with_capacity(nw);

@@ -96,8 +96,17 @@ impl GeometryBody for WheelBody {
         self.mesh.feature_ids_adjacent(old, new)
     }
     fn bounds(&self) -> Option<(Vector3<f64>, Vector3<f64>)> {
-        let e = Vector3::repeat(self.extent);
-        Some((self.centre - e, self.centre + e))
+        // The box of the posed vertices (the mesh is their hull), not a cube
+        // of the extent: the cube spans the whole width of a narrow bin and
+        // sent twice as many spheres to the mesh query (issue 10 item 4).
+        let pose = self.pose();
+        let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
+        for v in self.mesh.vertices() {
+            let p = pose.transform_point(v);
+            lo = lo.inf(&p);
+            hi = hi.sup(&p);
+        }
+        Some((lo, hi))
     }
     fn advance(&mut self, dt: f64) {
         self.centre += self.velocity * dt;

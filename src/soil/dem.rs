@@ -41,25 +41,54 @@ struct Saved {
     velocity: Option<VelocityOut>,
 }
 
-/// The bed spec the parameters ask for.
-pub fn bed_spec(values: &Values) -> BedSpec {
-    BedSpec {
+/// The bed spec the parameters ask for. When `material` names a calibrated
+/// preset (`resources/presets/NAME.toml`, [`crate::calibrate::preset`]), its
+/// particle choices apply: the sphere count and distance (unless
+/// `dem.clump_spheres` / `dem.clump_distance` are set as well: a knob set
+/// wins) and its size distribution. Both are relative to the sphere radius,
+/// which stays `dem.particle_radius`. Until 2026-12-16 the FMU took only the
+/// preset's coefficients and made the literal particle (issue 9).
+pub fn bed_spec(values: &Values) -> Result<BedSpec, String> {
+    let material = values.string(MATERIAL);
+    let mut template = TemplateSpec {
+        spheres: values.int(DEM_CLUMP_SPHERES).max(1) as usize,
+        radius: values.real(DEM_PARTICLE_RADIUS),
+        distance: values.real(DEM_CLUMP_DISTANCE),
+    };
+    let mut size = bed::SizeSpec::mono();
+    if let Some((shape, pt, ps)) = crate::calibrate::preset::choices_of(material)
+        .map_err(|e| format!("material = {material:?}: {e}. Remedy: repair or remove the preset's files"))?
+    {
+        if shape != bed::Shape::Line {
+            return Err(format!(
+                "material = {material:?} is a calibrated preset of {} particles, and the FMU's beds hold lines of 1 to 4 \
+                 spheres. Remedy: a preset of line particles, or the literal material ({})",
+                shape.name(),
+                crate::calibrate::preset::base_of(material).unwrap_or_else(|| "1311 or 1111".into())
+            ));
+        }
+        if !values.was_set(DEM_CLUMP_SPHERES.0) {
+            template.spheres = pt.spheres;
+        }
+        if !values.was_set(DEM_CLUMP_DISTANCE.0) {
+            template.distance = pt.distance;
+        }
+        size = ps;
+    }
+    Ok(BedSpec {
         length: values.real(DEM_BED_LENGTH),
         width: values.real(DEM_BED_WIDTH),
         depth: values.real(DEM_BED_DEPTH),
         blocks: values.int(DEM_BED_BLOCKS).max(1) as usize,
-        template: TemplateSpec {
-            spheres: values.int(DEM_CLUMP_SPHERES).max(1) as usize,
-            radius: values.real(DEM_PARTICLE_RADIUS),
-            distance: values.real(DEM_CLUMP_DISTANCE),
-        },
-        material: values.string(MATERIAL).to_string(),
+        template,
+        material: material.to_string(),
         seed: values.int(DEM_SEED).max(0) as u64,
         // The bed is always made at the default step: a bed does not depend on
         // the run's dem.dt_fraction, so one cached bed serves every run.
         dt_fraction: crate::dem::DT_FRACTION_DEFAULT,
         side_walls: true,
-    }
+        size,
+    })
 }
 
 /// Find the bed: a prebuilt one in the FMU's resources (`resources/beds/`, read
@@ -258,7 +287,7 @@ fn check(
     state: Option<&(WheelState, SlipKinematics)>,
     log: &mut dyn FnMut(LogCategory, &str),
 ) -> Result<Checked, String> {
-    let spec = bed_spec(values);
+    let spec = bed_spec(values)?;
     let material = Material::resolve(values.string(MATERIAL)).map_err(|e| {
         format!(
             "material = {:?}: {e}. Remedy: 1311, 1111, or path/to/file.txt#name of a material file",
@@ -495,6 +524,33 @@ impl DemSoil {
             max_overlap_ratio: 0.6,
             patch: super::dem_patch::patch_config(values)?,
         };
+        if crate::calibrate::preset::base_of(&spec.material).is_some() {
+            let t = &spec.template;
+            let size = match spec.size.is_mono() {
+                true => "one size".to_string(),
+                false => format!(
+                    "{} size spread {} in {} classes about dem.particle_radius = {} m",
+                    spec.size.distribution.name(),
+                    spec.size.spread,
+                    spec.size.classes,
+                    t.radius
+                ),
+            };
+            log(
+                LogCategory::Event,
+                &format!(
+                    "material = {:?} is a calibrated preset: its particle is a line of {} spheres {} radii apart, {size}",
+                    spec.material, t.spheres, t.distance
+                ),
+            );
+        }
+        if cfg.patch.is_some() && !spec.size.is_mono() {
+            return Err(format!(
+                "dem.patch = moving takes one particle size, and material = {:?} asks for a size distribution. Remedy: \
+                 dem.patch = bin (1), or a preset of one size",
+                spec.material
+            ));
+        }
         let tile = cfg.patch.map(|_| super::dem_patch::tile_spec(&spec));
         let bin = match &tile {
             Some(t) => super::dem_patch::tile_bin(t),
@@ -549,6 +605,11 @@ impl DemSoil {
         };
         let velocity = VelocityOut::new(values)?;
         Ok(DemSoil { scene, stress, velocity })
+    }
+
+    /// The wheel scene (read-only: profiling and diagnostics).
+    pub fn scene(&self) -> &WheelScene {
+        &self.scene
     }
 
     /// Outputs at the start (before any step): all zero, the wheel above the bed.

@@ -35,3 +35,43 @@ fn auto_start_mirrors_for_a_wheel_that_starts_reversing() {
     // a short bin still keeps r + 5 cm from the start end
     assert_eq!(auto_x0(0.6, r, false), r + 0.05);
 }
+
+fn values_with(material: &str) -> Values {
+    let mut v = Values::from_table(VARIABLES);
+    v.values[MATERIAL.0] = crate::fmi2::model::Value::String(material.into());
+    v.set_by_user[MATERIAL.0] = true;
+    v
+}
+
+#[test]
+fn fmu_material_preset_applies_its_particle_choices() {
+    // issue 9: material = "1311-cal" gave the FMU the preset's coefficients
+    // but the literal particle (one size at 0.7 r), silently.
+    let (_, f) = crate::calibrate::preset::load(&crate::materials::preset_dir(), "1311-cal").unwrap();
+    let spec = bed_spec(&values_with("1311-cal")).unwrap();
+    assert_eq!(spec.template.spheres, f.template.spheres);
+    assert_eq!(spec.template.distance, f.template.distance);
+    assert_eq!(spec.size.distribution.name(), f.template.size_distribution);
+    assert_eq!(spec.size.spread, f.template.size_spread);
+    assert_eq!(spec.size.classes, f.template.size_classes);
+    assert!(!spec.size.is_mono() && spec.template.distance != 0.7);
+    // The radius stays the knob's: the preset's choices are relative to it.
+    let v = Values::from_table(VARIABLES);
+    assert_eq!(spec.template.radius, v.real(DEM_PARTICLE_RADIUS));
+    let lit = bed_spec(&values_with("1311")).unwrap();
+    assert!(lit.size.is_mono());
+    assert_eq!(lit.template.distance, v.real(DEM_CLUMP_DISTANCE));
+    // The two beds are cached under different keys; the literal key has no size part.
+    assert_ne!(spec.key(), lit.key());
+    assert!(!lit.key().contains("size=") && spec.key().contains("size=lognormal"));
+}
+
+#[test]
+fn a_clump_knob_set_beside_a_preset_wins_over_the_preset() {
+    let mut v = values_with("1311-cal");
+    v.set_real(DEM_CLUMP_DISTANCE, 0.6);
+    v.set_by_user[DEM_CLUMP_DISTANCE.0] = true;
+    let spec = bed_spec(&v).unwrap();
+    assert_eq!(spec.template.distance, 0.6);
+    assert!(!spec.size.is_mono(), "the size distribution still comes from the preset");
+}

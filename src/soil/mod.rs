@@ -393,6 +393,9 @@ impl Model for WheelSoil {
     }
 
     fn new(resources: Option<PathBuf>) -> Self {
+        if let Some(r) = &resources {
+            crate::materials::use_fmu_presets(r.join("presets"));
+        }
         WheelSoil { resources, active: None, coupling: Default::default() }
     }
 

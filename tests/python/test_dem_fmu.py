@@ -256,3 +256,25 @@ def test_default_scene_bed_comes_prebuilt_in_the_fmu_resources(unzipdir, md, tmp
     assert "bed loaded from the FMU's resources" in s.log.text(), s.log.text()
     assert list(tmp_path.iterdir()) == []
     s.free()
+
+
+def test_a_calibrated_preset_material_brings_its_particles(unzipdir, md, bed_cache):
+    """issue 9: material = "1311-cal" gave the FMU the preset's coefficients
+    but made the literal particle (one size at 0.7 r). The FMU now reads the
+    preset from its own resources, builds its size distribution (a bed of its
+    own key) and says so; 20 mm spheres keep the bed quick to make."""
+    p = {"soil_model": 2, "dem.bed_cache": bed_cache, "material": "1311-cal",
+         "dem.settle_time": SETTLE, "dem.ramp_time": RAMP, "dem.particle_radius": 0.02}
+    s = Slave(unzipdir, md, name="cal", logging_on=True)
+    s.init(params=p)
+    text = s.log.text()
+    assert 'material = "1311-cal" is a calibrated preset' in text, text
+    assert "lognormal size spread 0.15 in 7 classes" in text, text
+    assert "0.48979157813216 radii apart" in text, text
+    s.set(v_travel=v_for(0.216), omega=OMEGA)
+    for _ in range(10):
+        s.step(H)
+    fz, sink = s.get("Fz", "sinkage")
+    s.free()
+    assert math.isfinite(fz) and math.isfinite(sink)
+    assert not s.log.errors()

@@ -93,6 +93,23 @@ impl WorldConfig {
     }
 }
 
+/// A handle on a world's worker threads (see [`World::workers`]).
+#[derive(Clone)]
+pub struct Workers(Option<Arc<rayon::ThreadPool>>);
+
+impl Workers {
+    /// Run `f` on one of the workers (at once when already on one), so the
+    /// parallel stages it starts need no cross-thread hand-off.
+    pub fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        match &self.0 {
+            Some(pool) => pool.install(f),
+            // Without a private pool, a worker of the global pool.
+            None if rayon::current_thread_index().is_none() => rayon::scope(|_| f()),
+            None => f(),
+        }
+    }
+}
+
 /// Accumulated wall-clock time per stage; callers read it to profile.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StageTimers {
@@ -484,25 +501,20 @@ impl World {
 
     /// Advance `n` steps.
     pub fn step_n(&mut self, n: usize) {
-        match self.pool.clone() {
-            Some(pool) => pool.install(|| {
-                for _ in 0..n {
-                    self.step_inner()
-                }
-            }),
-            // Run the loop on a worker of the global pool: parallel stages
-            // started from outside a pool pay a cross-thread hand-off each.
-            None if rayon::current_thread_index().is_none() => rayon::scope(|_| {
-                for _ in 0..n {
-                    self.step_inner()
-                }
-            }),
-            None => {
-                for _ in 0..n {
-                    self.step_inner()
-                }
+        self.workers().install(|| {
+            for _ in 0..n {
+                self.step_inner()
             }
-        }
+        })
+    }
+
+    /// The threads this world's parallel stages run on. A caller that steps
+    /// the world many times between its own short tasks (a scene's
+    /// communication step) runs the whole loop inside [`Workers::install`]:
+    /// then each step starts on a worker, instead of handing off to one and
+    /// waiting for it (a futex wake and sleep per step).
+    pub fn workers(&self) -> Workers {
+        Workers(self.pool.clone())
     }
 
     /// Advance one step.

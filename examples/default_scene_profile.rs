@@ -1,0 +1,171 @@
+//! Where the FMU's default DEM scene spends its time (issue 10 item 4).
+//!
+//!     cargo run --release --example default_scene_profile                 # 1 and 2 threads
+//!     cargo run --release --example default_scene_profile -- --threads 2 --reps 3
+//!     cargo run --release --example default_scene_profile -- --fidelity 3   # the standard preset
+//!
+//! The scene is the FMU's: every parameter at its start value (the default
+//! bed, zone, step), built by the same code as `fmi2ExitInitializationMode`
+//! (`soil::dem::DemSoil`), driven at 21.6 % slip and a rim speed of 0.3 m/s
+//! with the main job's settle and ramp times and its communication step. It
+//! prints wall seconds per simulated second and how that splits into the DEM
+//! world's stages and what the scene does around them (wheel control, loads,
+//! stress bins, zone, checks); `--json` prints one JSON object instead.
+
+use clap::Parser;
+use std::time::Instant;
+use wheelsoil::dem::StageTimers;
+use wheelsoil::fmi2::model::{IntVar, LogCategory, Values};
+use wheelsoil::soil::dem::DemSoil;
+use wheelsoil::soil::variables::*;
+
+#[derive(Parser)]
+struct Args {
+    /// Thread counts to run (default: 1 and 2).
+    #[arg(long, value_delimiter = ',')]
+    threads: Vec<usize>,
+    /// Simulated seconds per run.
+    #[arg(long, default_value_t = 1.5)]
+    t_end: f64,
+    /// Communication step [s] (the main job's).
+    #[arg(long, default_value_t = 0.02)]
+    h: f64,
+    /// Runs per thread count (the table shows medians).
+    #[arg(long, default_value_t = 3)]
+    reps: usize,
+    /// One JSON object on stdout instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// `dem.fidelity` (1 custom = the default scene, 2 preview, 3 standard, 4 paper).
+    #[arg(long, default_value_t = 1)]
+    fidelity: i32,
+}
+
+struct Run {
+    wall: f64,
+    sim: f64,
+    stages: StageTimers,
+    steps: u64,
+    dt: f64,
+    particles: usize,
+    spheres: usize,
+    pair_contacts: usize,
+}
+
+fn run(threads: usize, a: &Args) -> Result<Run, String> {
+    let mut v = Values::from_table(VARIABLES);
+    let r = v.real(WHEEL_DIAMETER) / 2.0;
+    let (vc, slip) = (0.3, 0.216);
+    v.set_real(V_TRAVEL, vc * (1.0 - slip));
+    v.set_real(OMEGA, vc / r);
+    v.set_real(DEM_SETTLE_TIME, 0.3);
+    v.set_real(DEM_RAMP_TIME, 0.2);
+    v.set_int(DEM_THREADS, threads as i32);
+    v.set_int(IntVar(DEM_FIDELITY.0), a.fidelity);
+    let mut log = |c: LogCategory, m: &str| {
+        if matches!(c, LogCategory::Error | LogCategory::Warning) {
+            eprintln!("{m}")
+        }
+    };
+    let mut soil = DemSoil::new(&v, None, &[], &mut log)?;
+    let n = (a.t_end / a.h).round() as usize;
+    let t0 = Instant::now();
+    for k in 0..n {
+        soil.step(&v, k as f64 * a.h, a.h).map_err(|e| e.message)?;
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let w = soil.scene().world();
+    let st = w.stability();
+    Ok(Run {
+        wall,
+        sim: n as f64 * a.h,
+        stages: *w.timers(),
+        steps: w.timers().steps,
+        dt: soil.scene().dt(),
+        particles: w.particles().n_bodies(),
+        spheres: w.particles().n_spheres(),
+        pair_contacts: st.pair_contacts,
+    })
+}
+
+fn median(mut x: Vec<f64>) -> f64 {
+    x.sort_by(|a, b| a.total_cmp(b));
+    x[x.len() / 2]
+}
+
+fn main() -> Result<(), String> {
+    let mut a = Args::parse();
+    if a.threads.is_empty() {
+        a.threads = vec![1, 2];
+    }
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    if a.reps == 0 || !positive(a.t_end) || !positive(a.h) {
+        return Err("--reps, --t-end and --h must be positive".into());
+    }
+    let mut rows = Vec::new();
+    for &th in &a.threads {
+        let runs: Vec<Run> = (0..a.reps).map(|_| run(th, &a)).collect::<Result<_, _>>()?;
+        let per = |f: &dyn Fn(&Run) -> f64| median(runs.iter().map(f).collect());
+        let s = |d: std::time::Duration, r: &Run| d.as_secs_f64() / r.sim;
+        let wall = per(&|r| r.wall / r.sim);
+        let stages = [
+            ("neighbours", per(&|r| s(r.stages.neighbors, r))),
+            ("pairs", per(&|r| s(r.stages.pair_forces, r))),
+            ("geometry", per(&|r| s(r.stages.geometry, r))),
+            ("gather", per(&|r| s(r.stages.gather, r))),
+            ("integration", per(&|r| s(r.stages.integrate, r))),
+            ("outside", per(&|r| (r.wall - r.stages.total().as_secs_f64()) / r.sim)),
+        ];
+        let r0 = &runs[0];
+        let us_step = wall / (r0.steps as f64 / r0.sim) * 1e6;
+        rows.push((
+            th,
+            wall,
+            us_step,
+            stages,
+            r0.dt,
+            r0.particles,
+            r0.spheres,
+            r0.pair_contacts,
+            runs.iter().map(|r| r.wall / r.sim).collect::<Vec<_>>(),
+        ));
+    }
+    if a.json {
+        let rs: Vec<String> = rows
+            .iter()
+            .map(|(th, wall, us, st, dt, np, ns, pc, all)| {
+                let stj: Vec<String> = st.iter().map(|(k, x)| format!("\"{k}\": {x:.4}")).collect();
+                format!(
+                    "{{\"threads\": {th}, \"wall_per_sim\": {wall:.4}, \"us_per_step\": {us:.2}, \"dt\": {dt:.4e}, \"particles\": {np}, \
+                     \"spheres\": {ns}, \"pair_contacts\": {pc}, \"stages_wall_per_sim\": {{{}}}, \"runs\": [{}]}}",
+                    stj.join(", "),
+                    all.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", ")
+                )
+            })
+            .collect();
+        println!(
+            "{{\"fidelity\": {}, \"t_end\": {}, \"h\": {}, \"reps\": {}, \"rows\": [{}]}}",
+            a.fidelity,
+            a.t_end,
+            a.h,
+            a.reps,
+            rs.join(", ")
+        );
+        return Ok(());
+    }
+    let (_, _, _, _, dt, np, ns, pc, _) = &rows[0];
+    println!(
+        "dem.fidelity {}: {np} particles ({ns} spheres), DEM step {dt:.3e} s, {pc} pair contacts at the end; 21.6 % slip, rim 0.3 m/s, \
+         {} s in communication steps of {} s; medians of {} runs",
+        a.fidelity, a.t_end, a.h, a.reps
+    );
+    println!("| threads | wall/sim | µs/DEM step | neighbours | pairs | geometry | gather | integration | outside the stages | runs (wall/sim) |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    for (th, wall, us, st, _, _, _, _, all) in &rows {
+        let cells: Vec<String> = st.iter().map(|(_, x)| format!("{x:.3}")).collect();
+        let runs: Vec<String> = all.iter().map(|x| format!("{x:.3}")).collect();
+        println!("| {th} | {wall:.3} | {us:.1} | {} | {} |", cells.join(" | "), runs.join(", "));
+    }
+    println!("(stage columns: wall seconds per simulated second)");
+    Ok(())
+}

@@ -430,6 +430,7 @@ fn run(cli: Cli) -> Result<(), String> {
                             println!("  vtk              = {}", path.display());
                         }
                     }
+                    bed::repose::require_angle(&spec, r.angle_deg, r.fit.points)?;
                 }
                 Ok(())
             })

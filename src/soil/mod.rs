@@ -11,6 +11,7 @@
 pub mod bekker;
 pub mod coupling;
 pub mod dem;
+pub mod dem_bed;
 pub mod dem_patch;
 pub mod fidelity;
 mod filter;

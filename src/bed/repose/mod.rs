@@ -321,3 +321,49 @@ pub fn run(spec: &ReposeSpec, progress: &mut dyn FnMut(&str, f64)) -> Result<Rep
     r.seconds = t_wall.elapsed().as_secs_f64();
     Ok(r)
 }
+
+/// A heap whose profile left fewer than two points to fit has no angle: an
+/// error naming the remedy, for a command to return after it printed the
+/// figures (`wheelsoil repose` printed "angle of repose = NaN deg" and
+/// succeeded). The calibration keeps the NaN (an empty cell of its table).
+pub fn require_angle(spec: &ReposeSpec, angle_deg: f64, points: usize) -> Result<(), String> {
+    if angle_deg.is_finite() {
+        return Ok(());
+    }
+    let remedy = match spec.protocol {
+        Protocol::DrawDown => {
+            format!(
+                "a longer --box-length (now {} m) or a higher --fill-height (now {} m)",
+                spec.box_length, spec.fill_height
+            )
+        }
+        Protocol::Cylinder => {
+            format!(
+                "a larger --diameter (now {} m) or a higher --fill-height (now {} m)",
+                spec.diameter, spec.fill_height
+            )
+        }
+    };
+    Err(format!(
+        "repose: the heap left {points} profile point(s) to fit, and the angle needs at least 2: the heap is too small \
+         for its particles. Remedy: {remedy}, or smaller particles (--radius)"
+    ))
+}
+
+#[cfg(test)]
+mod require_angle_tests {
+    use super::{require_angle, Protocol, ReposeSpec};
+
+    #[test]
+    fn repose_without_an_angle_is_an_error_naming_the_remedy() {
+        // It printed "angle of repose = NaN deg (1 profile points fitted)" and succeeded.
+        let mut spec = ReposeSpec::standard("1311");
+        spec.protocol = Protocol::DrawDown;
+        let e = require_angle(&spec, f64::NAN, 1).unwrap_err();
+        assert!(e.contains("1 profile point") && e.contains("--box-length"), "{e}");
+        spec.protocol = Protocol::Cylinder;
+        let e = require_angle(&spec, f64::NAN, 0).unwrap_err();
+        assert!(e.contains("--diameter"), "{e}");
+        assert!(require_angle(&spec, 31.5, 6).is_ok());
+    }
+}

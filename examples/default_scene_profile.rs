@@ -50,6 +50,9 @@ struct Run {
     particles: usize,
     spheres: usize,
     pair_contacts: usize,
+    /// Fx, Fz and sinkage of the last communication step (to check that a
+    /// change of speed changed no result).
+    last: [f64; 3],
 }
 
 fn run(threads: usize, a: &Args) -> Result<Run, String> {
@@ -70,8 +73,10 @@ fn run(threads: usize, a: &Args) -> Result<Run, String> {
     let mut soil = DemSoil::new(&v, None, &[], &mut log)?;
     let n = (a.t_end / a.h).round() as usize;
     let t0 = Instant::now();
+    let mut last = [f64::NAN; 3];
     for k in 0..n {
-        soil.step(&v, k as f64 * a.h, a.h).map_err(|e| e.message)?;
+        let o = soil.step(&v, k as f64 * a.h, a.h).map_err(|e| e.message)?;
+        last = [o.forces[0], o.forces[2], o.sinkage];
     }
     let wall = t0.elapsed().as_secs_f64();
     let w = soil.scene().world();
@@ -85,6 +90,7 @@ fn run(threads: usize, a: &Args) -> Result<Run, String> {
         particles: w.particles().n_bodies(),
         spheres: w.particles().n_spheres(),
         pair_contacts: st.pair_contacts,
+        last,
     })
 }
 
@@ -116,52 +122,63 @@ fn main() -> Result<(), String> {
             ("integration", per(&|r| s(r.stages.integrate, r))),
             ("outside", per(&|r| (r.wall - r.stages.total().as_secs_f64()) / r.sim)),
         ];
-        let r0 = &runs[0];
+        // Every run of every thread count must end in the same state.
+        if let Some(r) = runs
+            .iter()
+            .chain(rows.iter().map(|(_, _, _, _, r): &(_, _, _, _, Run)| r))
+            .find(|r| r.last.iter().zip(&runs[0].last).any(|(x, y)| x.to_bits() != y.to_bits()))
+        {
+            return Err(format!(
+                "runs disagree: {:?} against {:?} (the outputs must not depend on the run or thread count)",
+                r.last, runs[0].last
+            ));
+        }
+        let all: Vec<f64> = runs.iter().map(|r| r.wall / r.sim).collect();
+        let r0 = runs.into_iter().next().expect("reps > 0");
         let us_step = wall / (r0.steps as f64 / r0.sim) * 1e6;
-        rows.push((
-            th,
-            wall,
-            us_step,
-            stages,
-            r0.dt,
-            r0.particles,
-            r0.spheres,
-            r0.pair_contacts,
-            runs.iter().map(|r| r.wall / r.sim).collect::<Vec<_>>(),
-        ));
+        rows.push((th, wall, us_step, (stages, all), r0));
     }
+    let r0 = &rows[0].4;
+    let last = r0.last;
     if a.json {
         let rs: Vec<String> = rows
             .iter()
-            .map(|(th, wall, us, st, dt, np, ns, pc, all)| {
+            .map(|(th, wall, us, (st, all), _)| {
                 let stj: Vec<String> = st.iter().map(|(k, x)| format!("\"{k}\": {x:.4}")).collect();
                 format!(
-                    "{{\"threads\": {th}, \"wall_per_sim\": {wall:.4}, \"us_per_step\": {us:.2}, \"dt\": {dt:.4e}, \"particles\": {np}, \
-                     \"spheres\": {ns}, \"pair_contacts\": {pc}, \"stages_wall_per_sim\": {{{}}}, \"runs\": [{}]}}",
+                    "{{\"threads\": {th}, \"wall_per_sim\": {wall:.4}, \"us_per_step\": {us:.2}, \"stages_wall_per_sim\": {{{}}}, \"runs\": [{}]}}",
                     stj.join(", "),
                     all.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", ")
                 )
             })
             .collect();
         println!(
-            "{{\"fidelity\": {}, \"t_end\": {}, \"h\": {}, \"reps\": {}, \"rows\": [{}]}}",
+            "{{\"fidelity\": {}, \"t_end\": {}, \"h\": {}, \"reps\": {}, \"dt\": {:.4e}, \"particles\": {}, \"spheres\": {}, \
+             \"pair_contacts\": {}, \"last_fx_fz_sinkage\": [{:e}, {:e}, {:e}], \"rows\": [{}]}}",
             a.fidelity,
             a.t_end,
             a.h,
             a.reps,
+            r0.dt,
+            r0.particles,
+            r0.spheres,
+            r0.pair_contacts,
+            last[0],
+            last[1],
+            last[2],
             rs.join(", ")
         );
         return Ok(());
     }
-    let (_, _, _, _, dt, np, ns, pc, _) = &rows[0];
     println!(
-        "dem.fidelity {}: {np} particles ({ns} spheres), DEM step {dt:.3e} s, {pc} pair contacts at the end; 21.6 % slip, rim 0.3 m/s, \
+        "dem.fidelity {}: {} particles ({} spheres), DEM step {:.3e} s, {} pair contacts at the end; 21.6 % slip, rim 0.3 m/s, \
          {} s in communication steps of {} s; medians of {} runs",
-        a.fidelity, a.t_end, a.h, a.reps
+        a.fidelity, r0.particles, r0.spheres, r0.dt, r0.pair_contacts, a.t_end, a.h, a.reps
     );
+    println!("last step, every run alike: Fx {:e} N, Fz {:e} N, sinkage {:e} m", last[0], last[1], last[2]);
     println!("| threads | wall/sim | µs/DEM step | neighbours | pairs | geometry | gather | integration | outside the stages | runs (wall/sim) |");
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
-    for (th, wall, us, st, _, _, _, _, all) in &rows {
+    for (th, wall, us, (st, all), _) in &rows {
         let cells: Vec<String> = st.iter().map(|(_, x)| format!("{x:.3}")).collect();
         let runs: Vec<String> = all.iter().map(|x| format!("{x:.3}")).collect();
         println!("| {th} | {wall:.3} | {us:.1} | {} | {} |", cells.join(" | "), runs.join(", "));

@@ -2,7 +2,6 @@
 //! slots: every parallel stage partitions its work this way, so results do
 //! not depend on the thread count.
 
-use crate::dem::neighbor::CHUNK;
 use rayon::prelude::*;
 
 /// Write access to distinct elements of a slice from several workers.
@@ -24,20 +23,29 @@ impl<T> Disjoint<T> {
     }
 }
 
-/// Run `f(start, end)` over fixed chunks of `0..n`, in parallel when large.
-pub(super) fn for_ranges(n: usize, f: impl Fn(usize, usize) + Sync + Send) {
-    if n <= CHUNK {
+/// Items per work item of the stages whose items are independent (each body
+/// or sphere reads shared inputs and writes only its own slots, with no sum
+/// across items): their results do not depend on the partition at all, so
+/// it can be finer than the neighbour list's [`crate::dem::neighbor::CHUNK`]. On a small bed
+/// that left three work
+/// items for two threads (issue 10 item 4).
+pub(super) const GRAIN: usize = 128;
+
+/// Run `f(start, end)` over fixed chunks of `grain` items of `0..n`, in
+/// parallel when there are several.
+pub(super) fn for_grains(n: usize, grain: usize, f: impl Fn(usize, usize) + Sync + Send) {
+    if n <= grain {
         f(0, n);
     } else {
-        (0..n.div_ceil(CHUNK)).into_par_iter().for_each(|c| f(c * CHUNK, ((c + 1) * CHUNK).min(n)));
+        (0..n.div_ceil(grain)).into_par_iter().for_each(|c| f(c * grain, ((c + 1) * grain).min(n)));
     }
 }
 
-/// Like [`for_ranges`], collecting one result per chunk in chunk order.
-pub(super) fn map_ranges<R: Send>(n: usize, f: impl Fn(usize, usize) -> R + Sync + Send) -> Vec<R> {
-    if n <= CHUNK {
+/// Like [`for_grains`], collecting one result per chunk in chunk order.
+pub(super) fn map_grains<R: Send>(n: usize, grain: usize, f: impl Fn(usize, usize) -> R + Sync + Send) -> Vec<R> {
+    if n <= grain {
         vec![f(0, n)]
     } else {
-        (0..n.div_ceil(CHUNK)).into_par_iter().map(|c| f(c * CHUNK, ((c + 1) * CHUNK).min(n))).collect()
+        (0..n.div_ceil(grain)).into_par_iter().map(|c| f(c * grain, ((c + 1) * grain).min(n))).collect()
     }
 }

@@ -2,7 +2,7 @@
 //! contributions in a fixed order (and takes its closing half kick); the
 //! per-geometry loads are summed serially.
 
-use super::chunks::{for_ranges, Disjoint};
+use super::chunks::{for_grains, Disjoint, GRAIN};
 use super::geometry::GeometryLoad;
 use super::World;
 use crate::dem::contact::rolling_couple;
@@ -28,7 +28,7 @@ impl World {
         let (bf, bt) = (Disjoint::new(&mut p.body_force), Disjoint::new(&mut p.body_torque));
         let (act, ss, arm, tpl) = (&p.body_active, &p.sphere_start, &p.s_arm, &p.body_template);
         let body = Disjoint::new(&mut p.body);
-        for_ranges(p.body.len(), |a, b| {
+        for_grains(p.body.len(), GRAIN, |a, b| {
             for k in a..b {
                 if !act[k] {
                     continue;

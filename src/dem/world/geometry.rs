@@ -1,10 +1,10 @@
 //! The geometry stage: each sphere queries the geometry bodies and applies
 //! the particle–geometry law; its records and the loads they sum to.
 
+use super::chunks::GRAIN;
 use crate::dem::contact::{interact, ContactData, History};
 use crate::dem::geometry::{GeometryBody, PlaneWall};
 use crate::dem::material::PairCoeffs;
-use crate::dem::neighbor::CHUNK;
 use crate::dem::particles::Particles;
 use crate::geom::SurfaceContact;
 use nalgebra::Vector3;
@@ -151,9 +151,9 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
     // One record buffer per chunk, kept from step to step: a fresh vector per
     // step is large enough to be mapped and unmapped by the allocator each
     // time, and the page faults cost more than the contacts.
-    chunks.resize_with(n.div_ceil(CHUNK).max(1), Vec::new);
+    chunks.resize_with(n.div_ceil(GRAIN).max(1), Vec::new);
     chunks.par_iter_mut().enumerate().for_each(|(c, recs)| {
-        let (a, b) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
+        let (a, b) = (c * GRAIN, ((c + 1) * GRAIN).min(n));
         recs.clear();
         let mut buf = Vec::new();
         for s in a..b {

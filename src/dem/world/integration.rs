@@ -2,7 +2,7 @@
 //! placement) and the sphere update from body poses; the closing half kick
 //! runs inside the gather (see [`super::gather`]).
 
-use super::chunks::{for_ranges, map_ranges, Disjoint};
+use super::chunks::{for_grains, map_grains, Disjoint, GRAIN};
 use super::World;
 use crate::dem::integrate;
 use nalgebra::{UnitQuaternion, Vector3};
@@ -36,7 +36,7 @@ impl World {
             dom.min_image(&mut d);
             d.norm_squared() > lim2
         };
-        let moved = map_ranges(p.body.len(), |a, b| {
+        let moved = map_grains(p.body.len(), GRAIN, |a, b| {
             let mut moved = false;
             // Spheres of a body from its (new) pose.
             let place = |k: usize, moved: &mut bool| unsafe {
@@ -122,7 +122,7 @@ impl World {
             Disjoint::new(&mut p.s_arm),
         );
         let (sb, loc, act, body) = (&p.s_body, &p.s_local, &p.s_active, &p.body);
-        for_ranges(n, |a, b| {
+        for_grains(n, GRAIN, |a, b| {
             for s in a..b {
                 if !act[s] {
                     continue;

@@ -2,7 +2,7 @@
 //! cohesion go through the batched law of [`crate::dem::lanes`], JKR contacts
 //! through the scalar law.
 
-use super::chunks::{map_ranges, Disjoint};
+use super::chunks::{map_grains, Disjoint, GRAIN};
 use crate::dem::contact::{interact, pair_wrench, ContactData, History};
 use crate::dem::lanes;
 use crate::dem::material::PairCoeffs;
@@ -47,7 +47,7 @@ pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(
     let (ro, rj_out) = (Disjoint::new(s_roll), Disjoint::new(out_roll));
     // Chunks of rows (spheres): a row's pairs and its sphere's slot belong to
     // the chunk, and so does each pair's reverse slot (rev_pos is a permutation).
-    let parts = map_ranges(n, |a, b| {
+    let parts = map_grains(n, GRAIN, |a, b| {
         let mut st = PairStats::default();
         let (q0, q1) = (rs[a] as usize, rs[b] as usize);
         // Pass 1 selects the pairs in contact without a data-dependent branch;

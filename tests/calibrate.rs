@@ -463,7 +463,9 @@ fn repose_takes_a_presets_particle_choices() {
     let dir = tmp("repose-presets");
     preset::save(&dir, "rp-cal", &p, &o.rows[1], "test", SMALL, false).unwrap();
     let args = ["repose", "--material", "rp-cal", "--json", "--quiet", "--threads", "1", "--radius", "0.015"];
-    let tiny = ["--protocol", "drawdown", "--box-length", "0.2", "--box-depth", "0.16", "--fill-height", "0.1"];
+    // 0.3 m long: a 0.2 m box can leave one profile point, no angle, and
+    // (since 2026-12-16) an error.
+    let tiny = ["--protocol", "drawdown", "--box-length", "0.3", "--box-depth", "0.16", "--fill-height", "0.1"];
     let (ok, out, err) = wheelsoil(&[&args[..], &tiny[..]].concat(), &[("WHEELSOIL_PRESETS", &dir)]);
     assert!(ok, "{err}");
     let d = o.rows[1].candidate.template.distance;

@@ -79,9 +79,10 @@ impl World {
         for l in &mut st.loads {
             *l = GeometryLoad::default();
         }
+        // Each body's reference point once, not a (virtual) motion per contact.
+        let refs: Vec<Vector3<f64>> = self.geometry.iter().map(|g| g.motion().reference).collect();
         for c in geo.iter() {
-            let m = self.geometry[c.geometry as usize].motion();
-            st.loads[c.geometry as usize].add_contact(c, &m.reference);
+            st.loads[c.geometry as usize].add_contact(c, &refs[c.geometry as usize]);
         }
     }
 }

@@ -109,6 +109,7 @@ fn main() -> Result<(), String> {
         return Err("--reps, --t-end and --h must be positive".into());
     }
     let mut rows = Vec::new();
+    let mut reference: Option<[u64; 3]> = None;
     for &th in &a.threads {
         let runs: Vec<Run> = (0..a.reps).map(|_| run(th, &a)).collect::<Result<_, _>>()?;
         let per = |f: &dyn Fn(&Run) -> f64| median(runs.iter().map(f).collect());
@@ -123,15 +124,19 @@ fn main() -> Result<(), String> {
             ("outside", per(&|r| (r.wall - r.stages.total().as_secs_f64()) / r.sim)),
         ];
         // Every run of every thread count must end in the same state.
-        if let Some(r) = runs
-            .iter()
-            .chain(rows.iter().map(|(_, _, _, _, r): &(_, _, _, _, Run)| r))
-            .find(|r| r.last.iter().zip(&runs[0].last).any(|(x, y)| x.to_bits() != y.to_bits()))
-        {
-            return Err(format!(
-                "runs disagree: {:?} against {:?} (the outputs must not depend on the run or thread count)",
-                r.last, runs[0].last
-            ));
+        for r in &runs {
+            let bits = r.last.map(f64::to_bits);
+            match reference {
+                None => reference = Some(bits),
+                Some(b) if b != bits => {
+                    return Err(format!(
+                        "runs disagree: {:?} against {:?} (the outputs must not depend on the run or thread count)",
+                        r.last,
+                        b.map(f64::from_bits)
+                    ))
+                }
+                Some(_) => {}
+            }
         }
         let all: Vec<f64> = runs.iter().map(|r| r.wall / r.sim).collect();
         let r0 = runs.into_iter().next().expect("reps > 0");

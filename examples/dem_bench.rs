@@ -10,6 +10,7 @@
 //!     cargo run --release --example dem_bench -- --steps 12000
 //!     cargo run --release --example dem_bench -- --sweep --sweep-steps 100
 //!     cargo run --release --example dem_bench -- --no-fill --sweep --json > sweep.json
+//!     cargo run --release --example dem_bench -- --steps 3000 --threads 2 --ab-blocks 8   # staged vs fused pass
 //!
 //! Prints `RESULT key=value …` lines for `benches/liggghts/run.sh`. With
 //! `--json` the report goes to stderr and stdout carries one JSON object:
@@ -53,6 +54,21 @@ struct Args {
     /// One JSON object on stdout (the human report moves to stderr).
     #[arg(long)]
     json: bool,
+    /// Pairs and gather in one fused pass, tile by tile, instead of the
+    /// default two sweeps (the staged pass).
+    #[arg(long)]
+    fused: bool,
+    /// After the fill: this many pairs of blocks, the staged and the fused
+    /// pass alternating on the same bed (their states are bitwise equal, so
+    /// both continue one trajectory), and their medians side by side.
+    #[arg(long, default_value_t = 0)]
+    ab_blocks: usize,
+    /// Ranges of the fused pass (default: by thread count and bed size).
+    #[arg(long)]
+    fused_ranges: Option<usize>,
+    /// Steps per block of `--ab-blocks`.
+    #[arg(long, default_value_t = 200)]
+    ab_steps: usize,
 }
 
 /// A JSON object with number and string fields, written by hand: the fields
@@ -150,12 +166,13 @@ fn lattice(
 }
 
 /// The peer box scaled along x by `xscale`, filled with `n` bodies up to `fill_z`.
-fn scene(n: usize, clumps: bool, xscale: f64, fill_z: f64, gap: f64) -> World {
+fn scene(n: usize, clumps: bool, xscale: f64, fill_z: f64, gap: f64, fused: bool) -> World {
     let mat = Material::resolve("1311").unwrap();
     let mut cfg = WorldConfig::new(mat.clone(), templates(&mat));
     cfg.dt = Some(1e-4);
     // LIGGGHTS' neighbor skin in the peer input.
     cfg.skin = Some(0.004);
+    cfg.fused = fused;
     let lx = 1.2 * xscale;
     cfg.domain =
         Domain { lo: Vector3::new(0.0, -0.24, 0.0), hi: Vector3::new(lx, 0.24, 0.6), periodic: [false, false] };
@@ -199,6 +216,63 @@ fn split(t: &wheelsoil::dem::StageTimers) -> String {
     )
 }
 
+/// Median of a list.
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Staged against fused pass on one bed, in alternating blocks (the order
+/// within a pair alternates too, so a slow drift of the machine falls on both).
+fn ab(w: &mut World, blocks: usize, steps: usize, json: bool) {
+    let (mut st, mut fu, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
+    for b in 0..blocks {
+        let mut one = |fused: bool| {
+            w.set_fused(fused);
+            w.reset_timers();
+            let t0 = Instant::now();
+            w.step_n(steps);
+            let ms = 1e3 * t0.elapsed().as_secs_f64() / steps as f64;
+            let t = *w.timers();
+            let us = |d: std::time::Duration| 1e6 * d.as_secs_f64() / steps as f64;
+            say!(
+                json,
+                "  ab block {b} {}: {ms:.3} ms/step (pairs {:.0}, geometry {:.0}, gather {:.0}, integrate {:.0}, neighbors {:.0} us)",
+                if fused { "fused " } else { "staged" },
+                us(t.pair_forces),
+                us(t.geometry),
+                us(t.gather),
+                us(t.integrate),
+                us(t.neighbors)
+            );
+            ms
+        };
+        let (s, f) = if b % 2 == 0 {
+            let s = one(false);
+            (s, one(true))
+        } else {
+            let f = one(true);
+            (one(false), f)
+        };
+        st.push(s);
+        fu.push(f);
+        ratio.push(s / f);
+    }
+    w.set_fused(false);
+    say!(
+        json,
+        "AB staged {:.3} ms/step, fused {:.3} ms/step (medians of {blocks} blocks of {steps} steps); staged/fused {:.3} (median of paired ratios)",
+        median(st),
+        median(fu),
+        median(ratio)
+    );
+}
+
 fn main() {
     let args = Args::parse();
     let json = args.json;
@@ -211,7 +285,7 @@ fn main() {
     say!(json, "threads: {threads}");
     if !args.no_fill {
         let n = args.n.unwrap_or(if args.clumps { 11_387 } else { 17_809 });
-        let mut w = scene(n, args.clumps, 1.0, 0.34, 1.0);
+        let mut w = scene(n, args.clumps, 1.0, 0.34, 1.0, args.fused);
         let ns = w.particles().n_spheres();
         let t0 = Instant::now();
         let mut done = 0;
@@ -271,6 +345,10 @@ fn main() {
             if args.clumps { "clumps" } else { "spheres" },
             args.steps
         );
+        w.set_fused_ranges(args.fused_ranges);
+        if args.ab_blocks > 0 {
+            ab(&mut w, args.ab_blocks, args.ab_steps, json);
+        }
         fill_json = Obj::default()
             .str("kind", if args.clumps { "clumps" } else { "spheres" })
             .int("bodies", w.particles().n_bodies())
@@ -291,7 +369,7 @@ fn main() {
                 // Depth fixed at 0.2 m (the settled peer bed): the box grows along x.
                 let per_len = if clumps { 8_000.0 } else { 16_500.0 };
                 let xscale = nb as f64 / per_len;
-                let mut w = scene(nb, clumps, xscale, 0.2, 1.02);
+                let mut w = scene(nb, clumps, xscale, 0.2, 1.02, args.fused);
                 w.step_n(100);
                 w.reset_timers();
                 let t0 = Instant::now();

@@ -459,3 +459,29 @@ fn bodies_that_start_far_apart_still_collide() {
         assert!(w.body(l).pos.x < w.body(rgt).pos.x, "and did not pass through each other");
     }
 }
+
+/// The fused pass (pairs and gather tile by tile) against the staged one
+/// (two sweeps): bitwise the same state for any split into ranges, including
+/// splits finer than a range's head, where every boundary case occurs.
+#[test]
+fn fused_and_staged_passes_agree_bitwise_for_any_range_split() {
+    for mu_r in [0.0, 0.1] {
+        let run = |fused: bool, ranges: Option<usize>, threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| {
+                let mut w = mixed_bed_rolling(0, 5, mu_r);
+                w.set_fused(fused);
+                w.set_fused_ranges(ranges);
+                w.step_n(400);
+                (fingerprint(&w), w.stability())
+            })
+        };
+        let (want, s0) = run(false, None, 1);
+        assert!(s0.pair_contacts > 100 && s0.geometry_contacts > 50 && !s0.non_finite, "{s0:?}");
+        for (ranges, threads) in [(None, 1), (None, 2), (Some(1), 1), (Some(3), 2), (Some(7), 2), (Some(64), 2)] {
+            let (got, s) = run(true, ranges, threads);
+            assert_eq!(s, s0, "mu_r {mu_r}, ranges {ranges:?}, {threads} threads");
+            assert!(got == want, "fused pass differs: mu_r {mu_r}, ranges {ranges:?}, {threads} threads");
+        }
+    }
+}

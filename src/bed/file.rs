@@ -7,9 +7,13 @@ use std::path::{Path, PathBuf};
 
 /// Container kind of bed files.
 pub const BED_KIND: &[u8; 8] = b"BED\0\0\0\0\0";
-/// Format version of bed files: bump it when [`Bed`]'s serialised layout changes.
+/// Format version of bed files: bump it when [`Bed`]'s serialised layout
+/// changes, or when the engine makes a different bed from the same spec (a
+/// cached bed must be what a fresh machine would make).
 /// 2: [`BedSpec`](super::BedSpec) holds the size distribution.
-pub const BED_FORMAT_VERSION: u32 = 2;
+/// 3: contact histories and partner shares stored in single precision
+/// (issue 10 item 1): beds settle to different (statistically equal) states.
+pub const BED_FORMAT_VERSION: u32 = 3;
 
 /// Write a bed file (atomically: a crash never leaves a half-written file).
 pub fn save(bed: &Bed, path: &Path) -> Result<(), String> {

@@ -262,7 +262,9 @@ pub fn pair_batch<const DAMP: bool, const ROLL: bool>(p: &PairCoeffs, b: &Batch,
 /// A history from lane `l` of a batch result.
 #[inline(always)]
 pub fn history(o: &BatchOut, l: usize) -> History {
-    History { xi: [o.xi.x[l], o.xi.y[l], o.xi.z[l]], touching: o.touching[l] }
+    let mut h = History { touching: o.touching[l], ..Default::default() };
+    h.set_xi(&o.xi.get(l));
+    h
 }
 
 #[cfg(test)]
@@ -324,8 +326,10 @@ mod tests {
                 // Stored displacements from none to well past the sliding limit.
                 let len = 2e-5 * (g.centered() + 0.5);
                 let xi = if g.centered() > 0.3 { Vector3::zeros() } else { g.centered_vec(len) };
-                b.xi.set(l, &xi);
-                hs[l] = History { xi: xi.into(), touching: xi != Vector3::zeros() };
+                // As the list stores it: rounded to f32, widened for the law.
+                hs[l] = History { touching: xi != Vector3::zeros(), ..Default::default() };
+                hs[l].set_xi(&xi);
+                b.xi.set(l, &hs[l].xi());
                 b.arm_i.set(l, &g.centered_vec(0.004));
                 b.arm_j.set(l, &g.centered_vec(0.004));
             }
@@ -341,10 +345,11 @@ mod tests {
                     Some((f, ti, tj, ri, rj)) => {
                         assert!(o.touching[l]);
                         assert!(o.roll_i[l] == ri && o.roll_j[l] == rj, "rolling couples differ");
-                        let xi_s = Vector3::from(h.xi);
+                        assert_eq!(history(&o, l), h, "stored histories differ");
+                        let xi_s = h.xi();
                         let rel = |a: Vector3<f64>, b: Vector3<f64>| (a - b).norm() / b.norm().max(1e-300);
                         worst = worst.max(rel(o.f.get(l), f)).max(rel(o.ti.get(l), ti)).max(rel(o.tj.get(l), tj));
-                        worst = worst.max(rel(o.xi.get(l), xi_s));
+                        worst = worst.max(rel(history(&o, l).xi(), xi_s));
                         let ft = f - b.d.get(l).normalize() * f.dot(&b.d.get(l).normalize());
                         if (ft.norm() - pc.mu_s * f.dot(&b.d.get(l).normalize()).max(0.0)).abs() < 1e-9 * f.norm() {
                             slid += 1;

@@ -13,7 +13,8 @@ use serde::{Deserialize, Serialize};
 /// Container kind of serialised FMU states.
 pub const KIND: &[u8; 8] = b"FMUSTATE";
 /// Version of the serialised layout.
-pub const FORMAT_VERSION: u32 = 1;
+/// 2: contact histories hold single-precision displacements (issue 10 item 1).
+pub const FORMAT_VERSION: u32 = 2;
 
 /// Everything needed to put an instance back where it was.
 #[derive(Debug, Clone, Serialize, Deserialize)]

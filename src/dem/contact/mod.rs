@@ -13,14 +13,34 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 /// Per-contact history: what survives from one step to the next.
+///
+/// The displacement is stored in single precision (issue 10 item 1): the
+/// list holds one history per candidate pair and the pair stage streams them
+/// all every step, so halving its 32 bytes to 16 halves that traffic. The law
+/// itself computes in double precision; the stored value loses only relative
+/// 6e-8, far below the step's own increment `v_t dt` (see
+/// [`History::xi`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct History {
     /// Accumulated tangential displacement δ_t of body i relative to j, kept in
-    /// the current tangent plane (world frame) [m].
-    pub xi: [f64; 3],
+    /// the current tangent plane (world frame) [m], rounded to `f32`.
+    pub xi: [f32; 3],
     /// Whether the contact is established (needed by JKR, whose necks survive
     /// at negative overlap; for the others it mirrors overlap > 0).
     pub touching: bool,
+}
+
+impl History {
+    /// The stored displacement, widened for the law.
+    #[inline(always)]
+    pub fn xi(&self) -> Vector3<f64> {
+        Vector3::new(self.xi[0] as f64, self.xi[1] as f64, self.xi[2] as f64)
+    }
+    /// Store a displacement (rounded to the nearest `f32`).
+    #[inline(always)]
+    pub fn set_xi(&mut self, v: &Vector3<f64>) {
+        self.xi = [v.x as f32, v.y as f32, v.z as f32];
+    }
 }
 
 /// Kinematics of one contact, from the point of view of body i.
@@ -150,7 +170,7 @@ pub fn interact<const DAMP: bool, const ROLL: bool, const JKR: bool>(
     let f_lim = if JKR { f_n_limit } else { f_n.max(0.0) };
     // --- tangential part ---------------------------------------------------
     // Rotate the stored displacement into the current tangent plane, keeping its length.
-    let mut xi = Vector3::from(h.xi);
+    let mut xi = h.xi();
     let xn = xi.dot(&n);
     if xn != 0.0 {
         let len2 = xi.norm_squared();
@@ -177,7 +197,7 @@ pub fn interact<const DAMP: bool, const ROLL: bool, const JKR: bool>(
     f_t *= scale;
     let xi_slide = if s_t > 0.0 { -f_t * (1.0 / s_t) } else { Vector3::zeros() };
     xi = xi * (1.0 - slide) + xi_slide * slide;
-    h.xi = xi.into();
+    h.set_xi(&xi);
     // --- rolling part (type A, eq. 11): the magnitude; direction and guard per body
     let roll = if ROLL { p.mu_r * f_lim } else { 0.0 };
     Some(ContactForce { f_n, f_t, roll })

@@ -9,9 +9,33 @@ use rayon::prelude::*;
 pub(super) struct Disjoint<T>(*mut T, usize);
 unsafe impl<T: Send> Sync for Disjoint<T> {}
 unsafe impl<T: Send> Send for Disjoint<T> {}
+impl<T> Clone for Disjoint<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<T> Copy for Disjoint<T> {}
 impl<T> Disjoint<T> {
+    /// The borrow of `v` ends here: the caller keeps `v` alive and unmoved
+    /// while the writer is used (a stage's buffers, for one stage).
     pub(super) fn new(v: &mut [T]) -> Self {
         Disjoint(v.as_mut_ptr(), v.len())
+    }
+    /// Read elements `a..b`.
+    /// # Safety
+    /// In bounds, and no worker writes them while the slice lives.
+    #[inline(always)]
+    pub(super) unsafe fn slice(&self, a: usize, b: usize) -> &[T] {
+        debug_assert!(a <= b && b <= self.1);
+        std::slice::from_raw_parts(self.0.add(a), b - a)
+    }
+    /// Read element `i`.
+    /// # Safety
+    /// As [`Disjoint::slice`].
+    #[inline(always)]
+    pub(super) unsafe fn get(&self, i: usize) -> &T {
+        debug_assert!(i < self.1);
+        &*self.0.add(i)
     }
     /// # Safety
     /// `i` in bounds and not accessed by any other worker during the stage.

@@ -17,11 +17,16 @@
 //!    contributions in a fixed order; per-geometry loads are summed serially.
 //! 6. `integrate` (second half, in `gather.rs`): closing half kick.
 //!
+//! Optionally (`fused.rs`, [`WorldConfig::fused`]) the geometry stage runs
+//! first and stages 3, 5 and 6 run as one pass, tile by tile, with the same
+//! results bitwise.
+//!
 //! Every parallel stage partitions its work into fixed chunks and each chunk
 //! writes only its own slots (`chunks.rs`), so results are bitwise independent
 //! of the thread count. Save and restore are in `state.rs`.
 
 mod chunks;
+mod fused;
 mod gather;
 mod geometry;
 mod integration;
@@ -42,10 +47,13 @@ use crate::dem::neighbor::{Domain, NeighborList};
 use crate::dem::particles::{BodyKin, Particles};
 use crate::dem::{check_dt_fraction, DT_FRACTION_DEFAULT};
 use crate::dispatch_parts;
+use chunks::Disjoint;
+use fused::fused_pass;
+use gather::{BodySlots, GatherCtx};
 use geometry::{geometry_stage, rebuild_geo_start, GeomRef};
 use nalgebra::{UnitQuaternion, Vector3};
 use near_planes::NearPlanes;
-use pairs::{pair_stage, PairOutJ, PairStats};
+use pairs::{pair_stage, PairCtx, PairOutJ, PairSlots, PairStats};
 use state::State;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -72,6 +80,11 @@ pub struct WorldConfig {
     pub reorder_every: u32,
     /// Threads of a private rayon pool (`None`: the caller's / global pool).
     pub threads: Option<usize>,
+    /// Evaluate pairs and gather tile by tile in one pass (`fused.rs`)
+    /// instead of one sweep each; the results are bitwise the same. Off by
+    /// default: on the 2-core development machine it measured 5 % slower on
+    /// one thread and 5–9 % on two (`dem_bench --ab-blocks`, RESULTS.md).
+    pub fused: bool,
 }
 
 impl WorldConfig {
@@ -89,6 +102,7 @@ impl WorldConfig {
             domain: Domain { lo: Vector3::zeros(), hi: Vector3::zeros(), periodic: [false, false] },
             reorder_every: 20,
             threads: None,
+            fused: false,
         }
     }
 }
@@ -172,6 +186,10 @@ pub struct World {
     near: NearPlanes,
     /// Per-chunk geometry contact buffers (reused scratch).
     geo_chunks: Vec<Vec<GeoContact>>,
+    /// See [`WorldConfig::fused`].
+    fused: bool,
+    /// Ranges of the fused pass (`None`: by thread count and size).
+    fused_ranges: Option<usize>,
 }
 
 impl World {
@@ -256,6 +274,8 @@ impl World {
             stats: PairStats::default(),
             near: NearPlanes::new(),
             geo_chunks: Vec::new(),
+            fused: cfg.fused,
+            fused_ranges: None,
         })
     }
 
@@ -457,8 +477,9 @@ impl World {
             if !l.hist[q].touching {
                 continue;
             }
-            // The partner's slot holds the exact negative of the force on i.
-            let f = -self.out_j[l.rev_pos[q] as usize].f;
+            // The partner's slot holds the exact negative of the force on i
+            // (both rounded to f32, see `PairOutJ`).
+            let f = -self.out_j[l.rev_pos[q] as usize].force();
             let (i, j) = (l.pair_i[q] as usize, l.pair_j[q] as usize);
             let mut d = p.s_pos[i] - p.s_pos[j];
             self.st.domain.min_image(&mut d);
@@ -560,10 +581,34 @@ impl World {
         }
     }
 
+    /// Writers on the pair stage's per-step slots (sized for the current list).
+    fn pair_slots(&mut self) -> PairSlots {
+        PairSlots {
+            fo: Disjoint::new(&mut self.s_force),
+            to: Disjoint::new(&mut self.s_torque),
+            outj: Disjoint::new(&mut self.out_j),
+            ro: Disjoint::new(&mut self.s_roll),
+            rj_out: Disjoint::new(&mut self.out_roll),
+        }
+    }
+
+    /// Switch between the fused pass and the staged one (see
+    /// [`WorldConfig::fused`]); the state is the same either way.
+    pub fn set_fused(&mut self, fused: bool) {
+        self.fused = fused;
+    }
+
+    /// Split the fused pass into exactly `ranges` ranges (`None`: by thread
+    /// count and size). Results do not depend on it; tests use it to make
+    /// every range boundary case happen on a small bed.
+    #[doc(hidden)]
+    pub fn set_fused_ranges(&mut self, ranges: Option<usize>) {
+        self.fused_ranges = ranges.map(|r| r.max(1));
+    }
+
     /// Stages 3 to 5 (pairs, geometry, gather), and stage 6, the closing half
-    /// kick, when `kick`.
+    /// kick, when `kick`: staged, or geometry first and then the fused pass.
     fn forces_and_kick(&mut self, kick: bool) {
-        let t0 = Instant::now();
         let pp = self.st.pp;
         let n = self.st.particles.n_spheres();
         self.s_force.resize(n, Vector3::zeros());
@@ -571,22 +616,54 @@ impl World {
         if pp.parts.rolling {
             self.s_roll.resize(n, 0.0);
         }
-        self.stats = dispatch_parts!(
-            pp.parts,
-            pair_stage(
-                &pp,
-                &self.st.particles,
-                &self.st.domain,
-                &mut self.st.list,
-                &mut self.s_force,
-                &mut self.s_torque,
-                (&mut self.s_roll, &mut self.out_roll),
-                &mut self.out_j,
-                self.st.dt
-            )
-        );
+        if !self.fused {
+            let t0 = Instant::now();
+            self.pair_forces();
+            let t1 = Instant::now();
+            self.timers.pair_forces += t1 - t0;
+            self.geometry_forces();
+            let t2 = Instant::now();
+            self.timers.geometry += t2 - t1;
+            self.gather(kick);
+            self.timers.gather += t2.elapsed();
+            return;
+        }
+        let t0 = Instant::now();
+        self.geometry_forces();
         let t1 = Instant::now();
-        self.timers.pair_forces += t1 - t0;
+        self.timers.geometry += t1 - t0;
+        let slots = self.pair_slots();
+        let hist = Disjoint::new(&mut self.st.list.hist);
+        let bodies = BodySlots::of(&mut self.st.particles);
+        let st = &self.st;
+        let pctx = PairCtx::new(&pp, &st.particles, &st.domain, (&st.list, hist), slots, st.dt);
+        let gctx = GatherCtx::new(st, slots, bodies, kick);
+        let lists = (&st.list.row_start[..], &st.list.pair_j[..], &st.particles.sphere_start[..]);
+        let out = dispatch_parts!(pp.parts, fused_pass(&pctx, &gctx, lists, self.fused_ranges));
+        self.stats = out.stats;
+        self.sum_loads();
+        // One pass does both stages: its wall time is split between them in
+        // the ratio of their CPU time.
+        let wall = t1.elapsed();
+        let cpu = (out.pair_cpu + out.gather_cpu).as_secs_f64();
+        let share = if cpu > 0.0 { out.pair_cpu.as_secs_f64() / cpu } else { 1.0 };
+        let pairs = wall.mul_f64(share);
+        self.timers.pair_forces += pairs;
+        self.timers.gather += wall.saturating_sub(pairs);
+    }
+
+    /// Stage 3, staged: every row of the list.
+    fn pair_forces(&mut self) {
+        let pp = self.st.pp;
+        let slots = self.pair_slots();
+        let hist = Disjoint::new(&mut self.st.list.hist);
+        let st = &self.st;
+        let ctx = PairCtx::new(&pp, &st.particles, &st.domain, (&st.list, hist), slots, st.dt);
+        self.stats = dispatch_parts!(pp.parts, pair_stage(&ctx));
+    }
+
+    /// Stage 4: every sphere against the geometry bodies.
+    fn geometry_forces(&mut self) {
         let pg = self.st.pg;
         if self.geometry.is_empty() {
             self.st.geo.clear();
@@ -606,9 +683,5 @@ impl World {
             }
         }
         rebuild_geo_start(&self.st.geo, &mut self.st.geo_start, self.st.particles.n_spheres());
-        let t2 = Instant::now();
-        self.timers.geometry += t2 - t1;
-        self.gather(kick);
-        self.timers.gather += t2.elapsed();
     }
 }

@@ -19,194 +19,286 @@ pub(super) struct PairStats {
 
 /// The partner's share (force and torque on the second sphere), stored in
 /// reverse-list order so each sphere's gather reads it contiguously.
+///
+/// Single precision (issue 10 item 1): one slot per listed pair, written by
+/// the pair stage and streamed by the gather, 24 bytes instead of 48. The
+/// first sphere takes the same rounded force with the opposite sign
+/// (rounded the same way), so action and reaction still cancel exactly and the
+/// total momentum of a closed system is kept to the last bit.
 #[derive(Debug, Clone, Copy, Default)]
 pub(super) struct PairOutJ {
-    pub(super) f: Vector3<f64>,
-    pub(super) t: Vector3<f64>,
+    f: [f32; 3],
+    t: [f32; 3],
 }
 
-#[allow(clippy::too_many_arguments)]
-pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(
-    pc: &PairCoeffs,
-    p: &Particles,
-    dom: &Domain,
-    list: &mut NeighborList,
-    s_force: &mut [Vector3<f64>],
-    s_torque: &mut [Vector3<f64>],
-    (s_roll, out_roll): (&mut [f64], &mut [f64]),
-    out_j: &mut [PairOutJ],
-    dt: f64,
-) -> PairStats {
-    let n = p.n_spheres();
-    let (rs, pi, pj, rp) = (&list.row_start, &list.pair_i, &list.pair_j, &list.rev_pos);
-    let hist = Disjoint::new(&mut list.hist);
-    let (fo, to) = (Disjoint::new(s_force), Disjoint::new(s_torque));
-    let outj = Disjoint::new(out_j);
+impl PairOutJ {
+    /// Force on the partner, widened.
+    #[inline(always)]
+    pub(super) fn force(&self) -> Vector3<f64> {
+        widen(&self.f)
+    }
+    /// Torque on the partner, widened.
+    #[inline(always)]
+    pub(super) fn torque(&self) -> Vector3<f64> {
+        widen(&self.t)
+    }
+}
+
+#[inline(always)]
+fn widen(v: &[f32; 3]) -> Vector3<f64> {
+    Vector3::new(v[0] as f64, v[1] as f64, v[2] as f64)
+}
+
+#[inline(always)]
+fn narrow(v: &Vector3<f64>) -> [f32; 3] {
+    [v.x as f32, v.y as f32, v.z as f32]
+}
+
+/// The per-step slots the pair stage writes and the gather reads (see
+/// [`World`](super::World)'s fields of the same names), as writers.
+#[derive(Clone, Copy)]
+pub(super) struct PairSlots {
+    pub(super) fo: Disjoint<Vector3<f64>>,
+    pub(super) to: Disjoint<Vector3<f64>>,
+    pub(super) outj: Disjoint<PairOutJ>,
     // Eq. 11's couple magnitudes (only with rolling; empty otherwise): each
     // sphere's own in its slot, the partner's at the pair's reverse slot.
-    let (ro, rj_out) = (Disjoint::new(s_roll), Disjoint::new(out_roll));
-    // Chunks of rows (spheres): a row's pairs and its sphere's slot belong to
-    // the chunk, and so does each pair's reverse slot (rev_pos is a permutation).
+    pub(super) ro: Disjoint<f64>,
+    pub(super) rj_out: Disjoint<f64>,
+}
+
+/// Everything the pair law reads and the slots it writes, for evaluating
+/// rows of the list in any order: by the staged pass ([`pair_stage`]) or tile
+/// by tile in the fused pass (`fused.rs`).
+pub(super) struct PairCtx<'a> {
+    pc: &'a PairCoeffs,
+    p: &'a Particles,
+    dom: &'a Domain,
+    rs: &'a [u32],
+    pi: &'a [u32],
+    pj: &'a [u32],
+    rp: &'a [u32],
+    hist: Disjoint<History>,
+    fo: Disjoint<Vector3<f64>>,
+    to: Disjoint<Vector3<f64>>,
+    outj: Disjoint<PairOutJ>,
+    ro: Disjoint<f64>,
+    rj_out: Disjoint<f64>,
+    dt: f64,
+}
+
+impl<'a> PairCtx<'a> {
+    /// `hist` writes `list.hist`, which nothing else touches meanwhile.
+    pub(super) fn new(
+        pc: &'a PairCoeffs,
+        p: &'a Particles,
+        dom: &'a Domain,
+        (list, hist): (&'a NeighborList, Disjoint<History>),
+        slots: PairSlots,
+        dt: f64,
+    ) -> Self {
+        let PairSlots { fo, to, outj, ro, rj_out } = slots;
+        let (rs, pi, pj, rp) = (&list.row_start[..], &list.pair_i[..], &list.pair_j[..], &list.rev_pos[..]);
+        PairCtx { pc, p, dom, rs, pi, pj, rp, hist, fo, to, outj, ro, rj_out, dt }
+    }
+}
+
+/// The staged pass: every row, in fixed chunks of rows (spheres), in parallel.
+pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(ctx: &PairCtx<'_>) -> PairStats {
+    let n = ctx.p.n_spheres();
     let parts = map_grains(n, GRAIN, |a, b| {
-        let mut st = PairStats::default();
-        let (q0, q1) = (rs[a] as usize, rs[b] as usize);
-        // Pass 1 selects the pairs in contact without a data-dependent branch;
-        // pass 2 evaluates them, in pair order, several at a time.
-        let mut sel = vec![0u32; q1 - q0];
-        let mut m = 0;
-        for q in q0..q1 {
-            let (i, j) = (pi[q] as usize, pj[q] as usize);
-            let mut d = p.s_pos[i] - p.s_pos[j];
-            dom.min_image(&mut d);
-            let sum = p.s_radius[i] + p.s_radius[j];
-            // SAFETY: pair q belongs to this chunk only.
-            let h = unsafe { hist.at(q) };
-            let touch = d.norm_squared() < sum * sum || (J && h.touching);
-            sel[m] = q as u32;
-            m += touch as usize;
-            if !touch && h.touching {
-                // Just separated: clear the history and the partner's slot.
-                *h = History::default();
-                unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() };
-                if R {
-                    unsafe { *rj_out.at(rp[q] as usize) = 0.0 };
-                }
-            }
-        }
-        for i in a..b {
-            // SAFETY: sphere i belongs to this chunk only.
-            unsafe {
-                *fo.at(i) = Vector3::zeros();
-                *to.at(i) = Vector3::zeros();
-                if R {
-                    *ro.at(i) = 0.0;
-                }
-            }
-        }
-        // Both frozen (until the next build drops the pair): nothing moves.
-        let movable = |q: usize| p.s_inv_mass[pi[q] as usize] + p.s_inv_mass[pj[q] as usize] != 0.0;
-        // The result of one contact, applied in pair order (so each sphere's
-        // sum has the same order whatever the batching).
-        let mut apply = |q: usize,
-                         i: usize,
-                         (f, ti, tj): (Vector3<f64>, Vector3<f64>, Vector3<f64>),
-                         (ri, rj): (f64, f64),
-                         ovl: f64| unsafe {
-            *fo.at(i) += f;
-            *to.at(i) += ti;
-            *outj.at(rp[q] as usize) = PairOutJ { f: -f, t: tj };
+        let mut sel = Vec::new();
+        // SAFETY: the chunks of rows are disjoint.
+        unsafe { pair_rows::<D, R, J>(ctx, a, b, &mut sel) }
+    });
+    parts.into_iter().fold(PairStats::default(), PairStats::merge)
+}
+
+impl PairStats {
+    /// Both summaries together (an integer sum and a maximum: the same in
+    /// any order, so any partition of the rows gives the same figures).
+    pub(super) fn merge(a: PairStats, b: PairStats) -> PairStats {
+        PairStats { contacts: a.contacts + b.contacts, max_overlap_ratio: a.max_overlap_ratio.max(b.max_overlap_ratio) }
+    }
+}
+
+/// Evaluate rows `a..b` of the list (the pairs whose first sphere is in
+/// `a..b`): zero those spheres' own slots, then sum each row's first shares
+/// into them and store the partners' shares in their reverse slots. Each
+/// sphere's sum runs in pair order, so the result does not depend on which
+/// rows are evaluated together. `sel` is scratch.
+///
+/// # Safety
+/// No other worker evaluates any of rows `a..b` at the same time (a row's
+/// pairs, its sphere's slots and its pairs' reverse slots belong to the row:
+/// `rev_pos` is a permutation).
+pub(super) unsafe fn pair_rows<const D: bool, const R: bool, const J: bool>(
+    c: &PairCtx<'_>,
+    a: usize,
+    b: usize,
+    sel: &mut Vec<u32>,
+) -> PairStats {
+    let (p, dom, pc, dt) = (c.p, c.dom, c.pc, c.dt);
+    let (pi, pj, rp) = (c.pi, c.pj, c.rp);
+    let (hist, fo, to, outj, ro, rj_out) = (&c.hist, &c.fo, &c.to, &c.outj, &c.ro, &c.rj_out);
+    let mut st = PairStats::default();
+    let (q0, q1) = (c.rs[a] as usize, c.rs[b] as usize);
+    // Pass 1 selects the pairs in contact without a data-dependent branch;
+    // pass 2 evaluates them, in pair order, several at a time.
+    sel.clear();
+    sel.resize(q1 - q0, 0);
+    let mut m = 0;
+    for q in q0..q1 {
+        let (i, j) = (pi[q] as usize, pj[q] as usize);
+        let mut d = p.s_pos[i] - p.s_pos[j];
+        dom.min_image(&mut d);
+        let sum = p.s_radius[i] + p.s_radius[j];
+        // SAFETY: pair q belongs to this chunk only.
+        let h = unsafe { hist.at(q) };
+        let touch = d.norm_squared() < sum * sum || (J && h.touching);
+        sel[m] = q as u32;
+        m += touch as usize;
+        if !touch && h.touching {
+            // Just separated: clear the history and the partner's slot.
+            *h = History::default();
+            unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() };
             if R {
-                *ro.at(i) += ri;
-                *rj_out.at(rp[q] as usize) = rj;
+                unsafe { *rj_out.at(rp[q] as usize) = 0.0 };
             }
-            st.contacts += 1;
-            st.max_overlap_ratio = st.max_overlap_ratio.max(ovl);
-        };
-        if !J {
-            let mut k = 0;
-            while k < m {
-                let mut bt = lanes::Batch::default();
-                let mut qs = [0usize; lanes::W];
-                let mut cnt = 0;
-                while cnt < lanes::W && k < m {
-                    let q = sel[k] as usize;
-                    k += 1;
-                    if !movable(q) {
-                        continue;
-                    }
-                    let (i, j) = (pi[q] as usize, pj[q] as usize);
-                    let mut d = p.s_pos[i] - p.s_pos[j];
-                    dom.min_image(&mut d);
-                    bt.d.set(cnt, &d);
-                    bt.ri[cnt] = p.s_radius[i];
-                    bt.rj[cnt] = p.s_radius[j];
-                    bt.inv_m[cnt] = p.s_inv_mass[i] + p.s_inv_mass[j];
-                    bt.vi.set(cnt, &p.s_vel[i]);
-                    bt.vj.set(cnt, &p.s_vel[j]);
-                    bt.wi.set(cnt, &p.s_omega[i]);
-                    bt.wj.set(cnt, &p.s_omega[j]);
-                    // SAFETY: as above.
-                    bt.xi.set(cnt, &Vector3::from(unsafe { hist.at(q) }.xi));
-                    if R {
-                        bt.arm_i.set(cnt, &p.s_arm[i]);
-                        bt.arm_j.set(cnt, &p.s_arm[j]);
-                    }
-                    qs[cnt] = q;
-                    cnt += 1;
-                }
-                if cnt == 0 {
-                    break;
-                }
-                // Unused lanes repeat lane 0 (finite inputs); their results are dropped.
-                for l in cnt..lanes::W {
-                    bt.copy_lane(0, l);
-                }
-                let o = lanes::pair_batch::<D, R>(pc, &bt, dt);
-                for (l, &q) in qs.iter().enumerate().take(cnt) {
-                    // SAFETY: as above.
-                    let h = unsafe { hist.at(q) };
-                    *h = lanes::history(&o, l);
-                    let i = pi[q] as usize;
-                    if o.touching[l] {
-                        let ovl = o.delta[l] / bt.ri[l].min(bt.rj[l]);
-                        apply(q, i, (o.f.get(l), o.ti.get(l), o.tj.get(l)), (o.roll_i[l], o.roll_j[l]), ovl);
-                    } else {
-                        unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() };
-                        if R {
-                            unsafe { *rj_out.at(rp[q] as usize) = 0.0 };
-                        }
-                    }
-                }
+        }
+    }
+    for i in a..b {
+        // SAFETY: sphere i belongs to this chunk only.
+        unsafe {
+            *fo.at(i) = Vector3::zeros();
+            *to.at(i) = Vector3::zeros();
+            if R {
+                *ro.at(i) = 0.0;
             }
-        } else {
-            for &q in &sel[..m] {
-                let q = q as usize;
+        }
+    }
+    // Both frozen (until the next build drops the pair): nothing moves.
+    let movable = |q: usize| p.s_inv_mass[pi[q] as usize] + p.s_inv_mass[pj[q] as usize] != 0.0;
+    // The result of one contact, applied in pair order (so each sphere's
+    // sum has the same order whatever the batching).
+    let mut apply = |q: usize,
+                     i: usize,
+                     (f, ti, tj): (Vector3<f64>, Vector3<f64>, Vector3<f64>),
+                     (ri, rj): (f64, f64),
+                     ovl: f64| unsafe {
+        // The partner's share is stored rounded; the first sphere takes
+        // the same rounded force, so the pair's forces cancel exactly.
+        let fr = narrow(&f);
+        *fo.at(i) += widen(&fr);
+        *to.at(i) += ti;
+        *outj.at(rp[q] as usize) = PairOutJ { f: [-fr[0], -fr[1], -fr[2]], t: narrow(&tj) };
+        if R {
+            *ro.at(i) += ri;
+            *rj_out.at(rp[q] as usize) = rj;
+        }
+        st.contacts += 1;
+        st.max_overlap_ratio = st.max_overlap_ratio.max(ovl);
+    };
+    if !J {
+        let mut k = 0;
+        while k < m {
+            let mut bt = lanes::Batch::default();
+            let mut qs = [0usize; lanes::W];
+            let mut cnt = 0;
+            while cnt < lanes::W && k < m {
+                let q = sel[k] as usize;
+                k += 1;
                 if !movable(q) {
                     continue;
                 }
-                // SAFETY: as above.
-                let h = unsafe { hist.at(q) };
                 let (i, j) = (pi[q] as usize, pj[q] as usize);
                 let mut d = p.s_pos[i] - p.s_pos[j];
                 dom.min_image(&mut d);
-                let (ri, rj) = (p.s_radius[i], p.s_radius[j]);
-                let sum = ri + rj;
-                let dist = d.norm_squared().sqrt();
-                let nrm = d * (1.0 / dist);
-                let delta = sum - dist;
-                let (ai, aj) = (ri - 0.5 * delta, rj - 0.5 * delta);
-                let vi = p.s_vel[i] - p.s_omega[i].cross(&nrm) * ai;
-                let vj = p.s_vel[j] + p.s_omega[j].cross(&nrm) * aj;
-                let (mut di, mut dj) = (0.0, 0.0);
+                bt.d.set(cnt, &d);
+                bt.ri[cnt] = p.s_radius[i];
+                bt.rj[cnt] = p.s_radius[j];
+                bt.inv_m[cnt] = p.s_inv_mass[i] + p.s_inv_mass[j];
+                bt.vi.set(cnt, &p.s_vel[i]);
+                bt.vj.set(cnt, &p.s_vel[j]);
+                bt.wi.set(cnt, &p.s_omega[i]);
+                bt.wj.set(cnt, &p.s_omega[j]);
+                // SAFETY: as above.
+                bt.xi.set(cnt, &unsafe { hist.at(q) }.xi());
                 if R {
-                    di = (p.s_arm[i] - nrm * ai).norm();
-                    dj = (p.s_arm[j] + nrm * aj).norm();
+                    bt.arm_i.set(cnt, &p.s_arm[i]);
+                    bt.arm_j.set(cnt, &p.s_arm[j]);
                 }
-                let c = ContactData {
-                    n: nrm,
-                    delta,
-                    r_star: ri * rj / sum,
-                    m_star: 1.0 / (p.s_inv_mass[i] + p.s_inv_mass[j]),
-                    v_rel: vi - vj,
-                };
-                match interact::<D, R, J>(pc, &c, h, dt) {
-                    None => unsafe {
-                        *outj.at(rp[q] as usize) = PairOutJ::default();
-                        if R {
-                            *rj_out.at(rp[q] as usize) = 0.0;
-                        }
-                    },
-                    Some(cf) => {
-                        let w = pair_wrench(&nrm, &cf, (ai, aj));
-                        apply(q, i, w, (cf.roll * di, cf.roll * dj), delta / ri.min(rj));
+                qs[cnt] = q;
+                cnt += 1;
+            }
+            if cnt == 0 {
+                break;
+            }
+            // Unused lanes repeat lane 0 (finite inputs); their results are dropped.
+            for l in cnt..lanes::W {
+                bt.copy_lane(0, l);
+            }
+            let o = lanes::pair_batch::<D, R>(pc, &bt, dt);
+            for (l, &q) in qs.iter().enumerate().take(cnt) {
+                // SAFETY: as above.
+                let h = unsafe { hist.at(q) };
+                *h = lanes::history(&o, l);
+                let i = pi[q] as usize;
+                if o.touching[l] {
+                    let ovl = o.delta[l] / bt.ri[l].min(bt.rj[l]);
+                    apply(q, i, (o.f.get(l), o.ti.get(l), o.tj.get(l)), (o.roll_i[l], o.roll_j[l]), ovl);
+                } else {
+                    unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() };
+                    if R {
+                        unsafe { *rj_out.at(rp[q] as usize) = 0.0 };
                     }
                 }
             }
         }
-        st
-    });
-    parts.into_iter().fold(PairStats::default(), |a, b| PairStats {
-        contacts: a.contacts + b.contacts,
-        max_overlap_ratio: a.max_overlap_ratio.max(b.max_overlap_ratio),
-    })
+    } else {
+        for &q in &sel[..m] {
+            let q = q as usize;
+            if !movable(q) {
+                continue;
+            }
+            // SAFETY: as above.
+            let h = unsafe { hist.at(q) };
+            let (i, j) = (pi[q] as usize, pj[q] as usize);
+            let mut d = p.s_pos[i] - p.s_pos[j];
+            dom.min_image(&mut d);
+            let (ri, rj) = (p.s_radius[i], p.s_radius[j]);
+            let sum = ri + rj;
+            let dist = d.norm_squared().sqrt();
+            let nrm = d * (1.0 / dist);
+            let delta = sum - dist;
+            let (ai, aj) = (ri - 0.5 * delta, rj - 0.5 * delta);
+            let vi = p.s_vel[i] - p.s_omega[i].cross(&nrm) * ai;
+            let vj = p.s_vel[j] + p.s_omega[j].cross(&nrm) * aj;
+            let (mut di, mut dj) = (0.0, 0.0);
+            if R {
+                di = (p.s_arm[i] - nrm * ai).norm();
+                dj = (p.s_arm[j] + nrm * aj).norm();
+            }
+            let c = ContactData {
+                n: nrm,
+                delta,
+                r_star: ri * rj / sum,
+                m_star: 1.0 / (p.s_inv_mass[i] + p.s_inv_mass[j]),
+                v_rel: vi - vj,
+            };
+            match interact::<D, R, J>(pc, &c, h, dt) {
+                None => unsafe {
+                    *outj.at(rp[q] as usize) = PairOutJ::default();
+                    if R {
+                        *rj_out.at(rp[q] as usize) = 0.0;
+                    }
+                },
+                Some(cf) => {
+                    let w = pair_wrench(&nrm, &cf, (ai, aj));
+                    apply(q, i, w, (cf.roll * di, cf.roll * dj), delta / ri.min(rj));
+                }
+            }
+        }
+    }
+    st
 }

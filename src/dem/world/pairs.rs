@@ -22,9 +22,9 @@ pub(super) struct PairStats {
 ///
 /// Single precision (issue 10 item 1): one slot per listed pair, written by
 /// the pair stage and streamed by the gather, 24 bytes instead of 48. The
-/// first sphere takes the same rounded force with the opposite sign
-/// (rounded the same way), so action and reaction still cancel exactly and the
-/// total momentum of a closed system is kept to the last bit.
+/// first sphere takes the same rounded force with the opposite sign, so
+/// action and reaction remain exact opposites (rounding one side only would
+/// leave each pair a net force of relative size 6e-8).
 #[derive(Debug, Clone, Copy, Default)]
 pub(super) struct PairOutJ {
     f: [f32; 3],

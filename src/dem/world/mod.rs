@@ -82,8 +82,8 @@ pub struct WorldConfig {
     pub threads: Option<usize>,
     /// Evaluate pairs and gather tile by tile in one pass (`fused.rs`)
     /// instead of one sweep each; the results are bitwise the same. Off by
-    /// default: on the 2-core development machine it measured 5 % slower on
-    /// one thread and 5–9 % on two (`dem_bench --ab-blocks`, RESULTS.md).
+    /// default: on the 2-core development machine it measured 1–7 % slower
+    /// on one thread and 4–15 % on two (`dem_bench --ab-blocks`, RESULTS.md).
     pub fused: bool,
 }
 

@@ -128,22 +128,29 @@ def mean(rows, key, t_from):
 
 def test_locked_wheel_in_the_dem_skids_and_reports_the_saturated_slip(unzipdir, md):
     # issue 11: the DEM ran a locked wheel and reported slip_ratio = 0
-    from wheelsoil.stats import mean_sem
+    from wheelsoil.stats import mean_sem, seed_mean
 
     # A skidding wheel is braked by the soil: drawbar pull and gross traction
-    # both resist the motion. Gross traction depends on the patch the wheel
-    # crosses (-137 and -63 N at these two starts, -22 N over the first 0.3 s
-    # at the default start, where it once read below -0.1 W): each start is
-    # asserted negative at 3 standard errors of its 0.9 s mean.
+    # both resist the motion. Drawbar pull does so at every start (-311 to -364 N
+    # on one bed). Gross traction depends on the patch the wheel crosses: -39 to
+    # -123 N over these four starts on one bed, -137 and -63 N at two of them on
+    # another, so a single start at 3 standard errors failed on noise. It is
+    # asserted negative on the mean over the starts, at 3 standard errors by the
+    # sweep's rule (the larger of the runs' own errors and their scatter).
     t0 = 0.6
-    for x0 in [0.3, 0.35]:
+    gtes, sems = [], []
+    for x0 in [0.3, 0.35, 0.4, 0.45]:
         s, rows = run_dem(unzipdir, md, 75, f"locked{x0}", v_travel=VC, omega=0.0, params={"dem.wheel_x0": x0})
         s.free()
         assert all(r["slip_ratio"] == SLIP_LOCKED for r in rows if r["time"] > 0.3 + 1e-9)
         dbp = mean(rows, "drawbar_pull", t0)
         gte, se = mean_sem([r["gross_traction"] for r in rows if r["time"] > t0 + 1e-9])
-        assert dbp < -0.1 * W and gte < -3.0 * se, (x0, dbp, gte, se)
+        assert dbp < -0.1 * W, (x0, dbp)
         assert abs(mean(rows, "Fz", t0) - W) < 0.1 * W
+        gtes.append(gte)
+        sems.append(se)
+    m, se = seed_mean(gtes, sems)
+    assert m < -3.0 * se, (gtes, sems, m, se)
 
 
 def test_locked_wheel_in_bekker_is_refused_naming_the_model_that_runs_it(unzipdir, md):

@@ -158,7 +158,8 @@ def test_damaged_blob_is_refused_and_the_instance_keeps_working(slave_factory, d
     elif damage == "truncate_header":
         blob = blob[:10]
     elif damage == "version":
-        blob[VERSION_AT] = 2
+        # One past the version written (a fixed value broke when the format moved to it).
+        blob[VERSION_AT] = (blob[VERSION_AT] + 1) % 256
     elif damage == "magic":
         blob[0] ^= 0xFF
     elif damage == "guid":

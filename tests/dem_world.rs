@@ -485,3 +485,27 @@ fn fused_and_staged_passes_agree_bitwise_for_any_range_split() {
         }
     }
 }
+
+/// When every geometry body is a fixed plane, the geometry stage visits only
+/// the spheres listed near a plane at the last build; otherwise it scans every
+/// sphere. A far-away moving plane (never touched) forces the scan: the two
+/// must give bitwise the same state, or the list misses a contact.
+#[test]
+fn plane_only_sphere_list_and_full_scan_agree_bitwise() {
+    let run = |scan: bool| {
+        let mut w = mixed_bed(0, 5);
+        if scan {
+            let mut far = PlaneWall::new(Vector3::new(0.0, 0.0, 10.0), -Vector3::z());
+            far.motion.velocity = Vector3::new(0.0, 0.0, 1e-6);
+            w.add_geometry(Box::new(far));
+        }
+        w.step_n(400);
+        let s = w.stability();
+        (fingerprint(&w), s.geometry_contacts, s.pair_contacts)
+    };
+    let (a, ga, pa) = run(false);
+    let (b, gb, pb) = run(true);
+    assert!(ga > 50 && pa > 100, "{ga} wall and {pa} pair contacts");
+    assert_eq!((ga, pa), (gb, pb));
+    assert!(a == b, "the near-plane list and the full scan differ");
+}

@@ -139,7 +139,7 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
     pc: &PairCoeffs,
     p: &Particles,
     bodies: &[GeomRef<'_>],
-    (near, filtered): (&[u32], u32),
+    (near, filtered, visit): (&[u32], u32, Option<&[u32]>),
     old: &[GeoContact],
     old_start: &[u32],
     chunks: &mut Vec<Vec<GeoContact>>,
@@ -147,7 +147,9 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
 ) {
     let motions: Vec<_> = bodies.iter().map(|b| b.body().motion()).collect();
     let bounds: Vec<_> = bodies.iter().map(|b| b.body().bounds()).collect();
-    let n = p.n_spheres();
+    // Every sphere, or only those near a plane when planes are all there is
+    // (in index order either way, so the records come out the same).
+    let n = visit.map_or(p.n_spheres(), |v| v.len());
     // One record buffer per chunk, kept from step to step: a fresh vector per
     // step is large enough to be mapped and unmapped by the allocator each
     // time, and the page faults cost more than the contacts.
@@ -156,7 +158,8 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
         let (a, b) = (c * GRAIN, ((c + 1) * GRAIN).min(n));
         recs.clear();
         let mut buf = Vec::new();
-        for s in a..b {
+        for k in a..b {
+            let s = visit.map_or(k, |v| v[k] as usize);
             if !p.s_active[s] {
                 continue;
             }

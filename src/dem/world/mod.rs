@@ -670,7 +670,7 @@ impl World {
         } else {
             self.near.update(&self.geometry, &self.st.particles, &self.st.list, &pg);
             let filtered = self.near.filtered(&self.geometry);
-            let near = (&self.near.mask[..], filtered);
+            let near = (&self.near.mask[..], filtered, self.near.visit(filtered, self.geometry.len()));
             let refs: Vec<GeomRef<'_>> = self.geometry.iter().map(|g| GeomRef::of(&**g)).collect();
             let st = &self.st;
             dispatch_parts!(

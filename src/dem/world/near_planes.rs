@@ -22,6 +22,10 @@ pub(super) struct NearPlanes {
     build: u64,
     /// Per sphere, the bits of the filtered planes it is near.
     pub(super) mask: Vec<u32>,
+    /// The spheres near any filtered plane (`mask` ≠ 0), in index order: when
+    /// every geometry body is a filtered plane, the stage visits only these
+    /// instead of scanning every sphere each step (a bed's few wall spheres).
+    pub(super) listed: Vec<u32>,
     /// (body, point, normal) of each filtered plane when the masks were made.
     planes: Vec<(usize, Vector3<f64>, Vector3<f64>)>,
 }
@@ -81,6 +85,14 @@ impl NearPlanes {
                 }
             }
         });
+        self.listed.clear();
+        self.listed.extend(self.mask.iter().enumerate().filter(|(_, m)| **m != 0).map(|(s, _)| s as u32));
+    }
+
+    /// The spheres the stage must visit when every body is a filtered plane
+    /// (`filtered` as [`NearPlanes::filtered`] returns it); `None`: all.
+    pub(super) fn visit(&self, filtered: u32, bodies: usize) -> Option<&[u32]> {
+        (bodies <= 32 && (0..bodies).all(|g| filtered & (1 << g) != 0)).then_some(&self.listed[..])
     }
 
     /// Bits of the bodies whose queries the masks may skip this step.

@@ -11,11 +11,11 @@ Exit status 1 when any difference exceeds ``--max-z`` (default 3) standard error
 """
 
 import argparse
-import csv
 import math
 import sys
 
 from .stats import seed_mean
+from .table import finished_rows
 
 __all__ = ["compare", "main"]
 
@@ -24,13 +24,8 @@ KEY = ("material", "side_slip_deg", "slip", "drive_mode", "soil_model", "fidelit
 
 
 def _points(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    bad = [r["error"] for r in rows if r.get("error")]
-    if bad:
-        raise ValueError(f"{path}: {len(bad)} failed point(s): {bad[0]}")
     pts = {}
-    for r in rows:
+    for r in finished_rows(path):
         pts.setdefault(tuple(r[k] for k in KEY), []).append(r)
     return pts
 

@@ -63,6 +63,16 @@ def latest_by_id(rows):
     return out
 
 
+def finished_rows(path):
+    """The last row of each point of a results table (strings, in table order of
+    their last write); ValueError naming the first failed point."""
+    rows = list(latest_by_id(read_rows(path, numbers=False)).values())
+    bad = [r["error"] for r in rows if r.get("error")]
+    if bad:
+        raise ValueError(f"{path}: {len(bad)} failed point(s): {bad[0]}")
+    return rows
+
+
 class ResultsTable:
     """Append-only CSV results table with the given columns (more are added to the
     header when an existing table lacks them)."""

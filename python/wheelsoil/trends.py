@@ -11,13 +11,13 @@ trend *stands* when it is more than 3 standard errors above zero.
 """
 
 import argparse
-import csv
 import math
 import sys
 
 import numpy as np
 
 from .stats import seed_mean
+from .table import finished_rows
 
 __all__ = ["load", "evaluate", "main", "MATERIALS"]
 
@@ -27,11 +27,7 @@ LOAD = 980.33
 
 def load(path):
     """{(material, side slip [deg], seed): row} of a sweep table; ValueError on a failed row."""
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    bad = [r["error"] for r in rows if r.get("error")]
-    if bad:
-        raise ValueError(f"{path}: {len(bad)} failed point(s): {bad[0]}")
+    rows = finished_rows(path)
     return {(r["material"], round(float(r["side_slip_deg"])), int(r["seed"])): r for r in rows}
 
 

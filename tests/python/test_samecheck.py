@@ -9,7 +9,7 @@ import numpy as np
 
 from wheelsoil import samecheck
 
-COLS = list(samecheck.KEY) + ["seed", "error"] + [f"{o}_{s}" for o in samecheck.OUTPUTS for s in ("mean", "sem")]
+COLS = ["point_id"] + list(samecheck.KEY) + ["seed", "error"] + [f"{o}_{s}" for o in samecheck.OUTPUTS for s in ("mean", "sem")]
 
 
 def write(path, shift, rng, seeds=6, sd=5.0):
@@ -18,7 +18,7 @@ def write(path, shift, rng, seeds=6, sd=5.0):
         w.writeheader()
         for beta in (0, 12):
             for seed in range(seeds):
-                r = {"material": "1311", "side_slip_deg": beta, "slip": 0.216, "drive_mode": "prescribed",
+                r = {"point_id": f"p{beta}-{seed}", "material": "1311", "side_slip_deg": beta, "slip": 0.216, "drive_mode": "prescribed",
                      "soil_model": "dem", "fidelity": "standard", "seed": seed, "error": ""}
                 for o in samecheck.OUTPUTS:
                     r[f"{o}_mean"] = 100.0 + beta + shift + rng.normal(0.0, sd)
@@ -49,6 +49,7 @@ def test_tables_without_a_common_point_are_an_error(tmp_path, capsys):
     rows = list(csv.DictReader(open(a)))
     for r in rows:
         r["material"] = "1111"
+        r["point_id"] += "-1111"
     b = tmp_path / "b.csv"
     with open(b, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=COLS)

@@ -79,11 +79,7 @@ pub(super) struct PairCtx<'a> {
     pj: &'a [u32],
     rp: &'a [u32],
     hist: Disjoint<History>,
-    fo: Disjoint<Vector3<f64>>,
-    to: Disjoint<Vector3<f64>>,
-    outj: Disjoint<PairOutJ>,
-    ro: Disjoint<f64>,
-    rj_out: Disjoint<f64>,
+    slots: PairSlots,
     dt: f64,
 }
 
@@ -97,9 +93,8 @@ impl<'a> PairCtx<'a> {
         slots: PairSlots,
         dt: f64,
     ) -> Self {
-        let PairSlots { fo, to, outj, ro, rj_out } = slots;
         let (rs, pi, pj, rp) = (&list.row_start[..], &list.pair_i[..], &list.pair_j[..], &list.rev_pos[..]);
-        PairCtx { pc, p, dom, rs, pi, pj, rp, hist, fo, to, outj, ro, rj_out, dt }
+        PairCtx { pc, p, dom, rs, pi, pj, rp, hist, slots, dt }
     }
 }
 
@@ -140,7 +135,8 @@ pub(super) unsafe fn pair_rows<const D: bool, const R: bool, const J: bool>(
 ) -> PairStats {
     let (p, dom, pc, dt) = (c.p, c.dom, c.pc, c.dt);
     let (pi, pj, rp) = (c.pi, c.pj, c.rp);
-    let (hist, fo, to, outj, ro, rj_out) = (&c.hist, &c.fo, &c.to, &c.outj, &c.ro, &c.rj_out);
+    let PairSlots { fo, to, outj, ro, rj_out } = &c.slots;
+    let hist = &c.hist;
     let mut st = PairStats::default();
     let (q0, q1) = (c.rs[a] as usize, c.rs[b] as usize);
     // Pass 1 selects the pairs in contact without a data-dependent branch;

@@ -2,6 +2,8 @@
 //! the particle–geometry law; its records and the loads they sum to.
 
 use super::chunks::GRAIN;
+use super::near_bodies::Bounds;
+use super::World;
 use crate::dem::contact::{interact, ContactData, History};
 use crate::dem::geometry::{GeometryBody, PlaneWall};
 use crate::dem::material::PairCoeffs;
@@ -134,20 +136,17 @@ fn carried_history(prev: &[GeoContact], g: u32, body: &dyn GeometryBody, sc: &Su
 /// buffer per chunk of spheres (`chunks`, concatenated by the caller in chunk
 /// order); tangential history comes from last step's record of the same
 /// contact ([`carried_history`]).
-#[allow(clippy::too_many_arguments)]
 pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
     pc: &PairCoeffs,
     p: &Particles,
-    bodies: &[GeomRef<'_>],
+    (bodies, bounds): (&[GeomRef<'_>], &[Bounds]),
     (near, filtered, visit): (&[u32], u32, Option<&[u32]>),
-    old: &[GeoContact],
-    old_start: &[u32],
+    (old, old_start): (&[GeoContact], &[u32]),
     chunks: &mut Vec<Vec<GeoContact>>,
     dt: f64,
 ) {
     let motions: Vec<_> = bodies.iter().map(|b| b.body().motion()).collect();
-    let bounds: Vec<_> = bodies.iter().map(|b| b.body().bounds()).collect();
-    // Every sphere, or only those near a plane when planes are all there is
+    // Every sphere, or only those near a body when every body is filtered
     // (in index order either way, so the records come out the same).
     let n = visit.map_or(p.n_spheres(), |v| v.len());
     // One record buffer per chunk, kept from step to step: a fresh vector per
@@ -168,7 +167,7 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
             let prev =
                 if s + 1 < old_start.len() { &old[old_start[s] as usize..old_start[s + 1] as usize] } else { &[][..] };
             // Bodies to query: those not filtered, and the filtered ones near s.
-            let query = !filtered | near[s];
+            let query = if filtered == 0 { !0 } else { !filtered | near[s] };
             if query == 0 && bodies.len() <= 32 {
                 continue;
             }
@@ -230,4 +229,57 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
             }
         }
     });
+}
+
+impl World {
+    /// Skip the geometry queries of spheres far from each body (the default),
+    /// or scan every sphere against every body each step. The state is
+    /// bitwise the same either way; tests and benchmarks compare the two.
+    #[doc(hidden)]
+    pub fn set_near_lists(&mut self, on: bool) {
+        self.near_lists = on;
+    }
+
+    /// Times a bounded geometry body's spheres were listed again between two
+    /// Verlet builds, because its box left the one it was listed in.
+    #[doc(hidden)]
+    pub fn near_relists(&self) -> u64 {
+        self.near.relists
+    }
+
+    /// Stage 4: every sphere against the geometry bodies.
+    pub(super) fn geometry_forces(&mut self) {
+        let pg = self.st.pg;
+        if self.geometry.is_empty() {
+            self.st.geo.clear();
+        } else {
+            let bounds: Vec<_> = self.geometry.iter().map(|g| g.bounds()).collect();
+            let st = &self.st;
+            let near = if self.near_lists {
+                self.near.update(&self.geometry, &bounds, &st.particles, (&st.list, &st.domain), &pg);
+                let filtered = self.near.filtered(&self.geometry, &bounds, &st.domain);
+                (&self.near.mask[..], filtered, self.near.visit(filtered, self.geometry.len()))
+            } else {
+                (&[][..], 0, None)
+            };
+            let refs: Vec<GeomRef<'_>> = self.geometry.iter().map(|g| GeomRef::of(&**g)).collect();
+            crate::dispatch_parts!(
+                pg.parts,
+                geometry_stage(
+                    &pg,
+                    &st.particles,
+                    (&refs, &bounds),
+                    near,
+                    (&st.geo, &st.geo_start),
+                    &mut self.geo_chunks,
+                    st.dt
+                )
+            );
+            self.st.geo.clear();
+            for c in &self.geo_chunks {
+                self.st.geo.extend_from_slice(c);
+            }
+        }
+        rebuild_geo_start(&self.st.geo, &mut self.st.geo_start, self.st.particles.n_spheres());
+    }
 }

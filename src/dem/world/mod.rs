@@ -10,7 +10,7 @@
 //!    rows by the first sphere): the first sphere's share is summed along its
 //!    row into its own slot, the partner's share goes to the pair's slot in the
 //!    partner's reverse row.
-//! 4. `geometry` (`geometry.rs`, with `near_planes.rs` to skip far walls): each
+//! 4. `geometry` (`geometry.rs`, with `near_bodies.rs` to skip far bodies): each
 //!    sphere queries the geometry bodies and applies the particle–geometry
 //!    law, with history keyed by (sphere, body, feature).
 //! 5. `gather` (`gather.rs`): each body sums its spheres' pair and geometry
@@ -30,7 +30,7 @@ mod fused;
 mod gather;
 mod geometry;
 mod integration;
-mod near_planes;
+mod near_bodies;
 mod neighbors;
 mod pairs;
 mod remove;
@@ -50,9 +50,8 @@ use crate::dispatch_parts;
 use chunks::Disjoint;
 use fused::fused_pass;
 use gather::{BodySlots, GatherCtx};
-use geometry::{geometry_stage, rebuild_geo_start, GeomRef};
 use nalgebra::{UnitQuaternion, Vector3};
-use near_planes::NearPlanes;
+use near_bodies::NearBodies;
 use pairs::{pair_stage, PairCtx, PairOutJ, PairSlots, PairStats};
 use state::State;
 use std::sync::Arc;
@@ -183,7 +182,10 @@ pub struct World {
     s_roll: Vec<f64>,
     out_roll: Vec<f64>,
     stats: PairStats,
-    near: NearPlanes,
+    near: NearBodies,
+    /// Whether the geometry stage skips far bodies and spheres (see
+    /// [`World::set_near_lists`]).
+    near_lists: bool,
     /// Per-chunk geometry contact buffers (reused scratch).
     geo_chunks: Vec<Vec<GeoContact>>,
     /// See [`WorldConfig::fused`].
@@ -272,7 +274,8 @@ impl World {
             s_roll: Vec::new(),
             out_roll: Vec::new(),
             stats: PairStats::default(),
-            near: NearPlanes::new(),
+            near: NearBodies::new(),
+            near_lists: true,
             geo_chunks: Vec::new(),
             fused: cfg.fused,
             fused_ranges: None,
@@ -660,28 +663,5 @@ impl World {
         let st = &self.st;
         let ctx = PairCtx::new(&pp, &st.particles, &st.domain, (&st.list, hist), slots, st.dt);
         self.stats = dispatch_parts!(pp.parts, pair_stage(&ctx));
-    }
-
-    /// Stage 4: every sphere against the geometry bodies.
-    fn geometry_forces(&mut self) {
-        let pg = self.st.pg;
-        if self.geometry.is_empty() {
-            self.st.geo.clear();
-        } else {
-            self.near.update(&self.geometry, &self.st.particles, &self.st.list, &pg);
-            let filtered = self.near.filtered(&self.geometry);
-            let near = (&self.near.mask[..], filtered, self.near.visit(filtered, self.geometry.len()));
-            let refs: Vec<GeomRef<'_>> = self.geometry.iter().map(|g| GeomRef::of(&**g)).collect();
-            let st = &self.st;
-            dispatch_parts!(
-                pg.parts,
-                geometry_stage(&pg, &st.particles, &refs, near, &st.geo, &st.geo_start, &mut self.geo_chunks, st.dt)
-            );
-            self.st.geo.clear();
-            for c in &self.geo_chunks {
-                self.st.geo.extend_from_slice(c);
-            }
-        }
-        rebuild_geo_start(&self.st.geo, &mut self.st.geo_start, self.st.particles.n_spheres());
     }
 }

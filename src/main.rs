@@ -59,6 +59,10 @@ struct TemplateArgs {
     /// edge = distance).
     #[arg(long, value_parser = Shape::parse)]
     shape: Option<Shape>,
+    /// Radius of each particle's last sphere over --radius, in (0, 1]
+    /// (1: equal spheres); the centre distances stay --distance radii.
+    #[arg(long)]
+    radius_ratio: Option<f64>,
     /// Width of the clump-scale distribution about the median (0: one size;
     /// part of the bed's key, so a line bed of several sizes is cached too).
     #[arg(long)]
@@ -80,11 +84,15 @@ impl TemplateArgs {
         let mut size = SizeSpec::mono();
         let mut args = TemplateArgs { ..self.clone() };
         if let Some((shape, pt, ps)) = wheelsoil::calibrate::preset::choices_of(material)? {
-            let given = self.shape.is_some() || self.spheres.is_some() || self.distance.is_some();
+            let given = self.shape.is_some()
+                || self.spheres.is_some()
+                || self.distance.is_some()
+                || self.radius_ratio.is_some();
             if !given {
                 args.shape = Some(shape);
                 args.spheres = Some(pt.spheres);
                 args.distance = Some(pt.distance);
+                args.radius_ratio = Some(pt.radius_ratio);
             }
             size = ps;
         }
@@ -111,6 +119,9 @@ impl TemplateArgs {
             t.spheres = v;
         } else if let Some(n) = shape.spheres() {
             t.spheres = n;
+        }
+        if let Some(v) = self.radius_ratio {
+            t.radius_ratio = v;
         }
         if let Some(v) = self.distance {
             t.distance = v;
@@ -468,11 +479,12 @@ fn print_repose(m: &str, spec: &bed::repose::ReposeSpec, r: &bed::repose::Repose
         ),
     }
     println!(
-        "  template         = {} {} spheres, r = {} m, distance {} r, volume {:.4e} m3",
+        "  template         = {} {} spheres, r = {} m, distance {} r, last sphere {} r, volume {:.4e} m3",
         spec.shape.name(),
         spec.template.spheres,
         spec.template.radius,
         spec.template.distance,
+        spec.template.radius_ratio,
         r.templates[0].volume
     );
     println!("  particles        = {} (of {} filled)", r.particles, r.filled);
@@ -594,11 +606,12 @@ fn bed_cmd(
         spec.length, spec.width, spec.depth, spec.blocks, spec.side_walls
     );
     println!(
-        "  template         = {} {} spheres, r = {} m, distance {} r, volume {:.4e} m3",
+        "  template         = {} {} spheres, r = {} m, distance {} r, last sphere {} r, volume {:.4e} m3",
         shape.name(),
         t.spheres,
         t.radius,
         t.distance,
+        t.radius_ratio,
         bed.templates[0].volume
     );
     if !size.is_mono() {

@@ -12,7 +12,7 @@ fn tiny(seed: u64) -> BedSpec {
         width: 0.2,
         depth: 0.1,
         blocks: 3,
-        template: TemplateSpec { spheres: 2, radius: 0.015, distance: 0.7 },
+        template: TemplateSpec { spheres: 2, radius: 0.015, distance: 0.7, radius_ratio: 1.0 },
         seed,
         ..BedSpec::small()
     }

@@ -13,7 +13,7 @@ fn tiny() -> BedSpec {
         width: 0.2,
         depth: 0.1,
         blocks: 2,
-        template: TemplateSpec { spheres: 2, radius: 0.015, distance: 0.7 },
+        template: TemplateSpec { spheres: 2, radius: 0.015, distance: 0.7, radius_ratio: 1.0 },
         seed: 11,
         ..BedSpec::small()
     }

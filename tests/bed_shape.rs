@@ -38,7 +38,7 @@ fn voxel_volume(c: &[Vector3<f64>], r: f64, n: usize) -> f64 {
 
 #[test]
 fn triangle_and_tetrahedron_have_equal_edges_about_the_origin() {
-    let t = TemplateSpec { spheres: 3, radius: 0.01, distance: 0.9 };
+    let t = TemplateSpec { spheres: 3, radius: 0.01, distance: 0.9, radius_ratio: 1.0 };
     let c = t.centres_shaped(Shape::Triangle);
     assert_eq!(c.len(), 3);
     for d in distances(&c) {
@@ -61,7 +61,7 @@ fn triangle_and_tetrahedron_have_equal_edges_about_the_origin() {
 
     // A line is the existing template, unchanged.
     let l = TemplateSpec::default();
-    assert_eq!(l, TemplateSpec { spheres: 2, radius: 0.0095, distance: 0.7 });
+    assert_eq!(l, TemplateSpec { spheres: 2, radius: 0.0095, distance: 0.7, radius_ratio: 1.0 });
     assert_eq!(l.centres_shaped(Shape::Line), l.sphere_centres());
     assert_eq!(l.template_shaped(Shape::Line, 3300.0).unwrap().volume, l.template(3300.0).unwrap().volume);
 }
@@ -92,7 +92,7 @@ fn equal_volume_distances_match_the_default_template() {
 
 #[test]
 fn shapes_refuse_the_wrong_sphere_count_and_parse_their_names() {
-    let t = TemplateSpec { spheres: 2, radius: 0.01, distance: 0.5 };
+    let t = TemplateSpec { spheres: 2, radius: 0.01, distance: 0.5, radius_ratio: 1.0 };
     let e = t.template_shaped(Shape::Triangle, 3300.0).unwrap_err();
     assert!(e.contains("template.spheres = 2") && e.contains("triangle"), "{e}");
     let e = TemplateSpec { spheres: 3, ..t.clone() }.validate_shaped(Shape::Tetrahedron).unwrap_err();

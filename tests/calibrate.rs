@@ -40,7 +40,7 @@ fn tiny_bed() -> BedSpec {
         width: 0.2,
         depth: 0.1,
         blocks: 3,
-        template: TemplateSpec { spheres: 2, radius: 0.015, distance: 0.7 },
+        template: TemplateSpec { spheres: 2, radius: 0.015, distance: 0.7, radius_ratio: 1.0 },
         seed: 1,
         ..BedSpec::small()
     }
@@ -500,4 +500,49 @@ fn every_shipped_calibration_file_dry_runs() {
         }
     }
     assert!(n >= 7, "{n} calibration files");
+}
+
+/// `search.radius_ratio` (issue 9: non-equal radii) multiplies a grid's
+/// candidates, gives each its smaller last sphere and its own cache key, is
+/// drawn inside its range by a Latin hypercube without moving the other
+/// coordinates, and out of (0, 1] is refused.
+#[test]
+fn radius_ratio_is_searched_by_grid_and_latin_hypercube() {
+    let base = SMALL.replace("volume_ratio = [1.40]", "distance = [0.7]");
+    let p1 = Plan::new(Config::parse(&base).unwrap()).unwrap();
+    let p2 =
+        Plan::new(Config::parse(&base.replace("[search]", "[search]\nradius_ratio = [1.0, 0.9]")).unwrap()).unwrap();
+    assert_eq!(p2.candidates.len(), 2 * p1.candidates.len());
+    let q: Vec<f64> = p2.candidates.iter().map(|c| c.template.radius_ratio).collect();
+    assert_eq!(q.iter().filter(|&&x| x == 0.9).count(), p1.candidates.len(), "{q:?}");
+    for c in &p2.candidates {
+        assert!(c.template.radius_ratio == 1.0 || c.volume_ratio < p1.candidates[0].volume_ratio, "{}", c.describe());
+    }
+    // Equal spheres keep the keys of before; a ratio has its own.
+    assert_eq!(p1.candidates[0].key(), p2.candidates[0].key());
+    let small = p2.candidates.iter().find(|c| c.template.radius_ratio == 0.9).unwrap();
+    assert!(small.key().contains("radius_ratio=0.9") && small.describe().contains("last sphere 0.9 r"));
+
+    // A Latin hypercube: the ratio in its range, the other draws as without it.
+    let lhs = WHEEL.to_string();
+    let a = Plan::new(Config::parse(&lhs).unwrap()).unwrap();
+    let b =
+        Plan::new(Config::parse(&lhs.replace("seed = 2", "seed = 2\nradius_ratio = [0.85, 0.95]")).unwrap()).unwrap();
+    assert_eq!(a.candidates.len(), b.candidates.len());
+    for (x, y) in a.candidates.iter().zip(&b.candidates) {
+        assert_eq!((x.shape, x.size.spread, x.rolling_friction_pp), (y.shape, y.size.spread, y.rolling_friction_pp));
+        let q = y.template.radius_ratio;
+        assert!(q > 0.85 && q < 0.95, "{q}");
+        // The volume is searched as before: the distance makes up for the smaller sphere.
+        assert!((x.volume_ratio - y.volume_ratio).abs() < 1e-6, "{} {}", x.volume_ratio, y.volume_ratio);
+    }
+    let qs: Vec<f64> = b.candidates.iter().map(|c| c.template.radius_ratio).collect();
+    let mut strata: Vec<usize> = qs.iter().map(|q| ((q - 0.85) / (0.1 / 3.0)) as usize).collect();
+    strata.sort();
+    assert_eq!(strata, vec![0, 1, 2], "one stratum per sample: {qs:?}");
+
+    for bad in ["[0.0]", "[1.2]", "[-0.5, 1.0]"] {
+        let e = Config::parse(&base.replace("[search]", &format!("[search]\nradius_ratio = {bad}"))).unwrap_err();
+        assert!(e.contains("search.radius_ratio"), "{bad}: {e}");
+    }
 }

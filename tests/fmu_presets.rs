@@ -56,7 +56,7 @@ fn a_polydisperse_bed_is_cached_under_its_own_key_and_loads_as_made() {
         width: 0.2,
         depth: 0.1,
         blocks: 3,
-        template: TemplateSpec { spheres: 2, radius: 0.015, distance: 0.5 },
+        template: TemplateSpec { spheres: 2, radius: 0.015, distance: 0.5, radius_ratio: 1.0 },
         seed: 3,
         size,
         ..BedSpec::small()

@@ -49,7 +49,10 @@ def _slips(header):
 def _choice(r):
     shape = r["shape"] if r["shape"] != "line" else f"line of {r['spheres']}"
     size = "one size" if _f(r["size_spread"]) == 0 else f"{r['size_distribution']} {r['size_spread']}"
-    return (f"{shape}, d {_f(r['distance_r']):.2f} r, V {_f(r['mean_volume_ratio']):.2f}, {size}, "
+    # Tables written before the radius ratio was searched have no such column.
+    q = _f(r.get("radius_ratio", "1") or "1")
+    last = "" if q == 1 else f", last sphere {q:g} r"
+    return (f"{shape}, d {_f(r['distance_r']):.2f} r{last}, V {_f(r['mean_volume_ratio']):.2f}, {size}, "
             f"μr,pp {r['rolling_friction_pp_surrogate']}")
 
 

@@ -12,8 +12,9 @@ use serde::{Deserialize, Serialize};
 /// beds are remade. 2: eq. 11's rolling guard acts on each body's sum of couples.
 pub const FACTORY_VERSION: u32 = 2;
 
-/// A multi-sphere particle: `spheres` equal spheres of `radius` with centres
-/// on a straight line, neighbouring centres `distance` radii apart.
+/// A multi-sphere particle: `spheres` spheres of `radius` with centres on a
+/// straight line, neighbouring centres `distance` radii apart; the last
+/// sphere may be smaller (`radius_ratio`).
 ///
 /// The same fields describe the other [`Shape`]s (triangle, tetrahedron: edge
 /// `distance` radii) through [`TemplateSpec::template_shaped`]. The shape is
@@ -29,6 +30,13 @@ pub struct TemplateSpec {
     /// Centre distance of neighbouring spheres, in sphere radii (0 < d < 2:
     /// the spheres overlap, as the paper's "fixed overlap"); ignored for one sphere.
     pub distance: f64,
+    /// Radius of the last sphere over `radius`, in (0, 1] (1: equal spheres,
+    /// the paper's choice as far as it says). Non-equal radii are one of the
+    /// shape choices the paper leaves open (issue 9): a smaller last sphere
+    /// makes a particle of two lobes. Every centre distance stays `distance`
+    /// × `radius`; the spheres must overlap and none may lie inside another,
+    /// so with a ratio q the distance lies in (1 − q, 1 + q).
+    pub radius_ratio: f64,
 }
 
 impl Default for TemplateSpec {
@@ -37,7 +45,7 @@ impl Default for TemplateSpec {
     /// 1,980 kg/m³ with material 1311; the measurement is in the module docs
     /// of [`crate::bed`]).
     fn default() -> Self {
-        TemplateSpec { spheres: 2, radius: 0.0095, distance: 0.7 }
+        TemplateSpec { spheres: 2, radius: 0.0095, distance: 0.7, radius_ratio: 1.0 }
     }
 }
 
@@ -50,11 +58,24 @@ impl TemplateSpec {
         if !(self.radius > 0.0 && self.radius.is_finite()) {
             return Err(format!("template.radius = {} must be positive and finite", self.radius));
         }
-        if self.spheres > 1 && !(self.distance > 0.0 && self.distance < 2.0) {
+        let q = self.radius_ratio;
+        if !(q > 0.0 && q <= 1.0) {
             return Err(format!(
-                "template.distance = {} must lie in (0, 2) sphere radii (overlapping spheres)",
-                self.distance
+                "template.radius_ratio = {q} must lie in (0, 1] (the last sphere's radius over radius)"
             ));
+        }
+        if self.spheres > 1 && !(self.distance > 1.0 - q && self.distance < 1.0 + q) {
+            return Err(if q == 1.0 {
+                format!("template.distance = {} must lie in (0, 2) sphere radii (overlapping spheres)", self.distance)
+            } else {
+                format!(
+                    "template.distance = {} must lie in ({}, {}) sphere radii with radius_ratio = {q} \
+                     (the last sphere overlapping its neighbour, not inside it)",
+                    self.distance,
+                    1.0 - q,
+                    1.0 + q
+                )
+            });
         }
         Ok(())
     }
@@ -112,42 +133,54 @@ impl TemplateSpec {
         }
     }
 
-    /// Largest extent of a particle in `shape`: the largest centre distance
-    /// plus a sphere diameter [m].
+    /// Radii of the spheres, in the order of [`TemplateSpec::centres_shaped`]:
+    /// `radius`, and the last one `radius_ratio` × `radius`.
+    pub fn radii(&self, n: usize) -> Vec<f64> {
+        (0..n).map(|k| if k + 1 == n && n > 1 { self.radius * self.radius_ratio } else { self.radius }).collect()
+    }
+
+    /// Largest extent of a particle in `shape`: the largest over sphere pairs
+    /// of their centre distance plus both radii, and at least one diameter [m].
     pub fn extent_shaped(&self, shape: Shape) -> f64 {
         let c = self.centres_shaped(shape);
-        let mut d: f64 = 0.0;
+        let r = self.radii(c.len());
+        let mut e: f64 = 2.0 * self.radius;
         for i in 0..c.len() {
             for j in i + 1..c.len() {
-                d = d.max((c[i] - c[j]).norm());
+                e = e.max((c[i] - c[j]).norm() + r[i] + r[j]);
             }
         }
-        2.0 * self.radius + d
+        e
     }
 
     /// The clump template of `shape` (mass properties of the union) at solid `density`.
     pub fn template_shaped(&self, shape: Shape, density: f64) -> Result<ClumpTemplate, String> {
         self.validate_shaped(shape)?;
-        let s: Vec<_> = self.centres_shaped(shape).into_iter().map(|c| (c, self.radius)).collect();
+        let c = self.centres_shaped(shape);
+        let r = self.radii(c.len());
+        let s: Vec<_> = c.into_iter().zip(r).collect();
         ClumpTemplate::new(&s, density)
     }
 
-    /// The template of `shape` (its sphere count, this radius) whose union
-    /// volume equals `volume` [m³], found by bisection of the centre distance
-    /// in (0, 2) radii (the union volume grows with it). The error says when
-    /// `volume` lies outside the range the shape reaches.
+    /// The template of `shape` (its sphere count, this radius and radius
+    /// ratio) whose union volume equals `volume` [m³], found by bisection of
+    /// the centre distance in its valid range (the union volume grows with
+    /// it). The error says when `volume` lies outside the range the shape
+    /// reaches.
     pub fn with_volume(&self, shape: Shape, volume: f64) -> Result<TemplateSpec, String> {
         let spheres = shape.spheres().unwrap_or(self.spheres);
-        let vol = |d: f64| -> Result<f64, String> {
-            Ok(TemplateSpec { spheres, radius: self.radius, distance: d }.template_shaped(shape, 1.0)?.volume)
-        };
-        let (mut lo, mut hi) = (1e-3, 1.999);
+        let at = |d: f64| TemplateSpec { spheres, distance: d, ..self.clone() };
+        let vol = |d: f64| -> Result<f64, String> { Ok(at(d).template_shaped(shape, 1.0)?.volume) };
+        let q = self.radius_ratio;
+        let (mut lo, mut hi) = ((1.0 - q).max(0.0) + 1e-3, 1.0 + q - 1e-3);
         let (vlo, vhi) = (vol(lo)?, vol(hi)?);
         if !(volume > vlo && volume < vhi) {
             return Err(format!(
-                "template: union volume {volume:.4e} m3 is out of reach of shape {} with {spheres} spheres                  of radius {} m ({vlo:.4e} to {vhi:.4e} m3)",
+                "template: union volume {volume:.4e} m3 is out of reach of shape {} with {spheres} spheres \
+                 of radius {} m and radius_ratio {} ({vlo:.4e} to {vhi:.4e} m3)",
                 shape.name(),
-                self.radius
+                self.radius,
+                self.radius_ratio
             ));
         }
         for _ in 0..40 {
@@ -158,7 +191,7 @@ impl TemplateSpec {
                 hi = mid;
             }
         }
-        Ok(TemplateSpec { spheres, radius: self.radius, distance: 0.5 * (lo + hi) })
+        Ok(at(0.5 * (lo + hi)))
     }
 }
 
@@ -357,7 +390,7 @@ impl BedSpec {
         };
         format!(
             "wheelsoil-bed factory={FACTORY_VERSION}; length={:?}; width={:?}; depth={:?}; blocks={}; \
-             template=spheres={},radius={:?},distance={:?}; material={:?}{{{mat}}}; seed={}; dt_fraction={:?}; side_walls={}{}",
+             template=spheres={},radius={:?},distance={:?}{}; material={:?}{{{mat}}}; seed={}; dt_fraction={:?}; side_walls={}{}",
             self.length,
             self.width,
             self.depth,
@@ -365,6 +398,9 @@ impl BedSpec {
             t.spheres,
             t.radius,
             t.distance,
+            // Only when the spheres differ, so the keys of equal-sphere beds
+            // stay what they were.
+            if t.radius_ratio == 1.0 { String::new() } else { format!(",radius_ratio={:?}", t.radius_ratio) },
             self.material,
             self.seed,
             self.dt_fraction,

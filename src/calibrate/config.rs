@@ -44,6 +44,9 @@ pub struct Search {
     pub spheres: Vec<usize>,
     /// Distance or volume ratio.
     pub geometry: Geometry,
+    /// Radius of each particle's last sphere over the others' (`radius_ratio`,
+    /// in (0, 1]; 1: equal spheres).
+    pub radius_ratio: Vec<f64>,
     /// Size distributions (`size_distribution`).
     pub size_distributions: Vec<SizeDistribution>,
     /// Size spreads (`size_spread`).
@@ -410,6 +413,7 @@ fn parse_search(s: &Table) -> Result<Search, String> {
             "spheres",
             "distance",
             "volume_ratio",
+            "radius_ratio",
             "size_distribution",
             "size_spread",
             "size_classes",
@@ -462,6 +466,12 @@ fn parse_search(s: &Table) -> Result<Search, String> {
         (None, Some(v)) => Geometry::VolumeRatio(v),
         (None, None) => Geometry::Distance(vec![crate::bed::TemplateSpec::default().distance]),
     };
+    let radius_ratio = get_nums(s, "radius_ratio", p)?.unwrap_or(vec![1.0]);
+    for &q in &radius_ratio {
+        if !(q > 0.0 && q <= 1.0) {
+            return err("search.radius_ratio", q, "must lie in (0, 1] (the last sphere's radius over the others')");
+        }
+    }
     let size_distributions = get_strs(s, "size_distribution", p)?
         .unwrap_or_else(|| vec!["uniform".into()])
         .iter()
@@ -485,7 +495,12 @@ fn parse_search(s: &Table) -> Result<Search, String> {
             Geometry::Distance(v) => ("distance", v),
             Geometry::VolumeRatio(v) => ("volume_ratio", v),
         };
-        for (k, v) in [g, ("size_spread", &size_spread), ("rolling_friction_pp", &rolling_friction_pp)] {
+        for (k, v) in [
+            g,
+            ("radius_ratio", &radius_ratio),
+            ("size_spread", &size_spread),
+            ("rolling_friction_pp", &rolling_friction_pp),
+        ] {
             if v.len() > 2 || (v.len() == 2 && v[0] > v[1]) {
                 return err(
                     &format!("search.{k}"),
@@ -500,6 +515,7 @@ fn parse_search(s: &Table) -> Result<Search, String> {
         shapes,
         spheres,
         geometry,
+        radius_ratio,
         size_distributions,
         size_spread,
         size_classes,

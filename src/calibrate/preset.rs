@@ -7,7 +7,7 @@
 //!   material's section (Table 2 and Table 4 keys) with the candidate's
 //!   particle–particle rolling friction; `--material NAME` resolves it
 //!   wherever a material is taken (bed factory, repose, scenes);
-//! - `NAME.toml`: the particle choices (shape, spheres, distance, size
+//! - `NAME.toml`: the particle choices (shape, spheres, distance, radius ratio, size
 //!   distribution) that `wheelsoil bed` and `wheelsoil repose` apply with
 //!   `--material NAME`, and the provenance: base material, targets with the
 //!   result, protocol, seeds, score, the command line, the date and the
@@ -35,6 +35,10 @@ pub struct PresetTemplate {
     pub radius: f64,
     /// Centre distance [sphere radii].
     pub distance: f64,
+    /// Radius of the last sphere over `radius` (1: equal spheres; absent in
+    /// presets written before 2026-12-17, which all have equal spheres).
+    #[serde(default = "one")]
+    pub radius_ratio: f64,
     /// uniform or lognormal.
     pub size_distribution: String,
     /// Width of the clump-scale distribution (0: one size).
@@ -43,11 +47,20 @@ pub struct PresetTemplate {
     pub size_classes: usize,
 }
 
+fn one() -> f64 {
+    1.0
+}
+
 impl PresetTemplate {
     /// The shape, template and size distribution.
     pub fn choices(&self) -> Result<(Shape, TemplateSpec, SizeSpec), String> {
         let shape = Shape::parse(&self.shape)?;
-        let t = TemplateSpec { spheres: self.spheres, radius: self.radius, distance: self.distance };
+        let t = TemplateSpec {
+            spheres: self.spheres,
+            radius: self.radius,
+            distance: self.distance,
+            radius_ratio: self.radius_ratio,
+        };
         t.validate_shaped(shape)?;
         let size = SizeSpec {
             distribution: SizeDistribution::parse(&self.size_distribution)?,
@@ -183,6 +196,7 @@ pub fn save(
             spheres: c.template.spheres,
             radius: c.template.radius,
             distance: c.template.distance,
+            radius_ratio: c.template.radius_ratio,
             size_distribution: c.size.distribution.name().to_string(),
             size_spread: c.size.spread,
             size_classes: c.size.classes,
@@ -257,7 +271,24 @@ pub fn base_of(material: &str) -> Option<String> {
 
 #[cfg(test)]
 mod tests {
-    use super::utc_date;
+    use super::{utc_date, PresetFile};
+
+    #[test]
+    fn presets_written_before_the_radius_ratio_load_with_equal_spheres() {
+        // The shipped presets predate the field: equal spheres.
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("resources").join("presets");
+        let text = std::fs::read_to_string(dir.join("1311-cal.toml")).unwrap();
+        assert!(!text.contains("radius_ratio"));
+        let f: PresetFile = toml::from_str(&text).unwrap();
+        assert_eq!(f.template.radius_ratio, 1.0);
+        let (_, t, _) = f.template.choices().unwrap();
+        assert_eq!(t.radius_ratio, 1.0);
+        // Written with one, it comes back.
+        let mut g = f.clone();
+        g.template.radius_ratio = 0.9;
+        let back: PresetFile = toml::from_str(&toml::to_string(&g).unwrap()).unwrap();
+        assert_eq!(back.template.choices().unwrap().1.radius_ratio, 0.9);
+    }
 
     #[test]
     fn dates_of_known_days() {

@@ -35,8 +35,9 @@ impl Candidate {
         } else {
             format!("{} {} ({} classes)", self.size.distribution.name(), self.size.spread, self.size.classes)
         };
+        let ratio = if t.radius_ratio == 1.0 { String::new() } else { format!(", last sphere {} r", t.radius_ratio) };
         format!(
-            "#{} {} {} x r {} d {:.4} r, size {size}, rolling_friction_pp {} (surrogate)",
+            "#{} {} {} x r {} d {:.4} r{ratio}, size {size}, rolling_friction_pp {} (surrogate)",
             self.index,
             self.shape.name(),
             t.spheres,
@@ -49,8 +50,11 @@ impl Candidate {
     /// Canonical text of the candidate's choices (for the cache keys).
     pub fn key(&self) -> String {
         let t = &self.template;
+        // The ratio only when the spheres differ, so that the cached results
+        // of equal-sphere candidates keep their keys.
+        let ratio = if t.radius_ratio == 1.0 { String::new() } else { format!(";radius_ratio={:?}", t.radius_ratio) };
         format!(
-            "shape={};spheres={};radius={:?};distance={:?}{};rolling_friction_pp={:?}",
+            "shape={};spheres={};radius={:?};distance={:?}{ratio}{};rolling_friction_pp={:?}",
             self.shape.name(),
             t.spheres,
             t.radius,
@@ -66,6 +70,7 @@ struct Raw {
     shape: Shape,
     spheres: usize,
     geometry: f64,
+    ratio: f64,
     distribution: SizeDistribution,
     spread: f64,
     rolling: f64,
@@ -97,14 +102,21 @@ pub fn candidates(search: &Search, radius: f64, density: f64) -> Result<Vec<Cand
     match search.method {
         Method::Grid => {
             for &(shape, spheres) in &arr {
+                // One sphere has no last sphere to shrink: one ratio.
+                let ratios: &[f64] = if spheres == 1 { &[1.0] } else { &search.radius_ratio };
                 for &geometry in geometry_values(search) {
-                    for &spread in &search.size_spread {
-                        // At spread 0 the distribution does not matter: one candidate.
-                        let dists: &[SizeDistribution] =
-                            if spread == 0.0 { &search.size_distributions[..1] } else { &search.size_distributions };
-                        for &distribution in dists {
-                            for &rolling in &search.rolling_friction_pp {
-                                raw.push(Raw { shape, spheres, geometry, distribution, spread, rolling });
+                    for &ratio in ratios {
+                        for &spread in &search.size_spread {
+                            // At spread 0 the distribution does not matter: one candidate.
+                            let dists: &[SizeDistribution] = if spread == 0.0 {
+                                &search.size_distributions[..1]
+                            } else {
+                                &search.size_distributions
+                            };
+                            for &distribution in dists {
+                                for &rolling in &search.rolling_friction_pp {
+                                    raw.push(Raw { shape, spheres, geometry, ratio, distribution, spread, rolling });
+                                }
                             }
                         }
                     }
@@ -124,6 +136,8 @@ pub fn candidates(search: &Search, radius: f64, density: f64) -> Result<Vec<Cand
                 perm.iter().map(|&k| (k as f64 + rng.uniform()) / samples as f64).collect()
             };
             let (ua, ug, ud, us, ur) = (coord(), coord(), coord(), coord(), coord());
+            // Drawn last, so that samples without a ratio range stay those of before.
+            let uq = coord();
             let pick = |v: &[f64], u: f64| if v.len() == 2 { v[0] + u * (v[1] - v[0]) } else { v[0] };
             let cat = |n: usize, u: f64| ((u * n as f64) as usize).min(n - 1);
             for i in 0..samples {
@@ -132,6 +146,7 @@ pub fn candidates(search: &Search, radius: f64, density: f64) -> Result<Vec<Cand
                     shape,
                     spheres,
                     geometry: pick(geometry_values(search), ug[i]),
+                    ratio: if spheres == 1 { 1.0 } else { pick(&search.radius_ratio, uq[i]) },
                     distribution: search.size_distributions[cat(search.size_distributions.len(), ud[i])],
                     spread: pick(&search.size_spread, us[i]),
                     rolling: pick(&search.rolling_friction_pp, ur[i]),
@@ -142,7 +157,12 @@ pub fn candidates(search: &Search, radius: f64, density: f64) -> Result<Vec<Cand
     let sphere_volume = 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
     let mut out = Vec::with_capacity(raw.len());
     for (k, r) in raw.into_iter().enumerate() {
-        let base = TemplateSpec { spheres: r.spheres, radius, distance: TemplateSpec::default().distance };
+        let base = TemplateSpec {
+            spheres: r.spheres,
+            radius,
+            distance: TemplateSpec::default().distance,
+            radius_ratio: r.ratio,
+        };
         let template = match search.geometry {
             Geometry::Distance(_) => TemplateSpec { distance: r.geometry, ..base },
             Geometry::VolumeRatio(_) if r.spheres == 1 => {
@@ -163,7 +183,7 @@ pub fn candidates(search: &Search, radius: f64, density: f64) -> Result<Vec<Cand
         let (lo, hi) = search.volume_bound;
         if !(mean_volume_ratio >= lo && mean_volume_ratio <= hi) {
             return Err(format!(
-                "calibrate: candidate {} ({} {} spheres, distance {:.4} r, size spread {}) has a mean particle \
+                "calibrate: candidate {} ({} {} spheres, distance {:.4} r, radius ratio {}, size spread {}) has a mean particle \
                  volume of {mean_volume_ratio:.3} sphere volumes, outside search.volume_bound = [{lo}, {hi}] \
                  (the paper's particle count at 1,500-2,000 kg/m3); narrow the distance/volume_ratio or spread range, \
                  or widen volume_bound deliberately",
@@ -171,6 +191,7 @@ pub fn candidates(search: &Search, radius: f64, density: f64) -> Result<Vec<Cand
                 r.shape.name(),
                 r.spheres,
                 template.distance,
+                template.radius_ratio,
                 r.spread
             ));
         }

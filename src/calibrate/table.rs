@@ -56,7 +56,7 @@ fn size_name(c: &super::Candidate) -> &'static str {
 pub fn csv(plan: &Plan, out: &Outcome) -> String {
     let names = target_names(&plan.config);
     let mut s = String::from(
-        "candidate,shape,spheres,radius_m,distance_r,volume_ratio,mean_volume_ratio,size_distribution,size_spread,size_classes,rolling_friction_pp_surrogate,seeds",
+        "candidate,shape,spheres,radius_m,distance_r,radius_ratio,volume_ratio,mean_volume_ratio,size_distribution,size_spread,size_classes,rolling_friction_pp_surrogate,seeds",
     );
     for (n, _) in &names {
         let _ = write!(s, ",{n}_mean,{n}_sem,{n}_run_sem,{n}_target,{n}_tol,{n}_miss");
@@ -66,12 +66,13 @@ pub fn csv(plan: &Plan, out: &Outcome) -> String {
         let c = &r.candidate;
         let _ = write!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
             c.index,
             c.shape.name(),
             c.template.spheres,
             c.template.radius,
             c.template.distance,
+            c.template.radius_ratio,
             c.volume_ratio,
             c.mean_volume_ratio,
             size_name(c),
@@ -116,12 +117,12 @@ pub fn markdown(plan: &Plan, out: &Outcome, command: &str) -> String {
     );
     let _ = writeln!(s, "- note: {SURROGATE_NOTE}");
     let _ = writeln!(s, "- measurements: {} run, {} from the cache\n", out.made, out.cached);
-    s.push_str("| # | shape | spheres | d [r] | V/V_sphere | size | spread | rolling_friction_pp (surrogate) |");
+    s.push_str("| # | shape | spheres | d [r] | last sphere [r] | V/V_sphere | size | spread | rolling_friction_pp (surrogate) |");
     for (n, t) in &names {
         let _ = write!(s, " {n} (target {} ± {}) |", short(t.value), short(t.tol()));
     }
     s.push_str(" score | pass |\n|");
-    for _ in 0..(8 + names.len() + 2) {
+    for _ in 0..(9 + names.len() + 2) {
         s.push_str("---|");
     }
     s.push('\n');
@@ -130,11 +131,12 @@ pub fn markdown(plan: &Plan, out: &Outcome, command: &str) -> String {
         let best = if out.best == Some(i) { " **best**" } else { "" };
         let _ = write!(
             s,
-            "| {}{best} | {} | {} | {:.4} | {:.3} | {} | {} | {} |",
+            "| {}{best} | {} | {} | {:.4} | {} | {:.3} | {} | {} | {} |",
             c.index,
             c.shape.name(),
             c.template.spheres,
             c.template.distance,
+            c.template.radius_ratio,
             c.mean_volume_ratio,
             size_name(c),
             c.size.spread,

@@ -21,6 +21,7 @@ pub fn bed_spec(values: &Values) -> Result<BedSpec, String> {
         spheres: values.int(DEM_CLUMP_SPHERES).max(1) as usize,
         radius: values.real(DEM_PARTICLE_RADIUS),
         distance: values.real(DEM_CLUMP_DISTANCE),
+        radius_ratio: 1.0,
     };
     let mut size = bed::SizeSpec::mono();
     if let Some((shape, pt, ps)) = crate::calibrate::preset::choices_of(material)
@@ -40,6 +41,8 @@ pub fn bed_spec(values: &Values) -> Result<BedSpec, String> {
         if !values.was_set(DEM_CLUMP_DISTANCE.0) {
             template.distance = pt.distance;
         }
+        // The FMU has no knob for it: a preset's unequal spheres always apply.
+        template.radius_ratio = pt.radius_ratio;
         size = ps;
     }
     Ok(BedSpec {

@@ -42,6 +42,7 @@ pub(super) fn result(r: &ReposeResult, s: &ReposeSpec) -> String {
         ("spheres", s.template.spheres.to_string()),
         ("radius", num(s.template.radius)),
         ("distance", num(s.template.distance)),
+        ("radius_ratio", num(s.template.radius_ratio)),
         ("seed", s.seed.to_string()),
         ("dt_fraction", num(s.dt_fraction)),
         ("fill_height", num(s.fill_height)),

@@ -7,6 +7,8 @@
 //! - the arrangement (`line`, `triangle`, `tetrahedron`, spheres of a line),
 //! - the sphere distance (or the union volume), checked against the volume
 //!   bound the paper's particle count sets (1.13–1.51 median-sphere volumes),
+//! - non-equal radii: the last sphere's radius over the others'
+//!   (`radius_ratio`, [`crate::bed::TemplateSpec::radius_ratio`]),
 //! - a size distribution of the clump scale about the median
 //!   ([`crate::bed::size`]),
 //! - and, **only as a declared surrogate for shape**, a particle–particle

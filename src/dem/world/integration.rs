@@ -28,6 +28,11 @@ impl World {
             Disjoint::new(&mut p.s_arm),
         );
         let loc = &p.s_local;
+        // 1/I per template, not per body and step (three divisions saved per
+        // clump; the same divisions, so bitwise the same).
+        let inv_i: Vec<[f64; 3]> =
+            templates.iter().map(|t| [1.0 / t.inertia.x, 1.0 / t.inertia.y, 1.0 / t.inertia.z]).collect();
+        let inv_i = &inv_i;
         let ref_pos = &st.list.ref_pos;
         let check = st.list.valid && ref_pos.len() == p.s_pos.len();
         let lim2 = 0.25 * st.list.skin * st.list.skin;
@@ -64,8 +69,7 @@ impl World {
                     let kin = body.at(k);
                     let q = kin.orient.quaternion();
                     rb.q[lane] = [q.w, q.i, q.j, q.k];
-                    let ti = templates[tpl[k] as usize].inertia;
-                    rb.inv_i[lane] = [1.0 / ti.x, 1.0 / ti.y, 1.0 / ti.z];
+                    rb.inv_i[lane] = inv_i[tpl[k] as usize];
                     l[lane] = [kin.angmom.x, kin.angmom.y, kin.angmom.z];
                 }
                 let w = integrate::rotate_free_batch::<{ integrate::ROT_W }>(&mut rb, &l, dt);

@@ -42,8 +42,11 @@ fn an_instance_takes_presets_from_the_fmu_resources() {
     let mut v = Values::from_table(VARIABLES);
     v.values[MATERIAL.0] = Value::String(name.into());
     let spec = wheelsoil::soil::dem::bed_spec(&v).unwrap();
-    assert_eq!(spec.size.distribution, SizeDistribution::Lognormal);
-    assert!(spec.size.spread > 0.0 && spec.template.distance < 0.7, "{spec:?}");
+    // The preset's particle, not the literal one (whatever 1311-cal holds).
+    let (_, f) = wheelsoil::calibrate::preset::load(&presets, name).unwrap();
+    let (_, t, size) = f.template.choices().unwrap();
+    assert_eq!((spec.template.distance, spec.template.radius_ratio, spec.size), (t.distance, t.radius_ratio, size));
+    assert!(spec.template.distance != 0.7 || spec.template.radius_ratio != 1.0 || !spec.size.is_mono(), "{spec:?}");
     let _ = std::fs::remove_dir_all(&res);
 }
 

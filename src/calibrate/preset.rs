@@ -275,17 +275,21 @@ mod tests {
 
     #[test]
     fn presets_written_before_the_radius_ratio_load_with_equal_spheres() {
-        // The shipped presets predate the field: equal spheres.
+        // A shipped preset with the field taken out, as presets were written
+        // before 2026-12-17: equal spheres.
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("resources").join("presets");
         let text = std::fs::read_to_string(dir.join("1311-cal.toml")).unwrap();
-        assert!(!text.contains("radius_ratio"));
-        let f: PresetFile = toml::from_str(&text).unwrap();
+        let mut v: toml::Table = toml::from_str(&text).unwrap();
+        v["template"].as_table_mut().unwrap().remove("radius_ratio");
+        let f: PresetFile = toml::from_str(&toml::to_string(&v).unwrap()).unwrap();
         assert_eq!(f.template.radius_ratio, 1.0);
+        // (Any distance in (0, 2) radii is valid for an equal pair.)
         let (_, t, _) = f.template.choices().unwrap();
         assert_eq!(t.radius_ratio, 1.0);
         // Written with one, it comes back.
         let mut g = f.clone();
         g.template.radius_ratio = 0.9;
+        g.template.distance = 1.2;
         let back: PresetFile = toml::from_str(&toml::to_string(&g).unwrap()).unwrap();
         assert_eq!(back.template.choices().unwrap().1.radius_ratio, 0.9);
     }

@@ -404,8 +404,15 @@ impl DemSoil {
             log(
                 LogCategory::Event,
                 &format!(
-                    "material = {:?} is a calibrated preset: its particle is a line of {} spheres {} radii apart, {size}",
-                    spec.material, t.spheres, t.distance
+                    "material = {:?} is a calibrated preset: its particle is a line of {} spheres {} radii apart{}, {size}",
+                    spec.material,
+                    t.spheres,
+                    t.distance,
+                    if t.radius_ratio == 1.0 {
+                        String::new()
+                    } else {
+                        format!(", the last of {} radii", t.radius_ratio)
+                    }
                 ),
             );
         }

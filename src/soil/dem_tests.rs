@@ -51,19 +51,21 @@ fn fmu_material_preset_applies_its_particle_choices() {
     let spec = bed_spec(&values_with("1311-cal")).unwrap();
     assert_eq!(spec.template.spheres, f.template.spheres);
     assert_eq!(spec.template.distance, f.template.distance);
+    assert_eq!(spec.template.radius_ratio, f.template.radius_ratio);
     assert_eq!(spec.size.distribution.name(), f.template.size_distribution);
     assert_eq!(spec.size.spread, f.template.size_spread);
     assert_eq!(spec.size.classes, f.template.size_classes);
-    assert!(!spec.size.is_mono() && spec.template.distance != 0.7);
     // The radius stays the knob's: the preset's choices are relative to it.
     let v = Values::from_table(VARIABLES);
     assert_eq!(spec.template.radius, v.real(DEM_PARTICLE_RADIUS));
     let lit = bed_spec(&values_with("1311")).unwrap();
-    assert!(lit.size.is_mono());
+    assert!(lit.size.is_mono() && lit.template.radius_ratio == 1.0);
     assert_eq!(lit.template.distance, v.real(DEM_CLUMP_DISTANCE));
-    // The two beds are cached under different keys; the literal key has no size part.
+    // The preset's particle is not the literal one, and the two beds are
+    // cached under different keys; the literal key has no size or ratio part.
+    assert!(spec.template != lit.template || spec.size != lit.size);
     assert_ne!(spec.key(), lit.key());
-    assert!(!lit.key().contains("size=") && spec.key().contains("size=lognormal"));
+    assert!(!lit.key().contains("size=") && !lit.key().contains("radius_ratio"));
 }
 
 #[test]
@@ -73,5 +75,8 @@ fn a_clump_knob_set_beside_a_preset_wins_over_the_preset() {
     v.set_by_user[DEM_CLUMP_DISTANCE.0] = true;
     let spec = bed_spec(&v).unwrap();
     assert_eq!(spec.template.distance, 0.6);
-    assert!(!spec.size.is_mono(), "the size distribution still comes from the preset");
+    // The rest still comes from the preset.
+    let (_, f) = crate::calibrate::preset::load(&crate::materials::preset_dir(), "1311-cal").unwrap();
+    let (_, t, size) = f.template.choices().unwrap();
+    assert_eq!((spec.template.spheres, spec.template.radius_ratio, spec.size), (t.spheres, t.radius_ratio, size));
 }

@@ -7,11 +7,15 @@ bed is made once per session into a temporary cache.
 """
 
 import math
+import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from conftest import Slave
+
+ROOT = Path(__file__).resolve().parents[2]
 
 R = 0.5349 / 2
 W = 980.33
@@ -261,16 +265,24 @@ def test_default_scene_bed_comes_prebuilt_in_the_fmu_resources(unzipdir, md, tmp
 def test_a_calibrated_preset_material_brings_its_particles(unzipdir, md, bed_cache):
     """issue 9: material = "1311-cal" gave the FMU the preset's coefficients
     but made the literal particle (one size at 0.7 r). The FMU now reads the
-    preset from its own resources, builds its size distribution (a bed of its
-    own key) and says so; 20 mm spheres keep the bed quick to make."""
+    preset from its own resources, builds its particle (shape, radius ratio,
+    size distribution: a bed of its own key) and says so; 16 mm spheres keep
+    the bed quick to make (the preset's particle is 3.6 radii long by the
+    bed's check, and the 0.12 m bed must be two lengths deep)."""
     p = {"soil_model": 2, "dem.bed_cache": bed_cache, "material": "1311-cal",
-         "dem.settle_time": SETTLE, "dem.ramp_time": RAMP, "dem.particle_radius": 0.02}
+         "dem.settle_time": SETTLE, "dem.ramp_time": RAMP, "dem.particle_radius": 0.016}
     s = Slave(unzipdir, md, name="cal", logging_on=True)
     s.init(params=p)
     text = s.log.text()
     assert 'material = "1311-cal" is a calibrated preset' in text, text
-    assert "lognormal size spread 0.15 in 7 classes" in text, text
-    assert "0.48979157813216 radii apart" in text, text
+    # The choices the preset file holds (whatever it is calibrated to).
+    t = tomllib.loads((ROOT / "resources" / "presets" / "1311-cal.toml").read_text())["template"]
+    assert f"{t['spheres']} spheres {t['distance']!r} radii apart" in text, text
+    q = t.get("radius_ratio", 1.0)
+    assert (f", the last of {q!r} radii" in text) == (q != 1.0), text
+    size = ("one size" if t["size_spread"] == 0 else
+            f"{t['size_distribution']} size spread {t['size_spread']!r} in {t['size_classes']} classes")
+    assert size in text, text
     s.set(v_travel=v_for(0.216), omega=OMEGA)
     for _ in range(10):
         s.step(H)

@@ -2,6 +2,7 @@
 "The paper's trends"; asserted by ``tests/python/test_dem_trends.py``).
 
     python -m wheelsoil.trends out/sweeps/trends.csv
+    python -m wheelsoil.trends out/sweeps/trends_cal.csv --materials 1311-cal,1111-cal
 
 Each trend is a difference with its standard error. A difference between side slips
 is taken seed by seed (the same bed at 0 and 12 degrees, so much of a bed's own
@@ -71,19 +72,25 @@ def between_materials(runs, out, a, b):
     return _stat(d, w)
 
 
-def evaluate(runs):
-    """[(trend, difference, standard error, asserted by the test)] in the paper's order."""
-    out = [("drawbar pull at 0° minus 12° (both materials)", *paired(runs, "drawbar_pull", 0, 12), True)]
-    for m in MATERIALS:
+def evaluate(runs, materials=MATERIALS, materials_resolved=False):
+    """[(trend, difference, standard error, asserted by the test)] in the paper's order.
+
+    ``materials`` names the two materials in the roles of 1311 and 1111 (the
+    higher and the lower particle friction), e.g. the calibrated presets;
+    ``materials_resolved`` marks the two material trends as asserted (the
+    calibrated presets resolve them, the literal pair does not)."""
+    hi, lo = materials
+    out = [("drawbar pull at 0° minus 12° (both materials)", *paired(runs, "drawbar_pull", 0, 12, materials), True)]
+    for m in materials:
         out.append((f"drawbar pull at 0° minus 12°, {m}", *paired(runs, "drawbar_pull", 0, 12, (m,)), False))
-    out.append(("sinkage 1111 minus 1311 [mm] (both side slips)",
-                *(1000 * x for x in between_materials(runs, "sinkage", "1111", "1311")), False))
-    out.append(("drawbar pull 1311 minus 1111 (both side slips)",
-                *between_materials(runs, "drawbar_pull", "1311", "1111"), False))
-    for m in MATERIALS:
+    out.append((f"sinkage {lo} minus {hi} [mm] (both side slips)",
+                *(1000 * x for x in between_materials(runs, "sinkage", lo, hi)), materials_resolved))
+    out.append((f"drawbar pull {hi} minus {lo} (both side slips)",
+                *between_materials(runs, "drawbar_pull", hi, lo), materials_resolved))
+    for m in materials:
         for o in ("Fy", "Mx"):
             out.append((f"{o} at 12° minus 0°, {m}", *paired(runs, o, 12, 0, (m,)), True))
-    mx, mz = mean(runs, "Mx", MATERIALS, 12), mean(runs, "Mz", MATERIALS, 12)
+    mx, mz = mean(runs, "Mx", materials, 12), mean(runs, "Mz", materials, 12)
     out.append(("Mz at 12° (both materials)", *mz, True))
     out.append(("0.4 Mx minus Mz at 12° (both materials)", 0.4 * mx[0] - mz[0], math.hypot(0.4 * mx[1], mz[1]), True))
     return out
@@ -102,10 +109,19 @@ def load_carried(runs, tol=0.02):
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m wheelsoil.trends", description=__doc__.split("\n\n")[0])
     p.add_argument("table", help="results CSV of wheelsoil-sweep --config python/configs/trends.toml")
+    p.add_argument("--materials", default=",".join(MATERIALS),
+                   help="the two materials in the roles of 1311 and 1111 (default: %(default)s), "
+                        "e.g. 1311-cal,1111-cal for python/configs/trends_cal.toml")
     a = p.parse_args(argv)
+    materials = tuple(a.materials.split(","))
+    if len(materials) != 2 or not all(materials):
+        print(f"trends: --materials {a.materials!r} must name two materials, comma-separated", file=sys.stderr)
+        return 2
     try:
         runs = load(a.table)
-        rows = evaluate(runs)
+        # The calibrated presets' sweep resolves the material trends and the
+        # test asserts them; the literal pair's does not.
+        rows = evaluate(runs, materials, materials != MATERIALS)
     except (OSError, ValueError, KeyError) as e:
         print(f"trends: {a.table}: {e}", file=sys.stderr)
         return 2

@@ -1,17 +1,18 @@
 """The paper's trends on DEM soil through the FMU (issue 9 item 6).
 
-The sweep of ``python/configs/trends.toml`` (materials 1311 and 1111, side slip
-0 and 12 degrees, 21.6 % slip, the ``standard`` preset, three bed seeds each,
-3.5 s runs averaged over the last 2.5 s) runs once on two worker processes,
-and ``wheelsoil.trends`` takes the differences (side slips compared seed by
-seed, on the same bed) with their standard errors. Every trend that this scene
-resolves is asserted at 3 standard errors (section 4 of the paper): drawbar
-pull falls with side slip (pooled over the two materials: per material it
-stood at 2.5 and 3.1 standard errors with 1.5 s windows); lateral force and
-overturning moment grow with side slip; the aligning moment at 12 degrees is
-positive and far below the overturning moment (the paper's bed: Mz/Mx = 0.19);
-the load is carried. Not asserted, because this scene does not resolve it:
-1111 sinking deeper and pulling less than 1311 (README "The paper's trends").
+The sweep of ``python/configs/trends_cal.toml`` (the calibrated presets
+1311-cal and 1111-cal, side slip 0 and 12 degrees, 21.6 % slip, the
+``standard`` preset, three bed seeds each, 3.5 s runs averaged over the last
+2.5 s) runs once on two worker processes, and ``wheelsoil.trends`` takes the
+differences (side slips compared seed by seed, on the same bed; materials
+compared on the same seeds) with their standard errors. Every trend of the
+paper's section 4 is asserted at 3 standard errors: drawbar pull falls with
+side slip (pooled over the two materials); 1111 sinks deeper and pulls less
+than 1311; lateral force and overturning moment grow with side slip; the
+aligning moment at 12 degrees is positive and far below the overturning
+moment (the paper's bed: Mz/Mx = 0.19); the load is carried. Until
+2026-12-17 the sweep ran the literal materials, on which the material trends
+stood within 1 standard error (README "The paper's trends").
 """
 
 import os
@@ -24,7 +25,8 @@ import pytest
 from wheelsoil import trends
 
 ROOT = Path(__file__).resolve().parents[2]
-CONFIG = ROOT / "python" / "configs" / "trends.toml"
+CONFIG = ROOT / "python" / "configs" / "trends_cal.toml"
+MATERIALS = ("1311-cal", "1111-cal")
 
 
 @pytest.fixture(scope="module")
@@ -39,8 +41,8 @@ def runs(fmu_path, tmp_path_factory):
 
 
 def test_every_resolved_trend_of_the_paper_stands_at_3_standard_errors(runs):
-    rows = trends.evaluate(runs)
-    assert sum(a for *_, a in rows) == 7
+    rows = trends.evaluate(runs, MATERIALS, materials_resolved=True)
+    assert sum(a for *_, a in rows) == 9
     weak = [f"{name}: {d:.4g} ± {se:.3g}" for name, d, se, asserted in rows if asserted and not d > 3.0 * se]
     assert not weak, weak
 

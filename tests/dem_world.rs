@@ -586,6 +586,15 @@ fn moving_mesh_listing_and_full_scan_agree_bitwise() {
     assert!(fingerprint(&a) == fingerprint(&b), "the near-body listing and the full scan differ");
 }
 
+/// Step until geometry body `id` has a contact; the step index (from 0), or
+/// `None` within `max` steps.
+fn first_contact_with(w: &mut World, id: usize, max: usize) -> Option<usize> {
+    (0..max).find(|_| {
+        w.step();
+        w.geometry_contacts().iter().any(|c| c.geometry == id as u32)
+    })
+}
+
 /// A mesh that moves between list builds, while no sphere moves, must be
 /// listed again whenever its box leaves the box it was listed in, and found
 /// on the step it arrives: the same step, force and state as the plain scan.
@@ -603,14 +612,7 @@ fn mesh_moving_between_list_builds_is_listed_again_and_found_on_arrival() {
         let id = w.add_geometry(Box::new(wheel));
         w.step_n(10);
         let builds = w.neighbor_list().builds;
-        let mut first = None;
-        for k in 0..5000 {
-            w.step();
-            if w.geometry_contacts().iter().any(|c| c.geometry == id as u32) {
-                first = Some(k);
-                break;
-            }
-        }
+        let first = first_contact_with(&mut w, id, 5000);
         assert_eq!(w.neighbor_list().builds, builds, "no list build was needed");
         w.step_n(20);
         (first.expect("the mesh reaches the last sphere"), w.near_relists(), w.geometry_load(id).force, fingerprint(&w))
@@ -641,14 +643,7 @@ fn sphere_flying_at_a_resting_mesh_is_found_on_arrival() {
             w.add_geometry(Box::new(MeshBody::new(wheel_mesh(0.08, 0.04, 24).unwrap(), Pose::from_translation(c))));
         w.set_velocity(19, Vector3::new(5.0, 0.0, 0.0), zero());
         let builds = w.neighbor_list().builds;
-        let mut first = None;
-        for k in 0..5000 {
-            w.step();
-            if w.geometry_contacts().iter().any(|c| c.geometry == id as u32) {
-                first = Some(k);
-                break;
-            }
-        }
+        let first = first_contact_with(&mut w, id, 5000);
         let builds = w.neighbor_list().builds - builds;
         w.step_n(20);
         (first.expect("the sphere reaches the mesh"), builds, w.geometry_load(id).force, fingerprint(&w))

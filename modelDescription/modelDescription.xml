@@ -148,7 +148,7 @@
     <ScalarVariable name="soil_model" valueReference="1" description="Soil model: 1 bekker_janosi, 2 dem" causality="parameter" variability="fixed">
       <Enumeration declaredType="SoilModel" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="material" valueReference="2" description="Material: built-in 1311 or 1111 (paper Tables 2 and 4), a calibrated preset (1311-cal, 1111-cal: its particle choices apply; README, Calibrating the particle model), or path/to/file.txt#name of a material file" causality="parameter" variability="fixed">
+    <ScalarVariable name="material" valueReference="2" description="Material: 1311 or 1111 (paper Tables 2 and 4; the DEM makes their calibrated particle, that of presets 1311-cal and 1111-cal), 1311-lit or 1111-lit (the same coefficients, the particle of the dem.clump_* knobs), another calibrated preset, or path/to/file.txt#name of a material file (README, Which particle)" causality="parameter" variability="fixed">
       <String start="1311"/>
     </ScalarVariable>
     <ScalarVariable name="wheel.diameter" valueReference="3" description="Wheel diameter D (paper Table 1)" causality="parameter" variability="fixed">

@@ -156,7 +156,9 @@ enum Cmd {
         blocks: Option<usize>,
         #[command(flatten)]
         template: TemplateArgs,
-        /// Material ("1311", "1111" or a material file).
+        /// Material: "1311", "1111" (their calibrated particle unless the
+        /// particle flags are given), "1311-lit", "1111-lit" (the flags'
+        /// particle), a preset or a material file.
         #[arg(long)]
         material: Option<String>,
         /// Seed.
@@ -195,7 +197,9 @@ enum Cmd {
     },
     /// Angle of repose by the lifted-cylinder test or the draw-down box.
     Repose {
-        /// Material(s) ("1311", "1111" or a material file); repeat for several
+        /// Material(s): "1311", "1111" (their calibrated particle unless the
+        /// particle flags are given), "1311-lit", "1111-lit" (the flags'
+        /// particle), a preset or a material file; repeat for several
         /// (default: 1311 and 1111; with --json: 1311).
         #[arg(long)]
         material: Vec<String>,

@@ -68,9 +68,11 @@ impl MaterialFile {
     /// Resolve the `material` parameter: a built-in section name, `path#name`, or
     /// a path to a file with exactly one section.
     ///
+    /// `NAME-lit` of a built-in `NAME` ([`literal_base`]) resolves to the
+    /// same section: the coefficients are one, only the particle differs.
     /// A name that is not built in is looked up next as a calibrated preset,
     /// `NAME.txt` in [`preset_dir`] (section `[NAME]`), written by
-    /// `wheelsoil calibrate --save-preset NAME`; the built-in (literal Table 2)
+    /// `wheelsoil calibrate --save-preset NAME`; the built-in (Table 2)
     /// names always win, so a preset can never shadow them.
     pub fn resolve(spec: &str) -> Result<(String, Section), String> {
         Self::resolve_in(spec, &preset_dir())
@@ -81,6 +83,9 @@ impl MaterialFile {
         let builtin = Self::builtin();
         if let Some(s) = builtin.sections.get(spec) {
             return Ok((spec.to_string(), s.clone()));
+        }
+        if let Some(base) = literal_base(spec) {
+            return Ok((spec.to_string(), builtin.sections[base].clone()));
         }
         if is_preset_name(spec) {
             let path = presets.join(format!("{spec}.txt"));
@@ -119,6 +124,29 @@ impl MaterialFile {
             }
         }
     }
+}
+
+/// Suffix of the literal particle's names, `1311-lit` and `1111-lit`.
+pub const LITERAL_SUFFIX: &str = "-lit";
+
+/// The built-in material that `name` is the literal form of: `1311` for
+/// `1311-lit`. The built-in names make the calibrated particle of their
+/// preset `NAME-cal` (since 2026-12-17; [`crate::calibrate::preset::particle_preset_of`]);
+/// `NAME-lit` has the same Table 2 coefficients and makes the particle of the
+/// `dem.clump_*` knobs (equal spheres, one size), the default before.
+pub fn literal_base(name: &str) -> Option<&str> {
+    let base = name.strip_suffix(LITERAL_SUFFIX)?;
+    BUILTIN_NAMES.contains(&base).then_some(base)
+}
+
+/// The sections of [`BUILTIN`] (a test checks the two agree).
+pub const BUILTIN_NAMES: [&str; 2] = ["1111", "1311"];
+
+/// The coefficient material of `name`: the built-in section for `NAME-lit`,
+/// else `name` itself. Beds are keyed by it, so the literal particle's beds
+/// keep the keys they had when `1311` was the literal particle.
+pub fn coefficient_name(name: &str) -> &str {
+    literal_base(name).unwrap_or(name)
 }
 
 /// Whether `name` can be a preset: letters, digits, `-`, `_` and `.` only
@@ -184,6 +212,22 @@ mod tests {
         assert!(e.contains("before any"), "{e}");
         let e = MaterialFile::parse("[a]\nx = 1\nx = 2\n").unwrap_err();
         assert!(e.contains("twice"), "{e}");
+    }
+
+    #[test]
+    fn literal_names_resolve_to_the_builtin_coefficients() {
+        let f = MaterialFile::builtin();
+        assert_eq!(f.sections.keys().map(String::as_str).collect::<Vec<_>>(), BUILTIN_NAMES);
+        for m in BUILTIN_NAMES {
+            let lit = format!("{m}{LITERAL_SUFFIX}");
+            let (name, s) = MaterialFile::resolve(&lit).unwrap();
+            assert_eq!((name.as_str(), &s), (lit.as_str(), &f.sections[m]));
+            assert_eq!(coefficient_name(&lit), m);
+        }
+        assert_eq!(literal_base("9999-lit"), None);
+        assert_eq!(literal_base("1311"), None);
+        assert_eq!(coefficient_name("1311-cal"), "1311-cal");
+        assert!(MaterialFile::resolve("9999-lit").is_err());
     }
 
     #[test]

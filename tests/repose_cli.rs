@@ -177,8 +177,11 @@ fn run(args: &[&str]) -> BTreeMap<String, Json> {
 #[test]
 fn repose_json_is_one_object_with_the_figures_for_both_protocols() {
     let density = wheelsoil::dem::Material::resolve("1311").unwrap().density;
-    // A few hundred 12 mm clumps: seconds per run.
-    let tiny = ["repose", "--json", "--quiet", "--threads", "1", "--radius", "0.012"];
+    // A few hundred 12 mm clumps: seconds per run. The particle flags win
+    // over 1311's calibrated particle, a quarter longer than this pair and
+    // too long for this box.
+    let tiny =
+        ["repose", "--json", "--quiet", "--threads", "1", "--radius", "0.012", "--spheres", "2", "--distance", "0.7"];
     for (protocol, extra) in [
         ("cylinder", &["--diameter", "0.25", "--fill-height", "0.12", "--lift-speed", "0.2"][..]),
         ("drawdown", &["--box-length", "0.2", "--box-depth", "0.12", "--fill-height", "0.2"][..]),
@@ -199,6 +202,7 @@ fn repose_json_is_one_object_with_the_figures_for_both_protocols() {
             if protocol == "cylinder" { ("lift_speed", "box_length") } else { ("box_length", "lift_speed") };
         assert!(matches!(m.get(mine), Some(Json::Num(_))) && m.get(other) == Some(&Json::Null), "{m:?}");
         assert!(matches!(m.get("profile"), Some(Json::Arr(p)) if !p.is_empty()));
+        assert_eq!((num(&m, "distance"), num(&m, "radius_ratio")), (0.7, 1.0), "{protocol}: the flags' particle");
     }
 }
 

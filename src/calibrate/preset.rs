@@ -249,18 +249,28 @@ pub fn load(dir: &Path, name: &str) -> Result<(Material, PresetFile), String> {
     Ok((m, f))
 }
 
-/// The particle choices of `material` when it names a preset in the default
-/// folder (None for a literal material or a material file).
-pub fn choices_of(material: &str) -> Result<Option<(Shape, TemplateSpec, SizeSpec)>, String> {
+/// The preset whose particle `material` makes, in the default folder: the
+/// preset itself, or for a built-in name (`1311`, `1111`) its calibrated
+/// preset `NAME-cal` (the FMU's default particle since 2026-12-17, issue 9).
+/// None for `NAME-lit` (the `dem.clump_*` knobs' particle), a material file,
+/// or a built-in name whose `NAME-cal` is not in the folder.
+pub fn particle_preset_of(material: &str) -> Option<String> {
     let dir = crate::materials::preset_dir();
-    if MaterialFile::builtin().sections.contains_key(material)
-        || !is_preset_name(material)
-        || !dir.join(format!("{material}.toml")).exists()
-    {
+    let name = match MaterialFile::builtin().sections.contains_key(material) {
+        true => format!("{material}-cal"),
+        false => material.to_string(),
+    };
+    (is_preset_name(&name) && dir.join(format!("{name}.toml")).exists()).then_some(name)
+}
+
+/// The particle choices of `material` ([`particle_preset_of`]; None for a
+/// literal material or a material file).
+pub fn choices_of(material: &str) -> Result<Option<(Shape, TemplateSpec, SizeSpec)>, String> {
+    let Some(name) = particle_preset_of(material) else {
         return Ok(None);
-    }
-    let (_, f) = load(&dir, material)?;
-    f.template.choices().map(Some).map_err(|e| format!("preset {material}: {e}"))
+    };
+    let (_, f) = load(&crate::materials::preset_dir(), &name)?;
+    f.template.choices().map(Some).map_err(|e| format!("preset {name}: {e}"))
 }
 
 /// The literal material a preset in the default folder starts from (None
@@ -292,6 +302,24 @@ mod tests {
         g.template.distance = 1.2;
         let back: PresetFile = toml::from_str(&toml::to_string(&g).unwrap()).unwrap();
         assert_eq!(back.template.choices().unwrap().1.radius_ratio, 0.9);
+    }
+
+    #[test]
+    fn builtin_names_take_their_presets_particle_and_lit_names_none() {
+        // issue 9 item 6: `wheelsoil bed`/`repose` and the FMU read the
+        // particle through choices_of, so this is what `--material 1311` makes.
+        use super::{choices_of, particle_preset_of};
+        for m in ["1311", "1111"] {
+            let cal = format!("{m}-cal");
+            assert_eq!(particle_preset_of(m), Some(cal.clone()));
+            assert_eq!(particle_preset_of(&cal), Some(cal.clone()));
+            assert_eq!(particle_preset_of(&format!("{m}-lit")), None);
+            assert_eq!(choices_of(&format!("{m}-lit")).unwrap(), None);
+            let got = choices_of(m).unwrap().unwrap();
+            assert!(got.1.radius_ratio < 1.0, "{m}: the calibrated pair has unequal spheres");
+            assert_eq!(Some(got), choices_of(&cal).unwrap());
+        }
+        assert_eq!(particle_preset_of("resources/materials.txt#1311"), None);
     }
 
     #[test]

@@ -389,7 +389,10 @@ impl DemSoil {
             max_overlap_ratio: 0.6,
             patch: super::dem_patch::patch_config(values)?,
         };
-        if crate::calibrate::preset::base_of(&spec.material).is_some() {
+        // Which particle the material makes is said every time: the built-in
+        // names changed particle on 2026-12-17 (issue 9).
+        {
+            let material = values.string(MATERIAL);
             let t = &spec.template;
             let size = match spec.size.is_mono() {
                 true => "one size".to_string(),
@@ -401,11 +404,15 @@ impl DemSoil {
                     t.radius
                 ),
             };
+            let whose = match crate::calibrate::preset::particle_preset_of(material) {
+                Some(p) if p == material => "is a calibrated preset: its particle".to_string(),
+                Some(p) => format!("makes the calibrated particle of preset {p} ({material}-lit: the knobs' particle)"),
+                None => "makes the particle of the dem.clump_* knobs".to_string(),
+            };
             log(
                 LogCategory::Event,
                 &format!(
-                    "material = {:?} is a calibrated preset: its particle is a line of {} spheres {} radii apart{}, {size}",
-                    spec.material,
+                    "material = {material:?} {whose}: a line of {} spheres {} radii apart{}, {size}",
                     t.spheres,
                     t.distance,
                     if t.radius_ratio == 1.0 {

@@ -9,12 +9,15 @@ use crate::io::container::CacheOutcome;
 use std::path::{Path, PathBuf};
 
 /// The bed spec the parameters ask for. When `material` names a calibrated
-/// preset (`resources/presets/NAME.toml`, [`crate::calibrate::preset`]), its
-/// particle choices apply: the sphere count and distance (unless
+/// preset (`resources/presets/NAME.toml`, [`crate::calibrate::preset`]), or
+/// is a built-in name (`1311`, `1111`: their presets `NAME-cal`, since
+/// 2026-12-17), the preset's particle choices apply: the sphere count and distance (unless
 /// `dem.clump_spheres` / `dem.clump_distance` are set as well: a knob set
 /// wins) and its size distribution. Both are relative to the sphere radius,
 /// which stays `dem.particle_radius`. Until 2026-12-16 the FMU took only the
-/// preset's coefficients and made the literal particle (issue 9).
+/// preset's coefficients and made the literal particle (issue 9). `NAME-lit`
+/// makes the knobs' particle with Table 2's coefficients, in beds keyed as
+/// the built-in name's were before.
 pub fn bed_spec(values: &Values) -> Result<BedSpec, String> {
     let material = values.string(MATERIAL);
     let mut template = TemplateSpec {
@@ -51,7 +54,7 @@ pub fn bed_spec(values: &Values) -> Result<BedSpec, String> {
         depth: values.real(DEM_BED_DEPTH),
         blocks: values.int(DEM_BED_BLOCKS).max(1) as usize,
         template,
-        material: material.to_string(),
+        material: crate::materials::coefficient_name(material).to_string(),
         seed: values.int(DEM_SEED).max(0) as u64,
         // The bed is always made at the default step: a bed does not depend on
         // the run's dem.dt_fraction, so one cached bed serves every run.

@@ -58,7 +58,7 @@ fn fmu_material_preset_applies_its_particle_choices() {
     // The radius stays the knob's: the preset's choices are relative to it.
     let v = Values::from_table(VARIABLES);
     assert_eq!(spec.template.radius, v.real(DEM_PARTICLE_RADIUS));
-    let lit = bed_spec(&values_with("1311")).unwrap();
+    let lit = bed_spec(&values_with("1311-lit")).unwrap();
     assert!(lit.size.is_mono() && lit.template.radius_ratio == 1.0);
     assert_eq!(lit.template.distance, v.real(DEM_CLUMP_DISTANCE));
     // The preset's particle is not the literal one, and the two beds are
@@ -66,6 +66,33 @@ fn fmu_material_preset_applies_its_particle_choices() {
     assert!(spec.template != lit.template || spec.size != lit.size);
     assert_ne!(spec.key(), lit.key());
     assert!(!lit.key().contains("size=") && !lit.key().contains("radius_ratio"));
+}
+
+#[test]
+fn builtin_names_make_the_calibrated_particle_and_lit_names_the_knobs_one() {
+    // issue 9 item 6: 1311 and 1111 make their presets' particles; 1311-lit
+    // and 1111-lit the knobs' particle, in beds keyed as 1311's were before.
+    let v = Values::from_table(VARIABLES);
+    assert_eq!(v.string(MATERIAL), "1311", "the default material");
+    for m in ["1311", "1111"] {
+        let cal = bed_spec(&values_with(&format!("{m}-cal"))).unwrap();
+        let def = bed_spec(&values_with(m)).unwrap();
+        assert_eq!((&def.template, &def.size), (&cal.template, &cal.size), "{m}");
+        assert_eq!(def.material, m);
+        let lit = bed_spec(&values_with(&format!("{m}-lit"))).unwrap();
+        assert_eq!(lit.material, m, "the literal bed has the built-in coefficients' name");
+        assert_eq!(
+            (lit.template.spheres, lit.template.distance, lit.template.radius_ratio),
+            (v.int(DEM_CLUMP_SPHERES) as usize, v.real(DEM_CLUMP_DISTANCE), 1.0)
+        );
+        assert!(lit.size.is_mono());
+        assert_ne!(lit.key(), def.key());
+        // Both materials' presets are the same particle (the hold-out), in
+        // beds of their own coefficients.
+        assert_ne!(def.key(), bed_spec(&values_with(if m == "1311" { "1111" } else { "1311" })).unwrap().key());
+    }
+    // The default scene's bed is the calibrated particle's.
+    assert!(bed_spec(&v).unwrap().template.radius_ratio < 1.0);
 }
 
 #[test]

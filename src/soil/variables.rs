@@ -206,7 +206,7 @@ variables! {
     SOIL_MODEL: EnumVar<SoilModel> = v("soil_model", 1, VarType::Enumeration("SoilModel"), Causality::Parameter, Start::Integer(1), None, None, None,
       "Soil model: 1 bekker_janosi, 2 dem"),
     MATERIAL: StrVar = v("material", 2, VarType::String, Causality::Parameter, Start::String("1311"), None, None, None,
-      "Material: built-in 1311 or 1111 (paper Tables 2 and 4), a calibrated preset (1311-cal, 1111-cal: its particle choices apply; README, Calibrating the particle model), or path/to/file.txt#name of a material file"),
+      "Material: 1311 or 1111 (paper Tables 2 and 4; the DEM makes their calibrated particle, that of presets 1311-cal and 1111-cal), 1311-lit or 1111-lit (the same coefficients, the particle of the dem.clump_* knobs), another calibrated preset, or path/to/file.txt#name of a material file (README, Which particle)"),
     WHEEL_DIAMETER: RealVar = par("wheel.diameter", 3, 0.5349, "Length", Some(1e-3), None, "Wheel diameter D (paper Table 1)"),
     WHEEL_WIDTH: RealVar = par("wheel.width", 4, 0.1699, "Length", Some(1e-3), None, "Wheel width b (paper Table 1)"),
     WHEEL_LOAD: RealVar = par("wheel.load", 5, 980.33, "Force", Some(0.1), Some(1e4), "Vertical load carried by the wheel in vertical_mode = load"),

@@ -39,6 +39,10 @@ struct Args {
     /// `dem.fidelity` (1 custom = the default scene, 2 preview, 3 standard, 4 paper).
     #[arg(long, default_value_t = 1)]
     fidelity: i32,
+    /// Let the pool's threads sleep between parallel stages (as before
+    /// 2026-12-17), instead of keeping them awake (`World::set_hot_workers`).
+    #[arg(long)]
+    cold_workers: bool,
 }
 
 struct Run {
@@ -71,6 +75,7 @@ fn run(threads: usize, a: &Args) -> Result<Run, String> {
         }
     };
     let mut soil = DemSoil::new(&v, None, &[], &mut log)?;
+    soil.scene_mut().world_mut().set_hot_workers(!a.cold_workers);
     let n = (a.t_end / a.h).round() as usize;
     let t0 = Instant::now();
     let mut last = [f64::NAN; 3];

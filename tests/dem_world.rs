@@ -114,6 +114,11 @@ fn mixed_bed(threads_seed: u64, reorder_every: u32) -> World {
 /// [`mixed_bed`] with particle–particle rolling friction `mu_r` (the paper's
 /// materials have none; eq. 11 then gives each sphere of a pair its own couple).
 fn mixed_bed_rolling(threads_seed: u64, reorder_every: u32, mu_r: f64) -> World {
+    mixed_bed_on(threads_seed, reorder_every, mu_r, None)
+}
+
+/// [`mixed_bed_rolling`] on a private pool of `threads` (`WorldConfig::threads`).
+fn mixed_bed_on(threads_seed: u64, reorder_every: u32, mu_r: f64, threads: Option<usize>) -> World {
     let mut mat = Material::resolve("1311").unwrap();
     mat.rolling_friction_pp = mu_r;
     let r = 0.005;
@@ -122,6 +127,7 @@ fn mixed_bed_rolling(threads_seed: u64, reorder_every: u32, mu_r: f64) -> World 
     let (lx, ly) = (0.16, 0.12);
     cfg.domain = Domain { lo: Vector3::new(0.0, 0.0, 0.0), hi: Vector3::new(lx, ly, 0.5), periodic: [true, true] };
     cfg.reorder_every = reorder_every;
+    cfg.threads = threads;
     let mut w = World::new(cfg).unwrap();
     w.add_geometry(Box::new(PlaneWall::new(zero(), Vector3::z())));
     let mut rng = Lcg(12345u64 ^ threads_seed);
@@ -195,6 +201,41 @@ fn one_and_two_threads_agree_bitwise_with_per_object_rolling_couples() {
     // And the couples act: the same bed without them ends elsewhere.
     let (c, _) = run_plain();
     assert!(a != c, "rolling friction changed nothing");
+}
+
+#[test]
+fn hot_workers_change_no_result_and_a_panic_inside_ends_their_spinning() {
+    // issue 10 item 4: the private pool's threads kept awake between stages.
+    let run = |threads: usize, hot: bool| {
+        let mut w = mixed_bed_on(0, 5, 0.0, Some(threads));
+        w.set_hot_workers(hot);
+        for _ in 0..4 {
+            w.step_n(100);
+        }
+        (fingerprint(&w), w.stability())
+    };
+    let (a, sa) = run(1, true);
+    assert!(sa.pair_contacts > 100 && !sa.non_finite, "{sa:?}");
+    assert!(run(2, true) == (a.clone(), sa), "hot workers differ from 1 thread");
+    assert!(run(2, false) == (a, sa), "2 threads differ from 1 thread");
+    // A panic inside must not leave the other threads spinning on a flag
+    // nobody sets: it comes back, and the pool works on.
+    let mut w = mixed_bed_on(0, 5, 0.0, Some(2));
+    let workers = w.workers();
+    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        workers.install_hot(|| -> () { panic!("inside install_hot") })
+    }));
+    assert!(caught.is_err());
+    let hits = std::sync::atomic::AtomicUsize::new(0);
+    workers.install_hot(|| {
+        use rayon::prelude::*;
+        (0..64).into_par_iter().for_each(|_| {
+            hits.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        })
+    });
+    assert_eq!(hits.into_inner(), 64);
+    w.step_n(10);
+    assert!(!w.stability().non_finite);
 }
 
 fn run_plain() -> (Vec<u64>, wheelsoil::dem::Stability) {

@@ -52,9 +52,9 @@ __all__ = ["Point", "bekker_points", "dem_points", "run_point", "run_isolated", 
 #: Wheel radius of the FMU's default wheel (wheel.diameter / 2) [m].
 RADIUS = 0.5349 / 2
 #: The tiny DEM bed of the sweep: the default scene's width and particles, shorter and
-#: shallower (the shallowest bed the FMU accepts with 15 mm two-sphere clumps is
-#: 2 particle lengths = 0.081 m).
-DEM_BED = {"dem.bed_length": 0.8, "dem.bed_depth": 0.09, "dem.threads": 1}
+#: shallower (the shallowest bed the FMU accepts with 1311's calibrated particle at
+#: 15 mm is 2 particle lengths = 0.108 m; 0.09 m until 2026-12-17, for the earlier pair).
+DEM_BED = {"dem.bed_length": 0.8, "dem.bed_depth": 0.11, "dem.threads": 1}
 #: Start-up of the DEM points: settle and ramp [s] (the FMU's defaults are 0.5 and 0.5).
 DEM_SETTLE, DEM_RAMP, DEM_RUN = 0.3, 0.2, 0.3
 #: The FMU's small default scene (bed 1.2 x 0.48 x 0.12 m, shipped prebuilt in the FMU).

@@ -285,6 +285,12 @@ impl WheelScene {
         &self.world
     }
 
+    /// The world, to switch measurement knobs in benchmarks.
+    #[doc(hidden)]
+    pub fn world_mut(&mut self) -> &mut World {
+        &mut self.world
+    }
+
     /// The wheel body.
     pub fn wheel(&self) -> &WheelBody {
         wheel_of(&self.world, self.wheel)
@@ -515,7 +521,7 @@ impl WheelScene {
         // The whole loop on the DEM's workers: a hand-off to them per DEM
         // step cost more than the default scene's serial work between steps.
         let workers = self.world.workers();
-        workers.install(|| -> Result<(), SceneError> {
+        workers.install_hot(|| -> Result<(), SceneError> {
             for _ in 0..n {
                 match cmd {
                     Command::Placed(ps) => {

@@ -491,6 +491,13 @@ impl DemSoil {
         &self.scene
     }
 
+    /// The wheel scene, to switch measurement knobs (e.g.
+    /// [`crate::dem::World::set_hot_workers`]) in benchmarks.
+    #[doc(hidden)]
+    pub fn scene_mut(&mut self) -> &mut WheelScene {
+        &mut self.scene
+    }
+
     /// Outputs at the start (before any step): all zero, the wheel above the bed.
     pub fn initial_outputs(&self) -> StepOutputs {
         StepOutputs { patch_tiles: self.patch_tiles(), ..outputs_of(&self.scene.outputs()) }

@@ -81,7 +81,8 @@ def test_dem_position_through_the_floor_names_z_and_bed_depth(fmu_path):
     # with "a smaller dem.dt_fraction" as the remedy.
     out, msg, res = run(fmu_path, ex.Point("floor", 2, vertical_mode=2, z_schedule=[(0.0, 0.1)]))
     assert out == "error" and res["t_fail"] == 0.0, msg
-    assert_clear(msg, "z = 0.1 m", "dem.bed_depth = 0.09 m", f"z >= {R - 0.09:.4f} m")
+    depth = ex.DEM_BED["dem.bed_depth"]
+    assert_clear(msg, "z = 0.1 m", f"dem.bed_depth = {depth:g} m", f"z >= {R - depth:.4f} m")
 
 
 def test_dem_overlap_at_5kN_and_3mps_names_speed_and_load_before_the_step(fmu_path):

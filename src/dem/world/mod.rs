@@ -35,9 +35,11 @@ mod neighbors;
 mod pairs;
 mod remove;
 mod state;
+mod workers;
 
 pub use geometry::{GeoContact, GeometryLoad};
 pub use state::WorldSnapshot;
+pub use workers::Workers;
 
 use crate::dem::clump::ClumpTemplate;
 use crate::dem::geometry::GeometryBody;
@@ -106,23 +108,6 @@ impl WorldConfig {
     }
 }
 
-/// A handle on a world's worker threads (see [`World::workers`]).
-#[derive(Clone)]
-pub struct Workers(Option<Arc<rayon::ThreadPool>>);
-
-impl Workers {
-    /// Run `f` on one of the workers (at once when already on one), so the
-    /// parallel stages it starts need no cross-thread hand-off.
-    pub fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
-        match &self.0 {
-            Some(pool) => pool.install(f),
-            // Without a private pool, a worker of the global pool.
-            None if rayon::current_thread_index().is_none() => rayon::scope(|_| f()),
-            None => f(),
-        }
-    }
-}
-
 /// Accumulated wall-clock time per stage; callers read it to profile.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StageTimers {
@@ -171,6 +156,8 @@ pub struct World {
     st: State,
     geometry: Vec<Box<dyn GeometryBody>>,
     pool: Option<Arc<rayon::ThreadPool>>,
+    /// See [`World::set_hot_workers`].
+    hot_workers: bool,
     timers: StageTimers,
     /// Each sphere's share of the pairs in its own row (per-step scratch).
     s_force: Vec<Vector3<f64>>,
@@ -267,6 +254,7 @@ impl World {
             st,
             geometry: Vec::new(),
             pool,
+            hot_workers: true,
             timers: StageTimers::default(),
             s_force: Vec::new(),
             s_torque: Vec::new(),
@@ -525,7 +513,7 @@ impl World {
 
     /// Advance `n` steps.
     pub fn step_n(&mut self, n: usize) {
-        self.workers().install(|| {
+        self.workers().install_hot(|| {
             for _ in 0..n {
                 self.step_inner()
             }
@@ -538,7 +526,14 @@ impl World {
     /// then each step starts on a worker, instead of handing off to one and
     /// waiting for it (a futex wake and sleep per step).
     pub fn workers(&self) -> Workers {
-        Workers(self.pool.clone())
+        Workers(self.pool.clone(), self.hot_workers)
+    }
+
+    /// Whether [`Workers::install_hot`] keeps the pool's threads awake
+    /// (default on); off, each parallel stage wakes them. For measurement.
+    #[doc(hidden)]
+    pub fn set_hot_workers(&mut self, on: bool) {
+        self.hot_workers = on;
     }
 
     /// Advance one step.

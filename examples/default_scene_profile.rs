@@ -39,6 +39,9 @@ struct Args {
     /// `dem.fidelity` (1 custom = the default scene, 2 preview, 3 standard, 4 paper).
     #[arg(long, default_value_t = 1)]
     fidelity: i32,
+    /// `material` (default: the FMU's, 1311; `1311-lit` for the earlier particle).
+    #[arg(long)]
+    material: Option<String>,
     /// Let the pool's threads sleep between parallel stages (as before
     /// 2026-12-17), instead of keeping them awake (`World::set_hot_workers`).
     #[arg(long)]
@@ -69,6 +72,10 @@ fn run(threads: usize, a: &Args) -> Result<Run, String> {
     v.set_real(DEM_RAMP_TIME, 0.2);
     v.set_int(DEM_THREADS, threads as i32);
     v.set_int(IntVar(DEM_FIDELITY.0), a.fidelity);
+    if let Some(m) = &a.material {
+        v.values[MATERIAL.0] = wheelsoil::fmi2::model::Value::String(m.clone());
+        v.set_by_user[MATERIAL.0] = true;
+    }
     let mut log = |c: LogCategory, m: &str| {
         if matches!(c, LogCategory::Error | LogCategory::Warning) {
             eprintln!("{m}")

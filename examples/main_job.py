@@ -93,7 +93,11 @@ def main():
     dem_rows = []
     if not args.no_dem:
         print()
-        print("DEM soil, default scene (bed 1.2 x 0.48 x 0.12 m, 15 mm two-sphere clumps), "
+        m = args.material
+        particle = ("two equal 15 mm spheres 0.7 r apart" if m.endswith("-lit")
+                    else "calibrated pair: 15 and 11.1 mm spheres 1.61 r apart" if m in ("1311", "1111")
+                    else "the preset's particle")
+        print(f"DEM soil, default scene (bed 1.2 x 0.48 x 0.12 m, material {m}, {particle}), "
               f"rim speed {DEM_VC} m/s, mean over the last {DEM_WINDOW} s of {DEM_T_END} s")
         print(f"{'beta[deg]':>9} {'slip[%]':>8} {'DBP[N]':>9} {'GTE[N]':>9} {'sink[mm]':>9} "
               f"{'Fside[N]':>9} {'Fz[N]':>8} {'Mx[Nm]':>8} {'Mz[Nm]':>8} {'wall/sim':>9}")

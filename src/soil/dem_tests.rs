@@ -79,6 +79,10 @@ fn builtin_names_make_the_calibrated_particle_and_lit_names_the_knobs_one() {
         let def = bed_spec(&values_with(m)).unwrap();
         assert_eq!((&def.template, &def.size), (&cal.template, &cal.size), "{m}");
         assert_eq!(def.material, m);
+        // And the same coefficients: a default run is the preset's run (the
+        // trends test runs the presets by name).
+        let sec = |n: &str| crate::materials::MaterialFile::resolve(n).unwrap().1;
+        assert_eq!(sec(m), sec(&format!("{m}-cal")), "{m}");
         let lit = bed_spec(&values_with(&format!("{m}-lit"))).unwrap();
         assert_eq!(lit.material, m, "the literal bed has the built-in coefficients' name");
         assert_eq!(

@@ -69,7 +69,18 @@ struct Args {
     /// Steps per block of `--ab-blocks`.
     #[arg(long, default_value_t = 200)]
     ab_steps: usize,
+    /// Give each world a private pool of the threads (as the FMU does,
+    /// `dem.threads`), whose threads stay awake between a step's stages,
+    /// instead of rayon's global pool.
+    #[arg(long)]
+    private_pool: bool,
+    /// With `--private-pool`: let its threads sleep between stages.
+    #[arg(long)]
+    cold_workers: bool,
 }
+
+/// `--private-pool`: (threads, hot) for every world made.
+static POOL: std::sync::OnceLock<Option<(usize, bool)>> = std::sync::OnceLock::new();
 
 /// A JSON object with number and string fields, written by hand: the fields
 /// are plain keys, finite numbers and short ASCII strings.
@@ -173,10 +184,13 @@ fn scene(n: usize, clumps: bool, xscale: f64, fill_z: f64, gap: f64, fused: bool
     // LIGGGHTS' neighbor skin in the peer input.
     cfg.skin = Some(0.004);
     cfg.fused = fused;
+    let pool = POOL.get().copied().flatten();
+    cfg.threads = pool.map(|p| p.0);
     let lx = 1.2 * xscale;
     cfg.domain =
         Domain { lo: Vector3::new(0.0, -0.24, 0.0), hi: Vector3::new(lx, 0.24, 0.6), periodic: [false, false] };
     let mut w = World::new(cfg).unwrap();
+    w.set_hot_workers(pool.is_some_and(|p| p.1));
     for (p, nrm) in [
         (Vector3::new(0.0, 0.0, 0.0), Vector3::x()),
         (Vector3::new(lx, 0.0, 0.0), -Vector3::x()),
@@ -282,7 +296,16 @@ fn main() {
         rayon::ThreadPoolBuilder::new().num_threads(t).build_global().unwrap();
     }
     let threads = rayon::current_num_threads();
-    say!(json, "threads: {threads}");
+    POOL.set(args.private_pool.then_some((threads, !args.cold_workers))).unwrap();
+    say!(
+        json,
+        "threads: {threads}{}",
+        match (args.private_pool, args.cold_workers) {
+            (false, _) => " (rayon's global pool)",
+            (true, false) => " (a private pool, kept awake)",
+            (true, true) => " (a private pool, asleep between stages)",
+        }
+    );
     if !args.no_fill {
         let n = args.n.unwrap_or(if args.clumps { 11_387 } else { 17_809 });
         let mut w = scene(n, args.clumps, 1.0, 0.34, 1.0, args.fused);

@@ -405,14 +405,16 @@ impl DemSoil {
                 ),
             };
             let whose = match crate::calibrate::preset::particle_preset_of(material) {
-                Some(p) if p == material => "is a calibrated preset: its particle".to_string(),
-                Some(p) => format!("makes the calibrated particle of preset {p} ({material}-lit: the knobs' particle)"),
-                None => "makes the particle of the dem.clump_* knobs".to_string(),
+                Some(p) if p == material => "is a calibrated preset: its particle is".to_string(),
+                Some(p) => {
+                    format!("makes the calibrated particle of preset {p} ({material}-lit: the knobs' particle):")
+                }
+                None => "makes the particle of the dem.clump_* knobs:".to_string(),
             };
             log(
                 LogCategory::Event,
                 &format!(
-                    "material = {material:?} {whose}: a line of {} spheres {} radii apart{}, {size}",
+                    "material = {material:?} {whose} a line of {} spheres {} radii apart{}, {size}",
                     t.spheres,
                     t.distance,
                     if t.radius_ratio == 1.0 {

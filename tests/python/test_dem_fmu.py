@@ -290,3 +290,24 @@ def test_a_calibrated_preset_material_brings_its_particles(unzipdir, md, bed_cac
     s.free()
     assert math.isfinite(fz) and math.isfinite(sink)
     assert not s.log.errors()
+
+
+def test_builtin_material_makes_the_calibrated_particle_and_lit_the_knobs_one(unzipdir, md, bed_cache):
+    """issue 9 item 6: material = "1311" (the default) makes the particle of
+    preset 1311-cal, from the bed prebuilt in the FMU; "1311-lit" the knobs'
+    equal pair (0.7 r apart by default), as 1311 did until 2026-12-17."""
+    t = tomllib.loads((ROOT / "resources" / "presets" / "1311-cal.toml").read_text())["template"]
+    s = Slave(unzipdir, md, name="def", logging_on=True)
+    s.init(params={"soil_model": 2, "dem.settle_time": SETTLE, "dem.ramp_time": RAMP})
+    text = s.log.text()
+    s.free()
+    assert 'material = "1311" makes the calibrated particle of preset 1311-cal' in text, text
+    assert f"{t['spheres']} spheres {t['distance']!r} radii apart, the last of {t['radius_ratio']!r} radii" in text, text
+    assert "bed loaded from the FMU's resources" in text, text
+    s = Slave(unzipdir, md, name="lit", logging_on=True)
+    s.init(params={"soil_model": 2, "material": "1311-lit", "dem.bed_cache": bed_cache, "dem.bed_length": 0.6,
+                   "dem.settle_time": SETTLE, "dem.ramp_time": RAMP})
+    text = s.log.text()
+    s.free()
+    assert 'material = "1311-lit" makes the particle of the dem.clump_* knobs: a line of 2 spheres 0.7 radii apart, one size' in text, text
+    assert "the last of" not in text, text

@@ -84,8 +84,8 @@ impl MaterialFile {
         if let Some(s) = builtin.sections.get(spec) {
             return Ok((spec.to_string(), s.clone()));
         }
-        if let Some(base) = literal_base(spec) {
-            return Ok((spec.to_string(), builtin.sections[base].clone()));
+        if let Some(s) = spec.strip_suffix(LITERAL_SUFFIX).and_then(|base| builtin.sections.get(base)) {
+            return Ok((spec.to_string(), s.clone()));
         }
         if is_preset_name(spec) {
             let path = presets.join(format!("{spec}.txt"));
@@ -136,11 +136,8 @@ pub const LITERAL_SUFFIX: &str = "-lit";
 /// `dem.clump_*` knobs (equal spheres, one size), the default before.
 pub fn literal_base(name: &str) -> Option<&str> {
     let base = name.strip_suffix(LITERAL_SUFFIX)?;
-    BUILTIN_NAMES.contains(&base).then_some(base)
+    MaterialFile::builtin().sections.contains_key(base).then_some(base)
 }
-
-/// The sections of [`BUILTIN`] (a test checks the two agree).
-pub const BUILTIN_NAMES: [&str; 2] = ["1111", "1311"];
 
 /// The coefficient material of `name`: the built-in section for `NAME-lit`,
 /// else `name` itself. Beds are keyed by it, so the literal particle's beds
@@ -217,8 +214,8 @@ mod tests {
     #[test]
     fn literal_names_resolve_to_the_builtin_coefficients() {
         let f = MaterialFile::builtin();
-        assert_eq!(f.sections.keys().map(String::as_str).collect::<Vec<_>>(), BUILTIN_NAMES);
-        for m in BUILTIN_NAMES {
+        assert_eq!(f.sections.keys().map(String::as_str).collect::<Vec<_>>(), ["1111", "1311"]);
+        for m in f.sections.keys().map(String::as_str) {
             let lit = format!("{m}{LITERAL_SUFFIX}");
             let (name, s) = MaterialFile::resolve(&lit).unwrap();
             assert_eq!((name.as_str(), &s), (lit.as_str(), &f.sections[m]));

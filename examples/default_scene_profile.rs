@@ -46,6 +46,10 @@ struct Args {
     /// 2026-12-17), instead of keeping them awake (`World::set_hot_workers`).
     #[arg(long)]
     cold_workers: bool,
+    /// Run the integration stage's portable build even where the CPU has
+    /// AVX2 (`World::set_wide_kernels`); the results are the same.
+    #[arg(long)]
+    portable: bool,
 }
 
 struct Run {
@@ -83,6 +87,7 @@ fn run(threads: usize, a: &Args) -> Result<Run, String> {
     };
     let mut soil = DemSoil::new(&v, None, &[], &mut log)?;
     soil.scene_mut().world_mut().set_hot_workers(!a.cold_workers);
+    soil.scene_mut().world_mut().set_wide_kernels(!a.portable);
     let n = (a.t_end / a.h).round() as usize;
     let t0 = Instant::now();
     let mut last = [f64::NAN; 3];

@@ -179,6 +179,8 @@ pub struct World {
     fused: bool,
     /// Ranges of the fused pass (`None`: by thread count and size).
     fused_ranges: Option<usize>,
+    /// See [`World::set_wide_kernels`].
+    wide: bool,
 }
 
 impl World {
@@ -267,6 +269,7 @@ impl World {
             geo_chunks: Vec::new(),
             fused: cfg.fused,
             fused_ranges: None,
+            wide: true,
         })
     }
 
@@ -534,6 +537,14 @@ impl World {
     #[doc(hidden)]
     pub fn set_hot_workers(&mut self, on: bool) {
         self.hot_workers = on;
+    }
+
+    /// Whether the integration stage runs its AVX2 build where the CPU has
+    /// AVX2 (default on); off, the portable build everywhere. The results
+    /// are bitwise the same either way; for tests and measurement.
+    #[doc(hidden)]
+    pub fn set_wide_kernels(&mut self, on: bool) {
+        self.wide = on;
     }
 
     /// Advance one step.

@@ -101,10 +101,16 @@ impl<'a> PairCtx<'a> {
 /// The staged pass: every row, in fixed chunks of rows (spheres), in parallel.
 pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(ctx: &PairCtx<'_>) -> PairStats {
     let n = ctx.p.n_spheres();
+    thread_local! {
+        // Each worker's selection scratch, kept from step to step (a fresh
+        // vector per chunk and step was an allocation each time).
+        static SEL: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
+    }
     let parts = map_grains(n, GRAIN, |a, b| {
-        let mut sel = Vec::new();
-        // SAFETY: the chunks of rows are disjoint.
-        unsafe { pair_rows::<D, R, J>(ctx, a, b, &mut sel) }
+        SEL.with_borrow_mut(|sel| {
+            // SAFETY: the chunks of rows are disjoint.
+            unsafe { pair_rows::<D, R, J>(ctx, a, b, sel) }
+        })
     });
     parts.into_iter().fold(PairStats::default(), PairStats::merge)
 }
@@ -142,27 +148,43 @@ pub(super) unsafe fn pair_rows<const D: bool, const R: bool, const J: bool>(
     // Pass 1 selects the pairs in contact without a data-dependent branch;
     // pass 2 evaluates them, in pair order, several at a time.
     sel.clear();
-    sel.resize(q1 - q0, 0);
+    sel.reserve(q1 - q0);
+    // Every slot below the count is written before it is read: no zeroing.
+    let out = &mut sel.spare_capacity_mut()[..q1 - q0];
     let mut m = 0;
-    for q in q0..q1 {
-        let (i, j) = (pi[q] as usize, pj[q] as usize);
-        let mut d = p.s_pos[i] - p.s_pos[j];
-        dom.min_image(&mut d);
-        let sum = p.s_radius[i] + p.s_radius[j];
-        // SAFETY: pair q belongs to this chunk only.
-        let h = unsafe { hist.at(q) };
-        let touch = d.norm_squared() < sum * sum || (J && h.touching);
-        sel[m] = q as u32;
-        m += touch as usize;
-        if !touch && h.touching {
-            // Just separated: clear the history and the partner's slot.
-            *h = History::default();
-            unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() };
-            if R {
-                unsafe { *rj_out.at(rp[q] as usize) = 0.0 };
+    let periodic = dom.periodic[0] || dom.periodic[1];
+    for i in a..b {
+        // A row's pairs share their first sphere: read it once.
+        let (xi, ri) = (p.s_pos[i], p.s_radius[i]);
+        for q in c.rs[i] as usize..c.rs[i + 1] as usize {
+            let j = pj[q] as usize;
+            let mut d = xi - p.s_pos[j];
+            if periodic {
+                dom.min_image(&mut d);
+            }
+            let sum = ri + p.s_radius[j];
+            // SAFETY: pair q belongs to this chunk only.
+            let h = unsafe { hist.at(q) };
+            let touch = d.norm_squared() < sum * sum || (J && h.touching);
+            out[m].write(q as u32);
+            m += touch as usize;
+            // One rarely taken branch on the combination, not one on
+            // `touch` or on `h.touching`, which flip unpredictably along a
+            // row (the two are compared as integers so that the compiler
+            // keeps them together).
+            let was = std::hint::black_box(h.touching as u8);
+            if was > touch as u8 {
+                // Just separated: clear the history and the partner's slot.
+                *h = History::default();
+                unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() };
+                if R {
+                    unsafe { *rj_out.at(rp[q] as usize) = 0.0 };
+                }
             }
         }
     }
+    // SAFETY: the first m slots were written above.
+    unsafe { sel.set_len(m) };
     for i in a..b {
         // SAFETY: sphere i belongs to this chunk only.
         unsafe {
@@ -252,7 +274,7 @@ pub(super) unsafe fn pair_rows<const D: bool, const R: bool, const J: bool>(
             }
         }
     } else {
-        for &q in &sel[..m] {
+        for &q in sel.iter() {
             let q = q as usize;
             if !movable(q) {
                 continue;

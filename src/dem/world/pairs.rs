@@ -218,9 +218,12 @@ pub(super) unsafe fn pair_rows<const D: bool, const R: bool, const J: bool>(
         st.max_overlap_ratio = st.max_overlap_ratio.max(ovl);
     };
     if !J {
+        // One batch for the whole chunk, not a fresh (zeroed, some 800
+        // bytes) one per four contacts: every input the law reads is
+        // written for every lane before each evaluation.
+        let mut bt = lanes::Batch::default();
         let mut k = 0;
         while k < m {
-            let mut bt = lanes::Batch::default();
             let mut qs = [0usize; lanes::W];
             let mut cnt = 0;
             while cnt < lanes::W && k < m {

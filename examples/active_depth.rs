@@ -1,16 +1,25 @@
-//! How deep the wheel disturbs the bed, and what freezing the soil below a
-//! depth (`dem.active_depth`) costs in accuracy and buys in time.
+//! How deep the wheel disturbs the bed, and what freezing soil costs in
+//! accuracy and buys in time: below a depth (`dem.active_depth`), behind the
+//! wheel (`dem.active_behind`) and beyond a smaller zone (`dem.active_zone`).
 //!
 //!     cargo run --release --example active_depth              # about 10 minutes on 2 idle cores
 //!     cargo run --release --example active_depth -- --quick   # shorter runs, noisier means
-//!     cargo run --release --example active_depth -- --t-end 6 --window 5   # the README's table
+//!     cargo run --release --example active_depth -- --t-end 6 --window 5   # the README's first table
+//!     cargo run --release --example active_depth -- --bed-depth 0.6 --t-end 6 --window 5 \
+//!         --seeds 1,2,3 --depths 1.5,1.25 --variant 2.5:1:- --variant 1.5:1:1.25   # the paper's depth
 //!
 //! Scene: the paper's wheel and load at 21.6 % slip, side slip 0, rim speed
-//! 0.3 m/s, in a 2.4 × 0.3 × 0.40 m bed of two-sphere clumps of 15 mm spheres
-//! (material 1311), active zone 2.5 wheel radii, DEM step 0.2 of the Rayleigh
-//! step. First the whole depth is active; the bodies' displacement over the
-//! run, by their starting depth, says how deep the wheel reaches. Then the
-//! same run with the soil frozen below each depth of the table.
+//! 0.3 m/s, in a 2.4 × 0.3 × 0.40 m bed (`--bed-depth`, `--bed-width`) of
+//! two-sphere clumps of 15 mm spheres (material 1311), active zone 2.5 wheel
+//! radii, DEM step 0.2 of the Rayleigh step. First the whole depth is active;
+//! the bodies' displacement over the run, by their starting depth, says how
+//! deep the wheel reaches. Then the same run with the soil frozen below each
+//! depth of `--depths`, and each `--variant` (zone:behind:depth in wheel
+//! radii, `-` for the default: 2.5, as far as the zone, the full depth).
+//!
+//! With several `--seeds` (one bed each) every variant runs on every bed and
+//! its difference from the baseline is taken bed by bed (paired), so the
+//! bed-to-bed scatter, which both runs share, drops out of the comparison.
 //!
 //! Cost: wall seconds, and the process's CPU seconds (user + system, all
 //! threads), which shared cores disturb less than wall time.
@@ -19,7 +28,7 @@
 //! of the communication-step series (`scene::run::ar1_sem`).
 
 use clap::Parser;
-use wheelsoil::bed::{self, BedSpec, TemplateSpec};
+use wheelsoil::bed::{self, Bed, BedSpec, TemplateSpec};
 use wheelsoil::dem::Material;
 use wheelsoil::scene::run::{steady_run, SteadyResult};
 use wheelsoil::scene::wheel::{Bin, Inputs, SceneConfig, WheelScene};
@@ -38,22 +47,108 @@ struct Args {
     /// Frozen-below depths to try, in wheel radii.
     #[arg(long, value_delimiter = ',', default_values_t = [1.0, 0.75, 0.5])]
     depths: Vec<f64>,
+    /// Further variants, each `zone:behind:depth` in wheel radii (`-`: the
+    /// default: zone 2.5, behind as far as the zone, the full depth).
+    #[arg(long)]
+    variant: Vec<String>,
     /// Bed depth [m].
     #[arg(long, default_value_t = 0.40)]
     bed_depth: f64,
+    /// Bed width [m].
+    #[arg(long, default_value_t = 0.3)]
+    bed_width: f64,
+    /// Bed seeds: one bed each; every variant runs on every bed.
+    #[arg(long, value_delimiter = ',', default_values_t = [1u64])]
+    seeds: Vec<u64>,
+    /// Skip the displacement-by-depth run (it costs one extra baseline run).
+    #[arg(long)]
+    no_displacement: bool,
     /// Bed cache folder (default: the user's cache).
     #[arg(long)]
     cache: Option<std::path::PathBuf>,
+}
+
+/// One way of freezing soil: (zone, behind, depth) in wheel radii, infinite
+/// where not frozen.
+#[derive(Clone, Copy)]
+struct Variant {
+    zone: f64,
+    behind: f64,
+    depth: f64,
+}
+
+impl Variant {
+    fn parse(s: &str) -> Result<Variant, String> {
+        let parts: Vec<&str> = s.split(':').collect();
+        if parts.len() != 3 {
+            return Err(format!("--variant {s}: expected zone:behind:depth, e.g. 2.5:1:- or 1.5:1:1.25"));
+        }
+        let field = |k: usize, name: &str, default: f64| -> Result<f64, String> {
+            match parts[k] {
+                "-" => Ok(default),
+                t => match t.parse::<f64>() {
+                    Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+                    _ => Err(format!("--variant {s}: {name} = {t} must be a positive number of wheel radii or -")),
+                },
+            }
+        };
+        Ok(Variant {
+            zone: field(0, "zone", 2.5)?,
+            behind: field(1, "behind", f64::INFINITY)?,
+            depth: field(2, "depth", f64::INFINITY)?,
+        })
+    }
+
+    fn name(&self, r: f64) -> String {
+        let mut parts = Vec::new();
+        if self.zone != 2.5 {
+            parts.push(format!("zone {} r", self.zone));
+        }
+        if self.behind < self.zone {
+            parts.push(format!("behind {} r", self.behind));
+        }
+        if self.depth.is_finite() {
+            parts.push(format!("depth {} r ({:.3} m)", self.depth, self.depth * r));
+        }
+        if parts.is_empty() {
+            "baseline".into()
+        } else {
+            parts.join(", ")
+        }
+    }
+}
+
+/// A run's mean and standard error of drawbar pull, gross traction, sinkage.
+type Triple = [(f64, f64); 3];
+
+fn triple(res: &SteadyResult) -> Triple {
+    let m = &res.mean;
+    [(m.drawbar_pull, res.dbp_sem), (m.gross_traction, res.gte_sem), (1e3 * m.sinkage, 1e3 * res.sink_sem)]
+}
+
+/// Mean of per-bed values with its standard error: the larger of the one
+/// from the runs' own errors and, with three beds or more, the one from the
+/// scatter between beds.
+fn combine(v: &[(f64, f64)]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let mean = v.iter().map(|x| x.0).sum::<f64>() / n;
+    let own = v.iter().map(|x| x.1 * x.1).sum::<f64>().sqrt() / n;
+    let scatter =
+        if v.len() >= 3 { (v.iter().map(|x| (x.0 - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt() } else { 0.0 };
+    (mean, own.max(scatter))
 }
 
 fn main() -> Result<(), String> {
     let a = Args::parse();
     let (t_end, window): (f64, f64) = if a.quick { (1.5, 1.0) } else { (3.0, 2.0) };
     let (t_end, window) = (a.t_end.unwrap_or(t_end), a.window.unwrap_or(window));
+    if a.seeds.is_empty() {
+        return Err("--seeds: at least one bed seed is needed".into());
+    }
     let cache = a.cache.clone().unwrap_or_else(bed::default_cache_dir);
-    let spec = BedSpec {
+    let spec0 = BedSpec {
         length: 2.4,
-        width: 0.3,
+        width: a.bed_width,
         depth: a.bed_depth,
         blocks: 8,
         template: TemplateSpec { radius: 0.015, ..TemplateSpec::default() },
@@ -66,11 +161,136 @@ fn main() -> Result<(), String> {
     let r = cfg.diameter / 2.0;
     let (vc, slip) = (0.3, 0.216);
     let inp = Inputs { v_travel: vc * (1.0 - slip), omega: vc / r, beta: 0.0, z: 0.0 };
-    eprintln!("bed: making or loading {} x {} x {} m ...", spec.length, spec.width, spec.depth);
-    let (b, _) = bed::load_or_make(&spec, &cache, &mut |_, _| {})?;
-    println!("bed: {} particles", b.bodies.len());
+    let mut variants = vec![Variant { zone: 2.5, behind: f64::INFINITY, depth: f64::INFINITY }];
+    variants.extend(a.depths.iter().map(|&d| Variant { zone: 2.5, behind: f64::INFINITY, depth: d }));
+    for v in &a.variant {
+        variants.push(Variant::parse(v)?);
+    }
+    println!(
+        "scene: wheel D = {} m, W = {} N, slip {slip}, rim speed {vc} m/s, bed {} x {} x {} m of 15 mm clumps, {t_end} s run, mean over the last {window} s, beds of seeds {:?}",
+        cfg.diameter, cfg.load, spec0.length, spec0.width, spec0.depth, a.seeds
+    );
+    // results[variant][bed]: (DBP, GTE, sinkage) with errors, active mean, cpu seconds.
+    let mut results: Vec<Vec<(Triple, f64, f64)>> = vec![Vec::new(); variants.len()];
+    for (bi, &seed) in a.seeds.iter().enumerate() {
+        let spec = BedSpec { seed, ..spec0.clone() };
+        eprintln!("bed: making or loading {} x {} x {} m, seed {seed} ...", spec.length, spec.width, spec.depth);
+        let (b, _) = bed::load_or_make(&spec, &cache, &mut |_, _| {})?;
+        println!("bed of seed {seed}: {} particles", b.bodies.len());
+        if bi == 0 && !a.no_displacement {
+            displacement(&b, &cfg, &inp, t_end)?;
+        }
+        println!();
+        println!(
+            "{:<34} {:>8} {:>9} {:>7} {:>8} {:>7} {:>9} {:>7} {:>8} {:>8} {:>8} {:>8}",
+            format!("seed {seed}: variant"),
+            "active",
+            "DBP[N]",
+            "±sem",
+            "GTE[N]",
+            "±sem",
+            "sink[mm]",
+            "±sem",
+            "Fz[N]",
+            "wall[s]",
+            "cpu[s]",
+            "cpu gain"
+        );
+        for (vi, v) in variants.iter().enumerate() {
+            let mut c = cfg.clone();
+            c.active_zone = v.zone;
+            c.active_behind = v.behind;
+            c.active_depth = v.depth;
+            let cpu0 = cpu_seconds();
+            let res = steady_run(&b, c, inp, t_end, window, 0.01)?;
+            let cpu = cpu_seconds() - cpu0;
+            let m = &res.mean;
+            let base_cpu = results[0].get(bi).map(|x| x.2).unwrap_or(cpu);
+            println!(
+                "{:<34} {:>8.0} {:>9.1} {:>7.1} {:>8.1} {:>7.1} {:>9.1} {:>7.2} {:>8.1} {:>8.1} {:>8.1} {:>8.2}",
+                v.name(r),
+                res.active_mean,
+                m.drawbar_pull,
+                res.dbp_sem,
+                m.gross_traction,
+                res.gte_sem,
+                1e3 * m.sinkage,
+                1e3 * res.sink_sem,
+                m.force[2],
+                res.wall,
+                cpu,
+                base_cpu / cpu
+            );
+            let t = &res.stages;
+            let us = |d: std::time::Duration| 1e6 * d.as_secs_f64() / t.steps.max(1) as f64;
+            println!(
+                "{:<34} stages, us/step: neighbours {:.0} ({} builds), pairs {:.0}, geometry {:.0}, gather {:.0}, integrate {:.0}",
+                "",
+                us(t.neighbors),
+                t.rebuilds,
+                us(t.pair_forces),
+                us(t.geometry),
+                us(t.gather),
+                us(t.integrate)
+            );
+            results[vi].push((triple(&res), res.active_mean, cpu));
+        }
+    }
+    // Over all beds: each variant's mean, and its difference from the
+    // baseline taken bed by bed.
+    println!();
+    println!(
+        "over {} bed(s): mean ± standard error; Δ = the variant minus the baseline on the same bed, paired over beds (in standard errors in brackets)",
+        a.seeds.len()
+    );
+    println!(
+        "| variant | active | DBP [N] | GTE [N] | sinkage [mm] | Δ DBP [N] | Δ GTE [N] | Δ sinkage [mm] | cpu [s] | cpu gain |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    let nb = a.seeds.len() as f64;
+    let base = &results[0];
+    let base_cpu = base.iter().map(|x| x.2).sum::<f64>();
+    for (vi, v) in variants.iter().enumerate() {
+        let rs = &results[vi];
+        let cell = |k: usize| {
+            let (m, e) = combine(&rs.iter().map(|x| x.0[k]).collect::<Vec<_>>());
+            format!("{m:.1} ± {e:.1}")
+        };
+        let delta = |k: usize| {
+            if vi == 0 {
+                return "–".to_string();
+            }
+            let d: Vec<(f64, f64)> = rs
+                .iter()
+                .zip(base)
+                .map(|(x, b)| (x.0[k].0 - b.0[k].0, (x.0[k].1.powi(2) + b.0[k].1.powi(2)).sqrt()))
+                .collect();
+            let (m, e) = combine(&d);
+            format!("{m:+.1} ± {e:.1} ({:+.1})", m / e.max(1e-12))
+        };
+        let active = rs.iter().map(|x| x.1).sum::<f64>() / nb;
+        let cpu = rs.iter().map(|x| x.2).sum::<f64>();
+        println!(
+            "| {} | {:.0} | {} | {} | {} | {} | {} | {} | {:.1} | {:.2} |",
+            v.name(r),
+            active,
+            cell(0),
+            cell(1),
+            cell(2),
+            delta(0),
+            delta(1),
+            delta(2),
+            cpu / nb,
+            base_cpu / cpu
+        );
+    }
+    Ok(())
+}
 
-    // 1. Whole depth active; displacement by starting depth along the track.
+/// Run the whole depth once and print how far the bodies under the track
+/// moved over the run, by their starting depth.
+fn displacement(b: &Bed, cfg: &SceneConfig, inp: &Inputs, t_end: f64) -> Result<(), String> {
+    let spec = &b.spec;
     let material = Material::resolve(&spec.material)?;
     let bodies: Vec<_> = b.bodies.iter().map(|x| (x.template, x.position(), x.rotation())).collect();
     let bin = Bin { length: spec.length, width: spec.width, depth: spec.depth };
@@ -78,12 +298,13 @@ fn main() -> Result<(), String> {
     let start = scene.body_positions();
     let h: f64 = 0.01;
     for _ in 0..(t_end / h).round() as usize {
-        scene.advance(h, &inp).map_err(|e| e.message)?;
+        scene.advance(h, inp).map_err(|e| e.message)?;
     }
     let end = scene.body_positions();
     let x_end = scene.outputs().x;
     // Bodies that started between the wheel's start and end positions, under its width.
     let (xa, xb) = (cfg.x0, x_end);
+    let r = cfg.diameter / 2.0;
     let layer = 0.02;
     let layers = (spec.depth / layer).ceil() as usize;
     let mut sum = vec![0.0; layers];
@@ -96,10 +317,6 @@ fn main() -> Result<(), String> {
         sum[k] += (p1 - p0).norm();
         count[k] += 1;
     }
-    println!(
-        "scene: wheel D = {} m, W = {} N, slip {slip}, rim speed {vc} m/s, bed {} x {} x {} m of 15 mm clumps, {t_end} s run, mean over the last {window} s",
-        cfg.diameter, cfg.load, spec.length, spec.width, spec.depth
-    );
     println!("displacement over the run of the bodies under the track (x {xa:.2} … {xb:.2} m, |y| < wheel width / 2), by starting depth:");
     println!("{:>12} {:>8} {:>8} {:>14}", "depth [m]", "[r]", "bodies", "mean |dx| [mm]");
     for k in 0..layers {
@@ -115,79 +332,6 @@ fn main() -> Result<(), String> {
             count[k],
             1e3 * sum[k] / count[k] as f64
         );
-    }
-
-    // 2. The knob: frozen below each depth, against the whole depth.
-    println!();
-    println!(
-        "{:<18} {:>8} {:>9} {:>7} {:>8} {:>7} {:>9} {:>7} {:>8} {:>8} {:>8} {:>8}",
-        "active depth",
-        "active",
-        "DBP[N]",
-        "±sem",
-        "GTE[N]",
-        "±sem",
-        "sink[mm]",
-        "±sem",
-        "Fz[N]",
-        "wall[s]",
-        "cpu[s]",
-        "cpu gain"
-    );
-    let mut base: Option<(SteadyResult, f64)> = None;
-    let mut rows: Vec<(String, f64)> =
-        vec![("full (0.40 m)".replace("0.40", &format!("{:.2}", spec.depth)), f64::INFINITY)];
-    rows.extend(a.depths.iter().map(|&d| (format!("{d} r ({:.3} m)", d * r), d)));
-    for (name, d) in rows {
-        let mut c = cfg.clone();
-        c.active_depth = d;
-        let cpu0 = cpu_seconds();
-        let res = steady_run(&b, c, inp, t_end, window, h)?;
-        let cpu = cpu_seconds() - cpu0;
-        let m = &res.mean;
-        let sp = base.as_ref().map(|b0| b0.1 / cpu).unwrap_or(1.0);
-        println!(
-            "{:<18} {:>8.0} {:>9.1} {:>7.1} {:>8.1} {:>7.1} {:>9.1} {:>7.2} {:>8.1} {:>8.1} {:>8.1} {:>8.2}",
-            name,
-            res.active_mean,
-            m.drawbar_pull,
-            res.dbp_sem,
-            m.gross_traction,
-            res.gte_sem,
-            1e3 * m.sinkage,
-            1e3 * res.sink_sem,
-            m.force[2],
-            res.wall,
-            cpu,
-            sp
-        );
-        let t = &res.stages;
-        let us = |d: std::time::Duration| 1e6 * d.as_secs_f64() / t.steps.max(1) as f64;
-        println!(
-            "{:<18} stages, us/step: neighbours {:.0} ({} builds), pairs {:.0}, geometry {:.0}, gather {:.0}, integrate {:.0}",
-            "",
-            us(t.neighbors),
-            t.rebuilds,
-            us(t.pair_forces),
-            us(t.geometry),
-            us(t.gather),
-            us(t.integrate)
-        );
-        if let Some((b0, _)) = &base {
-            let z = |x: f64, x0: f64, s: f64, s0: f64| (x - x0) / (s * s + s0 * s0).sqrt().max(1e-12);
-            println!(
-                "{:<18} {:>8} {:>9.1} {:>7} {:>8.1} {:>7} {:>9.1}   (differences from full depth in standard errors)",
-                "",
-                "",
-                z(m.drawbar_pull, b0.mean.drawbar_pull, res.dbp_sem, b0.dbp_sem),
-                "",
-                z(m.gross_traction, b0.mean.gross_traction, res.gte_sem, b0.gte_sem),
-                "",
-                z(m.sinkage, b0.mean.sinkage, res.sink_sem, b0.sink_sem)
-            );
-        } else {
-            base = Some((res, cpu));
-        }
     }
     Ok(())
 }

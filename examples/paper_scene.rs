@@ -14,6 +14,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::time::Instant;
 use wheelsoil::bed::{self, BedSpec};
+use wheelsoil::scene::run::ar1_sem;
 use wheelsoil::scene::wheel::{Bin, Inputs, Outputs, SceneConfig, WheelScene};
 use wheelsoil::soil::bekker::{evaluate_load, BekkerParams, Wheel};
 
@@ -46,6 +47,9 @@ struct Args {
     /// Active depth below the surface in wheel radii (0: the full depth is active).
     #[arg(long, default_value_t = 0.0)]
     active_depth: f64,
+    /// How far the active zone reaches behind the wheel, in wheel radii (0: as far as `--zone`).
+    #[arg(long, default_value_t = 0.0)]
+    behind: f64,
     /// Bed cache folder.
     #[arg(long)]
     cache: Option<std::path::PathBuf>,
@@ -70,6 +74,7 @@ fn main() -> Result<(), String> {
             cfg.x0 = 0.5;
             cfg.active_zone = if a.zone > 0.0 { a.zone } else { f64::INFINITY };
             cfg.active_depth = if a.active_depth > 0.0 { a.active_depth } else { f64::INFINITY };
+            cfg.active_behind = if a.behind > 0.0 { a.behind } else { f64::INFINITY };
             let r = cfg.diameter / 2.0;
             let inp = Inputs { v_travel: a.vc * (1.0 - a.slip) / beta.cos(), omega: a.vc / r, beta, z: 0.0 };
             let material = wheelsoil::dem::Material::resolve(mat)?;
@@ -116,19 +121,47 @@ fn main() -> Result<(), String> {
                 mean(&|o| o.gross_traction),
                 mean(&|o| o.active as f64),
             ];
+            let series = |f: &dyn Fn(&Outputs) -> f64| win.iter().map(f).collect::<Vec<f64>>();
+            let sem = [
+                ar1_sem(&series(&|o| o.drawbar_pull)),
+                ar1_sem(&series(&|o| o.gross_traction)),
+                ar1_sem(&series(&|o| o.sinkage)),
+            ];
             let p = BekkerParams::preset(mat)?;
             let bj = evaluate_load(&p, &Wheel { radius: r, width: cfg.width }, cfg.load, a.slip, beta)?;
-            rows.push((mat.clone(), beta_deg, row, wall, scene.dt(), b.bodies.len(), bj));
+            rows.push((mat.clone(), beta_deg, row, wall, sem, b.bodies.len(), bj));
         }
     }
-    println!("paper scene: slip {}, rim speed {} m/s, {} s simulated, mean over the last {} s, spheres {} mm, active zone {}, active depth {}", a.slip, a.vc, a.time, a.window, 1000.0 * a.radius, if a.zone > 0.0 { format!("{} r", a.zone) } else { "off".into() }, if a.active_depth > 0.0 { format!("{} r", a.active_depth) } else { "full".into() });
+    println!(
+        "paper scene: slip {}, rim speed {} m/s, {} s simulated, mean over the last {} s, spheres {} mm, active zone {}, behind {}, active depth {}",
+        a.slip,
+        a.vc,
+        a.time,
+        a.window,
+        1000.0 * a.radius,
+        if a.zone > 0.0 { format!("{} r", a.zone) } else { "off".into() },
+        if a.behind > 0.0 { format!("{} r", a.behind) } else { "as the zone".into() },
+        if a.active_depth > 0.0 { format!("{} r", a.active_depth) } else { "full".into() }
+    );
     println!(
         "{:>5} {:>5} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}",
         "mat", "beta", "Fx", "Fy", "Fz", "Mx", "My", "Mz", "DBP", "Fside", "sink[mm]", "GTE", "active", "wall[s]"
     );
-    for (mat, beta, r, wall, _dt, _n, _) in &rows {
+    for (mat, beta, r, wall, _, _, _) in &rows {
         println!("{:>5} {:>5} {:>8.1} {:>8.1} {:>8.1} {:>8.2} {:>8.2} {:>8.2} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.0} {:>9.0}",
                  mat, beta, r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], 1000.0 * r[8], r[9], r[10], wall);
+    }
+    println!("standard errors of the means (lag-1 autocorrelation corrected), and the cost:");
+    for (mat, beta, _, wall, sem, _, _) in &rows {
+        println!(
+            "{:>5} {:>5} ±DBP {:>6.1} ±GTE {:>6.1} ±sink[mm] {:>5.2} wall/sim {:>7.1}",
+            mat,
+            beta,
+            sem[0],
+            sem[1],
+            1000.0 * sem[2],
+            wall / a.time
+        );
     }
     println!("Bekker/Janosi (Table 4) at the same slip and side slip:");
     for (mat, beta, _, _, _, _, bj) in &rows {

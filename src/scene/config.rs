@@ -69,6 +69,12 @@ pub struct SceneConfig {
     /// depth is active). Frozen soil below the disturbed layer acts as a
     /// rough rigid floor (docs/modelling.md, "Active depth").
     pub active_depth: f64,
+    /// How far the active zone reaches behind the wheel centre, against its
+    /// direction of travel along x, in wheel radii (infinite: as far as
+    /// `active_zone`, a zone symmetric about the wheel). The soil behind has
+    /// been passed; how little of it the wheel needs is measured in
+    /// `examples/active_depth.rs`.
+    pub active_behind: f64,
     /// Start position of the wheel centre along x.
     pub x0: f64,
     /// Start position of the wheel centre along y.
@@ -106,8 +112,9 @@ impl SceneConfig {
             ("ramp time", cfg.ramp_time + 1.0),
             ("active zone", cfg.active_zone),
             ("active depth", cfg.active_depth),
+            ("active zone behind", cfg.active_behind),
         ] {
-            let may_be_infinite = name == "active zone" || name == "active depth";
+            let may_be_infinite = matches!(name, "active zone" | "active depth" | "active zone behind");
             if !(v.is_finite() || (may_be_infinite && v == f64::INFINITY)) || v <= 0.0 {
                 return Err(format!("{name} = {v} must be finite and > 0"));
             }
@@ -194,6 +201,7 @@ impl SceneConfig {
             threads: None,
             active_zone: 2.5,
             active_depth: f64::INFINITY,
+            active_behind: f64::INFINITY,
             x0: 0.5,
             y0: 0.0,
             heading0: 0.0,

@@ -18,3 +18,5 @@ mod wheel_checks;
 
 #[cfg(test)]
 mod placed_tests;
+#[cfg(test)]
+mod zone_tests;

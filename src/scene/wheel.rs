@@ -340,7 +340,8 @@ impl WheelScene {
     /// has moved a tenth of its radius, since every change costs a
     /// neighbour-list rebuild.
     pub(super) fn update_zone(&mut self, force: bool) {
-        if self.patch.is_none() && self.cfg.active_zone == f64::INFINITY && self.cfg.active_depth == f64::INFINITY {
+        let whole = self.cfg.active_zone == f64::INFINITY && self.cfg.active_depth == f64::INFINITY;
+        if self.patch.is_none() && whole && self.cfg.active_behind == f64::INFINITY {
             return;
         }
         let cs: Vec<Vector3<f64>> = (0..self.wheels.len()).map(|k| self.wheel_k(k).centre).collect();
@@ -354,11 +355,30 @@ impl WheelScene {
         }
         let half = self.cfg.active_zone * self.radius;
         let floor = -self.cfg.active_depth * self.radius;
+        // Along x each zone spans [c.x - back, c.x + ahead]: `active_behind`
+        // on the side the wheel comes from, `active_zone` on the other (both
+        // `active_zone` while it stands still).
+        let behind = self.cfg.active_behind.min(self.cfg.active_zone) * self.radius;
+        let spans: Vec<(f64, f64)> = (0..self.wheels.len())
+            .map(|k| {
+                let vx = self.wheel_k(k).velocity.x;
+                if vx > 0.0 {
+                    (behind, half)
+                } else if vx < 0.0 {
+                    (half, behind)
+                } else {
+                    (half, half)
+                }
+            })
+            .collect();
         let mut changes = Vec::new();
         for &tag in &self.tags {
             let p = self.world.body(tag).pos;
             let pinned = self.pinned.get(tag as usize).copied().unwrap_or(false);
-            let near = cs.iter().any(|c| (p.x - c.x).abs() <= half && (p.y - c.y).abs() <= half);
+            let near = cs.iter().zip(&spans).any(|(c, &(back, ahead))| {
+                let dx = p.x - c.x;
+                dx >= -back && dx <= ahead && (p.y - c.y).abs() <= half
+            });
             changes.push((tag, near && p.z >= floor && !pinned));
         }
         for (tag, a) in changes {

@@ -218,12 +218,14 @@ impl WheelScene {
         }
         // An empty bed with the same geometry, then the world's state over it.
         let mut cfg = full.cfg.clone();
-        let (zone, depth) = (cfg.active_zone, cfg.active_depth);
+        let (zone, depth, behind) = (cfg.active_zone, cfg.active_depth, cfg.active_behind);
         cfg.active_zone = f64::INFINITY;
         cfg.active_depth = f64::INFINITY;
+        cfg.active_behind = f64::INFINITY;
         let mut s = WheelScene::build(cfg, full.material, full.templates, &[], full.bin, false)?;
         s.cfg.active_zone = zone;
         s.cfg.active_depth = depth;
+        s.cfg.active_behind = behind;
         s.world.restore_bytes(&full.world)?;
         let st = &full.st;
         let nw = s.wheels.len();

@@ -371,6 +371,10 @@ impl DemSoil {
                 0.0 => f64::INFINITY,
                 d => d,
             },
+            active_behind: match values.real(DEM_ACTIVE_BEHIND) {
+                0.0 => f64::INFINITY,
+                d => d,
+            },
             x0,
             y0,
             heading0: state.map_or(0.0, |(_, k)| k.heading),

@@ -256,6 +256,7 @@ variables! {
     DEM_FIDELITY: EnumVar<Fidelity> = v("dem.fidelity", 71, VarType::Enumeration("Fidelity"), Causality::Parameter, Start::Integer(1), None, None, None,
       "DEM fidelity preset: 1 custom (the dem.* knobs as set), 2 preview, 3 standard, 4 paper; a preset sets particle size, bed, active zone and step, and a knob set as well wins (README, Fidelity presets)"),
     DEM_ACTIVE_DEPTH: RealVar = par("dem.active_depth", 70, 0.0, "Dimensionless", POS, None, "Depth of the active soil below the undisturbed surface, in wheel radii (deeper soil stays frozen, a rough rigid floor); 0 = the full depth is active"),
+    DEM_ACTIVE_BEHIND: RealVar = par("dem.active_behind", 123, 0.0, "Dimensionless", POS, None, "How far the active zone reaches behind the wheel centre (against its travel along x), in wheel radii; 0 = as far as dem.active_zone"),
     DEM_BED_CACHE: StrVar = v("dem.bed_cache", 50, VarType::String, Causality::Parameter, Start::String(""), None, None, None,
       "Folder of the bed cache; empty = the FMU's resources or the system cache folder"),
     DEM_STRESS_CSV: StrVar = v("dem.stress_csv", 51, VarType::String, Causality::Parameter, Start::String(""), None, None, None,

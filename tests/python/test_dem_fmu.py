@@ -219,6 +219,12 @@ def test_active_zone_freezes_far_soil_and_stress_csv_is_written(unzipdir, md, be
     m_all, run_all = steady(unzipdir, md, bed_cache, t_end=0.1, window=0.1, dem__active_zone=0.0)
     total = run_all.col("dem.active_particles")[-1]
     assert 0 < act.max() < total
+    # The same zone cut to a quarter radius behind the wheel: once the wheel has moved on, the
+    # soil it passed is frozen (the zone spans 1.25 r along x instead of 2 r).
+    _, run_b = steady(unzipdir, md, bed_cache, t_end=1.0, window=0.3, dem__active_zone=1.0,
+                      dem__active_behind=0.25, inputs={"v_travel": v_for(0.2), "omega": OMEGA})
+    act_b = run_b.col("dem.active_particles")
+    assert 0 < act_b[-1] < 0.8 * act[-1], (act_b[-1], act[-1])
     rows = [l.split(",") for l in csv.read_text().splitlines()]
     assert rows[0] == ["time_s", "theta_deg", "normal_stress_pa", "shear_stress_pa", "steps"]
     data = np.array([[float(x) for x in r] for r in rows[1:]])

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{0effce61-97cd-5a06-ad93-611df9784783}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WheelSoil" guid="{f624b3c0-772c-18f0-f34d-0f7cffcb50bd}" description="Rigid wheel in soil with forward and side slip: six-axis wheel force and sinkage from a DEM soil bed or the Bekker/Janosi model" version="0.1.0" generationTool="wheelsoil 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WheelSoil" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -257,6 +257,9 @@
       <Enumeration declaredType="Fidelity" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="dem.active_depth" valueReference="70" description="Depth of the active soil below the undisturbed surface, in wheel radii (deeper soil stays frozen, a rough rigid floor); 0 = the full depth is active" causality="parameter" variability="fixed">
+      <Real declaredType="Dimensionless" min="0.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="dem.active_behind" valueReference="123" description="How far the active zone reaches behind the wheel centre (against its travel along x), in wheel radii; 0 = as far as dem.active_zone" causality="parameter" variability="fixed">
       <Real declaredType="Dimensionless" min="0.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="dem.bed_cache" valueReference="50" description="Folder of the bed cache; empty = the FMU&apos;s resources or the system cache folder" causality="parameter" variability="fixed">
@@ -724,7 +727,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="71"/>
       <Unknown index="72"/>
       <Unknown index="73"/>
       <Unknown index="74"/>
@@ -754,7 +756,7 @@
       <Unknown index="98"/>
       <Unknown index="99"/>
       <Unknown index="100"/>
-      <Unknown index="114"/>
+      <Unknown index="101"/>
       <Unknown index="115"/>
       <Unknown index="116"/>
       <Unknown index="117"/>
@@ -764,7 +766,7 @@
       <Unknown index="121"/>
       <Unknown index="122"/>
       <Unknown index="123"/>
-      <Unknown index="137"/>
+      <Unknown index="124"/>
       <Unknown index="138"/>
       <Unknown index="139"/>
       <Unknown index="140"/>
@@ -774,7 +776,7 @@
       <Unknown index="144"/>
       <Unknown index="145"/>
       <Unknown index="146"/>
-      <Unknown index="160"/>
+      <Unknown index="147"/>
       <Unknown index="161"/>
       <Unknown index="162"/>
       <Unknown index="163"/>
@@ -784,7 +786,7 @@
       <Unknown index="167"/>
       <Unknown index="168"/>
       <Unknown index="169"/>
-      <Unknown index="183"/>
+      <Unknown index="170"/>
       <Unknown index="184"/>
       <Unknown index="185"/>
       <Unknown index="186"/>
@@ -794,9 +796,9 @@
       <Unknown index="190"/>
       <Unknown index="191"/>
       <Unknown index="192"/>
+      <Unknown index="193"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="71"/>
       <Unknown index="72"/>
       <Unknown index="73"/>
       <Unknown index="74"/>
@@ -826,7 +828,7 @@
       <Unknown index="98"/>
       <Unknown index="99"/>
       <Unknown index="100"/>
-      <Unknown index="114"/>
+      <Unknown index="101"/>
       <Unknown index="115"/>
       <Unknown index="116"/>
       <Unknown index="117"/>
@@ -836,7 +838,7 @@
       <Unknown index="121"/>
       <Unknown index="122"/>
       <Unknown index="123"/>
-      <Unknown index="137"/>
+      <Unknown index="124"/>
       <Unknown index="138"/>
       <Unknown index="139"/>
       <Unknown index="140"/>
@@ -846,7 +848,7 @@
       <Unknown index="144"/>
       <Unknown index="145"/>
       <Unknown index="146"/>
-      <Unknown index="160"/>
+      <Unknown index="147"/>
       <Unknown index="161"/>
       <Unknown index="162"/>
       <Unknown index="163"/>
@@ -856,7 +858,7 @@
       <Unknown index="167"/>
       <Unknown index="168"/>
       <Unknown index="169"/>
-      <Unknown index="183"/>
+      <Unknown index="170"/>
       <Unknown index="184"/>
       <Unknown index="185"/>
       <Unknown index="186"/>
@@ -866,6 +868,7 @@
       <Unknown index="190"/>
       <Unknown index="191"/>
       <Unknown index="192"/>
+      <Unknown index="193"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

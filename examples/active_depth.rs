@@ -221,18 +221,7 @@ fn main() -> Result<(), String> {
                 cpu,
                 base_cpu / cpu
             );
-            let t = &res.stages;
-            let us = |d: std::time::Duration| 1e6 * d.as_secs_f64() / t.steps.max(1) as f64;
-            println!(
-                "{:<34} stages, us/step: neighbours {:.0} ({} builds), pairs {:.0}, geometry {:.0}, gather {:.0}, integrate {:.0}",
-                "",
-                us(t.neighbors),
-                t.rebuilds,
-                us(t.pair_forces),
-                us(t.geometry),
-                us(t.gather),
-                us(t.integrate)
-            );
+            println!("{:<34} stages, us/step: {}", "", res.stages.per_step_line());
             results[vi].push((triple(&res), res.active_mean, cpu));
         }
     }

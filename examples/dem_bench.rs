@@ -320,7 +320,6 @@ fn main() {
             done += k;
             let s = w.stability();
             let t = *w.timers();
-            let us = |d: std::time::Duration| 1e6 * d.as_secs_f64() / k as f64;
             say!(json,
                 "step {done:6}  KE {:.4e} J  pair contacts {:6} of {:6} listed  wall contacts {:5}  max overlap/r {:.4}  {:.2} s",
                 s.kinetic_energy,
@@ -330,16 +329,7 @@ fn main() {
                 s.max_overlap_ratio,
                 t0.elapsed().as_secs_f64()
             );
-            say!(
-                json,
-                "    us/step: neighbors {:.0} ({} builds), pairs {:.0}, geometry {:.0}, gather {:.0}, integrate {:.0}",
-                us(t.neighbors),
-                t.rebuilds,
-                us(t.pair_forces),
-                us(t.geometry),
-                us(t.gather),
-                us(t.integrate)
-            );
+            say!(json, "    us/step: {}", t.per_step_line());
             total.neighbors += t.neighbors;
             total.pair_forces += t.pair_forces;
             total.geometry += t.geometry;

@@ -107,15 +107,9 @@ fn main() -> Result<(), String> {
             pb.finish_and_clear();
             let wall = t1.elapsed().as_secs_f64();
             let t = scene.world().timers();
-            let us = |d: std::time::Duration| 1e6 * d.as_secs_f64() / t.steps.max(1) as f64;
             eprintln!(
-                "{mat} beta {beta_deg}: stages, us/step: neighbours {:.0} ({} builds), pairs {:.0}, geometry {:.0}, gather {:.0}, integrate {:.0}; {:.0} us/step in all, {} steps",
-                us(t.neighbors),
-                t.rebuilds,
-                us(t.pair_forces),
-                us(t.geometry),
-                us(t.gather),
-                us(t.integrate),
+                "{mat} beta {beta_deg}: stages, us/step: {}; {:.0} us/step in all, {} steps",
+                t.per_step_line(),
                 1e6 * wall / t.steps.max(1) as f64,
                 t.steps
             );

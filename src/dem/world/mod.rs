@@ -35,10 +35,12 @@ mod neighbors;
 mod pairs;
 mod remove;
 mod state;
+mod timers;
 mod workers;
 
 pub use geometry::{GeoContact, GeometryLoad};
 pub use state::WorldSnapshot;
+pub use timers::StageTimers;
 pub use workers::Workers;
 
 use crate::dem::clump::ClumpTemplate;
@@ -57,7 +59,7 @@ use near_bodies::NearBodies;
 use pairs::{pair_stage, PairCtx, PairOutJ, PairSlots, PairStats};
 use state::State;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// How to build a [`World`].
 #[derive(Debug, Clone)]
@@ -105,34 +107,6 @@ impl WorldConfig {
             threads: None,
             fused: false,
         }
-    }
-}
-
-/// Accumulated wall-clock time per stage; callers read it to profile.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct StageTimers {
-    /// Displacement checks, reorders and Verlet list builds.
-    pub neighbors: Duration,
-    /// Particle–particle contact forces.
-    pub pair_forces: Duration,
-    /// Particle–geometry contact search and forces.
-    pub geometry: Duration,
-    /// Summing contributions per body and per geometry.
-    pub gather: Duration,
-    /// Both integration halves and sphere updates.
-    pub integrate: Duration,
-    /// Steps timed.
-    pub steps: u64,
-    /// List builds during the timed steps.
-    pub rebuilds: u64,
-    /// Reorders during the timed steps.
-    pub reorders: u64,
-}
-
-impl StageTimers {
-    /// Sum of all stages.
-    pub fn total(&self) -> Duration {
-        self.neighbors + self.pair_forces + self.geometry + self.gather + self.integrate
     }
 }
 

@@ -53,6 +53,9 @@ struct Args {
     /// Bed cache folder.
     #[arg(long)]
     cache: Option<std::path::PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 fn main() -> Result<(), String> {
@@ -72,6 +75,7 @@ fn main() -> Result<(), String> {
             let beta = beta_deg.to_radians();
             let mut cfg = SceneConfig::paper();
             cfg.x0 = 0.5;
+            cfg.threads = a.threads;
             cfg.active_zone = if a.zone > 0.0 { a.zone } else { f64::INFINITY };
             cfg.active_depth = if a.active_depth > 0.0 { a.active_depth } else { f64::INFINITY };
             cfg.active_behind = if a.behind > 0.0 { a.behind } else { f64::INFINITY };
@@ -112,6 +116,16 @@ fn main() -> Result<(), String> {
                 t.per_step_line(),
                 1e6 * wall / t.steps.max(1) as f64,
                 t.steps
+            );
+            let list = scene.world().neighbor_list();
+            let ps = scene.world().particles();
+            let active_spheres = ps.s_active.iter().filter(|&&a| a).count();
+            eprintln!(
+                "{mat} beta {beta_deg}: at the end {} active spheres of {}, {} listed pairs, {} touching",
+                active_spheres,
+                ps.n_spheres(),
+                list.pair_i.len(),
+                list.hist.iter().filter(|h| h.touching).count()
             );
             let m = win.len() as f64;
             let mean = |f: &dyn Fn(&Outputs) -> f64| win.iter().map(f).sum::<f64>() / m;

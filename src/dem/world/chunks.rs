@@ -21,6 +21,11 @@ impl<T> Disjoint<T> {
     pub(super) fn new(v: &mut [T]) -> Self {
         Disjoint(v.as_mut_ptr(), v.len())
     }
+    /// The first element's address, for prefetch hints (never dereferenced).
+    #[inline(always)]
+    pub(super) fn ptr(&self) -> *const T {
+        self.0
+    }
     /// Read elements `a..b`.
     /// # Safety
     /// In bounds, and no worker writes them while the slice lives.

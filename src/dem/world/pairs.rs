@@ -44,6 +44,21 @@ impl PairOutJ {
     }
 }
 
+/// How many selected contacts ahead pass 2 asks for the partner's state.
+const PREFETCH_AHEAD: usize = 8;
+
+/// A hint to bring `p`'s line into the cache; never faults, changes no result.
+#[inline(always)]
+fn prefetch<T>(p: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch of any address is a hint that cannot fault.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p as *const i8)
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
+
 #[inline(always)]
 fn widen(v: &[f32; 3]) -> Vector3<f64> {
     Vector3::new(v[0] as f64, v[1] as f64, v[2] as f64)
@@ -217,6 +232,23 @@ pub(super) unsafe fn pair_rows<const D: bool, const R: bool, const J: bool>(
         st.contacts += 1;
         st.max_overlap_ratio = st.max_overlap_ratio.max(ovl);
     };
+    // Pass 1 read the partners' positions; their velocities, spins and
+    // masses, and the reverse slots pass 2 writes, lie scattered over the
+    // neighbouring cells. On a bed larger than the cache each one is a miss
+    // that stalls the batch, so they are asked for a few contacts ahead
+    // (bitwise neutral: a prefetch is only a hint).
+    let ahead = |k: usize| {
+        if let Some(&qa) = sel.get(k + PREFETCH_AHEAD) {
+            let (qa, ja) = (qa as usize, pj[qa as usize] as usize);
+            prefetch(p.s_vel.as_ptr().wrapping_add(ja));
+            prefetch(p.s_omega.as_ptr().wrapping_add(ja));
+            prefetch(p.s_inv_mass.as_ptr().wrapping_add(ja));
+            prefetch(outj.ptr().wrapping_add(rp[qa] as usize));
+            if R {
+                prefetch(p.s_arm.as_ptr().wrapping_add(ja));
+            }
+        }
+    };
     if !J {
         // One batch for the whole chunk, not a fresh (zeroed, some 800
         // bytes) one per four contacts: every input the law reads is
@@ -228,6 +260,7 @@ pub(super) unsafe fn pair_rows<const D: bool, const R: bool, const J: bool>(
             let mut cnt = 0;
             while cnt < lanes::W && k < m {
                 let q = sel[k] as usize;
+                ahead(k);
                 k += 1;
                 if !movable(q) {
                     continue;
@@ -277,7 +310,8 @@ pub(super) unsafe fn pair_rows<const D: bool, const R: bool, const J: bool>(
             }
         }
     } else {
-        for &q in sel.iter() {
+        for (k, &q) in sel.iter().enumerate() {
+            ahead(k);
             let q = q as usize;
             if !movable(q) {
                 continue;

@@ -71,14 +71,28 @@ impl GeometryLoad {
 /// Where each sphere's records start in `geo` (sorted by sphere): those of
 /// sphere s are `geo[start[s]..start[s + 1]]`, so the gather and the history
 /// lookup read them without a search.
+///
+/// Each chunk of spheres finds its first record by bisection and fills its
+/// own entries: a pass over every sphere of the bed each step, frozen soil
+/// included, so it runs in parallel rather than as a serial prefix sum.
 pub(super) fn rebuild_geo_start(geo: &[GeoContact], start: &mut Vec<u32>, n: usize) {
-    start.clear();
+    debug_assert!(geo.windows(2).all(|w| w[0].sphere <= w[1].sphere));
     start.resize(n + 1, 0);
-    for g in geo {
-        start[g.sphere as usize + 1] += 1;
-    }
-    for s in 0..n {
-        start[s + 1] += start[s];
+    start[n] = geo.len() as u32;
+    let fill = |c: usize, out: &mut [u32]| {
+        let a = c * GRAIN;
+        let mut k = geo.partition_point(|g| (g.sphere as usize) < a);
+        for (o, s) in out.iter_mut().zip(a..) {
+            while k < geo.len() && (geo[k].sphere as usize) < s {
+                k += 1;
+            }
+            *o = k as u32;
+        }
+    };
+    if n <= 4 * GRAIN {
+        start[..n].chunks_mut(GRAIN).enumerate().for_each(|(c, out)| fill(c, out));
+    } else {
+        start[..n].par_chunks_mut(GRAIN).enumerate().for_each(|(c, out)| fill(c, out));
     }
 }
 

@@ -125,11 +125,15 @@ impl NearBodies {
             self.mask.par_chunks_mut(CHUNK).enumerate().for_each(|(c, ms)| {
                 for (k, m) in ms.iter_mut().enumerate() {
                     let s = c * CHUNK + k;
+                    *m &= !bits;
+                    // See `list_planes`: frozen spheres query no body.
+                    if !p.s_active[s] {
+                        continue;
+                    }
                     let r = p.s_radius[s];
                     let margin = if jkr { -pg.jkr_break_overlap(r) } else { 0.0 };
                     let reach = (r + margin + skin) * 1.01;
                     let x = p.s_pos[s];
-                    *m &= !bits;
                     for &(g, blo, bhi) in boxes {
                         let near = (0..3)
                             .all(|a| (a < 2 && dom.periodic[a]) || (x[a] + reach >= blo[a] && x[a] - reach <= bhi[a]));
@@ -160,11 +164,18 @@ impl NearBodies {
         self.mask.par_chunks_mut(CHUNK).enumerate().for_each(|(c, ms)| {
             for (k, m) in ms.iter_mut().enumerate() {
                 let s = c * CHUNK + k;
+                *m = 0;
+                // A frozen sphere queries no body (the geometry stage skips
+                // it), and waking one invalidates the list, whose next build
+                // makes every mask afresh: frozen soil is neither tested nor
+                // visited.
+                if !p.s_active[s] {
+                    continue;
+                }
                 let r = p.s_radius[s];
                 let margin = if jkr { -pg.jkr_break_overlap(r) } else { 0.0 };
                 // 1 % slack over the bound keeps rounding on the safe side.
                 let reach = (r + margin + half_skin) * 1.01;
-                *m = 0;
                 for &(g, x0, nrm) in planes {
                     if (p.s_pos[s] - x0).dot(&nrm) < reach {
                         *m |= 1 << g;

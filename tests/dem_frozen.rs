@@ -1,0 +1,135 @@
+//! Frozen soil next to the geometry: the geometry stage neither tests nor
+//! visits frozen spheres, so waking them must bring their wall and mesh
+//! contacts back on the very next step.
+
+use nalgebra::{UnitQuaternion, Vector3};
+use wheelsoil::dem::neighbor::Domain;
+use wheelsoil::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig};
+use wheelsoil::geom::{wheel_mesh, MeshBody, Pose};
+use wheelsoil::test_rng::Lcg;
+
+fn fingerprint(w: &World) -> Vec<u64> {
+    let mut v = Vec::new();
+    for tag in 0..w.particles().n_bodies() as u32 {
+        let k = w.body(tag);
+        for x in k.pos.iter().chain(k.vel.iter()).chain(k.angmom.iter()).chain(k.orient.coords.iter()) {
+            v.push(x.to_bits());
+        }
+    }
+    v
+}
+
+/// Geometry contacts per phase: all active, the far half frozen, one step
+/// after waking it; and the end state.
+struct Run {
+    contacts: [usize; 3],
+    frozen_records: usize,
+    /// Wheel contacts while the soil under it is frozen, and one step after waking.
+    mesh: [usize; 2],
+    mesh_force: Vector3<f64>,
+    state: Vec<u64>,
+}
+
+/// A walled bed of spheres and two-sphere clumps, settled; the half at
+/// x > 0.1 m is frozen while a wheel mesh sinks into it, then woken.
+fn run(near_lists: bool) -> Run {
+    let mat = Material::resolve("1311").unwrap();
+    let r = 0.005;
+    let rho = mat.density;
+    let pair =
+        ClumpTemplate::new(&[(Vector3::new(-0.35 * r, 0.0, 0.0), r), (Vector3::new(0.35 * r, 0.0, 0.0), r)], rho);
+    let templates = vec![ClumpTemplate::sphere(r, rho).unwrap(), pair.unwrap()];
+    let mut cfg = WorldConfig::new(mat, templates);
+    let (lx, ly) = (0.2, 0.1);
+    cfg.domain = Domain { lo: Vector3::zeros(), hi: Vector3::new(lx, ly, 0.4), periodic: [false, false] };
+    let mut w = World::new(cfg).unwrap();
+    w.set_near_lists(near_lists);
+    let z = Vector3::zeros();
+    for (p, n) in [
+        (z, Vector3::z()),
+        (z, Vector3::x()),
+        (Vector3::new(lx, 0.0, 0.0), -Vector3::x()),
+        (z, Vector3::y()),
+        (Vector3::new(0.0, ly, 0.0), -Vector3::y()),
+    ] {
+        w.add_geometry(Box::new(PlaneWall::new(p, n)));
+    }
+    let mut rng = Lcg(4242);
+    let h = 2.3 * r;
+    let (nx, ny) = ((lx / h) as usize - 1, (ly / h) as usize - 1);
+    for k in 0..4 {
+        for j in 0..ny {
+            for i in 0..nx {
+                let p = Vector3::new((i + 1) as f64 * h, (j + 1) as f64 * h, 1.6 * r + k as f64 * h) + rng.vec(0.1 * r);
+                let q = UnitQuaternion::from_euler_angles(rng.range(0.0, 3.0), rng.range(0.0, 3.0), 0.0);
+                w.add_body((i + j + k) % 2, p, z, q, z).unwrap();
+            }
+        }
+    }
+    w.step_n(2500);
+    // Still the bed, so that its list builds are rare and the one after the
+    // wake is the wake's own (the masks it makes are then the only way the
+    // woken spheres find their walls).
+    for t in 0..w.particles().n_bodies() as u32 {
+        w.set_velocity(t, z, z);
+    }
+    let all = w.geometry_contacts().len();
+    let far: Vec<u32> = (0..w.particles().n_bodies() as u32).filter(|&t| w.body(t).pos.x > 0.1).collect();
+    for &t in &far {
+        w.set_active(t, false);
+    }
+    // The wheel over the frozen half, sinking and rolling towards +x.
+    // The surface: the 95th percentile of the sphere heights (a few spheres
+    // thrown up by the fill may still fly).
+    let mut zs: Vec<f64> = w.particles().s_pos.iter().map(|x| x.z).collect();
+    zs.sort_by(f64::total_cmp);
+    let top = zs[zs.len() * 95 / 100] + r;
+    let mut wheel = MeshBody::new(
+        wheel_mesh(0.08, 0.04, 24).unwrap(),
+        Pose::from_translation(Vector3::new(0.12, 0.05, top + 0.038)),
+    );
+    wheel.linear_velocity = Vector3::new(0.3, 0.0, -0.3);
+    wheel.angular_velocity = Vector3::new(0.0, 7.5, 0.0);
+    let id = w.add_geometry(Box::new(wheel));
+    w.step_n(300);
+    let p = w.particles();
+    let frozen_records = w.geometry_contacts().iter().filter(|c| !p.s_active[c.sphere as usize]).count();
+    let during = w.geometry_contacts().len();
+    let on_mesh = |w: &World| w.geometry_contacts().iter().filter(|c| c.geometry == id as u32).count();
+    let mesh_during = on_mesh(&w);
+    for &t in &far {
+        w.set_active(t, true);
+    }
+    w.step();
+    let woken = w.geometry_contacts().len();
+    let mesh_woken = on_mesh(&w);
+    w.step_n(300);
+    Run {
+        contacts: [all, during, woken],
+        mesh: [mesh_during, mesh_woken],
+        frozen_records,
+        mesh_force: w.geometry_load(id).force,
+        state: fingerprint(&w),
+    }
+}
+
+/// issue 10: the near-body masks skip frozen spheres. Against the plain scan
+/// of every active sphere: bitwise the same, and the woken half's floor,
+/// wall and wheel contacts are back one step after waking.
+#[test]
+fn woken_soil_finds_its_walls_and_the_wheel_on_the_next_step() {
+    let a = run(true);
+    let b = run(false);
+    let [all, during, woken] = a.contacts;
+    assert_eq!(a.frozen_records, 0, "frozen spheres made geometry contacts");
+    // Half the bed frozen: about half its floor and wall contacts go.
+    assert!(during < all * 3 / 4, "contacts: {all} all active, {during} with half frozen");
+    assert!(woken > during + all / 4, "one step after waking: {woken} contacts ({during} while frozen)");
+    assert_eq!(a.mesh[0], 0, "the wheel touched frozen soil");
+    assert!(a.mesh[1] > 0, "one step after waking, the wheel touches no sphere");
+    assert_eq!(a.mesh, b.mesh);
+    assert_eq!(a.contacts, b.contacts, "listed {:?}, scanned {:?}", a.contacts, b.contacts);
+    assert!(a.mesh_force.norm() > 1.0, "the wheel carries a load: {:?}", a.mesh_force);
+    assert_eq!(a.mesh_force, b.mesh_force);
+    assert!(a.state == b.state, "the near-body listing and the full scan differ");
+}

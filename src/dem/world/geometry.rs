@@ -297,3 +297,55 @@ impl World {
         rebuild_geo_start(&self.st.geo, &mut self.st.geo_start, self.st.particles.n_spheres());
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{rebuild_geo_start, GeoContact, GRAIN};
+    use crate::test_rng::Lcg;
+    use nalgebra::Vector3;
+
+    fn record(sphere: u32) -> GeoContact {
+        let z = Vector3::zeros();
+        GeoContact {
+            sphere,
+            sphere_tag: sphere,
+            geometry: 0,
+            feature: 0,
+            point: z,
+            normal: Vector3::z(),
+            overlap: 0.0,
+            f_normal: z,
+            f_tangential: z,
+            torque: z,
+            roll: 0.0,
+            v_rel: z,
+            hist: Default::default(),
+        }
+    }
+
+    #[test]
+    fn geometry_record_index_counts_the_records_before_each_sphere() {
+        // issue 10: the index is filled chunk by chunk in parallel; against a
+        // plain count, for beds below and above the serial size, with empty
+        // chunks, several records per sphere and records at chunk edges.
+        let mut rng = Lcg(99);
+        for n in [1, 7, 4 * GRAIN, 4 * GRAIN + 1, 20 * GRAIN + 37] {
+            for fill in [0.0, 0.01, 0.3] {
+                let mut geo = Vec::new();
+                for s in 0..n as u32 {
+                    let edge = s as usize % GRAIN == 0 || s as usize % GRAIN == GRAIN - 1;
+                    let k = if rng.next() < fill || (fill > 0.0 && edge) { 1 + (rng.next() * 3.0) as usize } else { 0 };
+                    geo.extend((0..k).map(|_| record(s)));
+                }
+                // Stale and longer: the index must not keep old entries.
+                let mut start = vec![7u32; n + 50];
+                rebuild_geo_start(&geo, &mut start, n);
+                assert_eq!(start.len(), n + 1);
+                for s in 0..=n {
+                    let before = geo.iter().filter(|g| (g.sphere as usize) < s).count();
+                    assert_eq!(start[s] as usize, before, "n {n}, fill {fill}, sphere {s}");
+                }
+            }
+        }
+    }
+}

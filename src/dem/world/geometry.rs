@@ -333,7 +333,7 @@ mod tests {
             for fill in [0.0, 0.01, 0.3] {
                 let mut geo = Vec::new();
                 for s in 0..n as u32 {
-                    let edge = s as usize % GRAIN == 0 || s as usize % GRAIN == GRAIN - 1;
+                    let edge = (s as usize).is_multiple_of(GRAIN) || s as usize % GRAIN == GRAIN - 1;
                     let k = if rng.next() < fill || (fill > 0.0 && edge) { 1 + (rng.next() * 3.0) as usize } else { 0 };
                     geo.extend((0..k).map(|_| record(s)));
                 }

@@ -6,18 +6,9 @@ use nalgebra::{UnitQuaternion, Vector3};
 use wheelsoil::dem::neighbor::Domain;
 use wheelsoil::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig};
 use wheelsoil::geom::{wheel_mesh, MeshBody, Pose};
-use wheelsoil::test_rng::Lcg;
 
-fn fingerprint(w: &World) -> Vec<u64> {
-    let mut v = Vec::new();
-    for tag in 0..w.particles().n_bodies() as u32 {
-        let k = w.body(tag);
-        for x in k.pos.iter().chain(k.vel.iter()).chain(k.angmom.iter()).chain(k.orient.coords.iter()) {
-            v.push(x.to_bits());
-        }
-    }
-    v
-}
+mod common;
+use common::{fingerprint, Lcg};
 
 /// Geometry contacts per phase: all active, the far half frozen, one step
 /// after waking it; and the end state.

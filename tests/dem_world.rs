@@ -6,7 +6,9 @@ use nalgebra::{UnitQuaternion, Vector3};
 use wheelsoil::dem::neighbor::Domain;
 use wheelsoil::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig};
 use wheelsoil::geom::{wheel_mesh, MeshBody, Pose};
-use wheelsoil::test_rng::Lcg;
+
+mod common;
+use common::{fingerprint, Lcg};
 
 fn zero() -> Vector3<f64> {
     Vector3::zeros()
@@ -147,17 +149,6 @@ fn mixed_bed_on(threads_seed: u64, reorder_every: u32, mu_r: f64, threads: Optio
         }
     }
     w
-}
-
-fn fingerprint(w: &World) -> Vec<u64> {
-    let mut v = Vec::new();
-    for tag in 0..w.particles().n_bodies() as u32 {
-        let k = w.body(tag);
-        for x in k.pos.iter().chain(k.vel.iter()).chain(k.angmom.iter()).chain(k.orient.coords.iter()) {
-            v.push(x.to_bits());
-        }
-    }
-    v
 }
 
 #[test]

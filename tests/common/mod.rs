@@ -3,3 +3,17 @@
 /// The tests' generator lives in the library so unit tests, integration tests
 /// and examples draw the same sequence from one implementation.
 pub use wheelsoil::test_rng::Lcg;
+
+/// Every body's position, velocity, angular momentum and orientation, as
+/// bits: two worlds agree bitwise when their fingerprints are equal.
+#[allow(dead_code)] // not every test that shares these helpers compares states
+pub fn fingerprint(w: &wheelsoil::dem::World) -> Vec<u64> {
+    let mut v = Vec::new();
+    for tag in 0..w.particles().n_bodies() as u32 {
+        let k = w.body(tag);
+        for x in k.pos.iter().chain(k.vel.iter()).chain(k.angmom.iter()).chain(k.orient.coords.iter()) {
+            v.push(x.to_bits());
+        }
+    }
+    v
+}

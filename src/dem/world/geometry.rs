@@ -89,11 +89,7 @@ pub(super) fn rebuild_geo_start(geo: &[GeoContact], start: &mut Vec<u32>, n: usi
             *o = k as u32;
         }
     };
-    if n <= 4 * GRAIN {
-        start[..n].chunks_mut(GRAIN).enumerate().for_each(|(c, out)| fill(c, out));
-    } else {
-        start[..n].par_chunks_mut(GRAIN).enumerate().for_each(|(c, out)| fill(c, out));
-    }
+    start[..n].par_chunks_mut(GRAIN).enumerate().for_each(|(c, out)| fill(c, out));
 }
 
 /// A geometry body as the force stage sees it: plane walls are recognised once
@@ -326,7 +322,7 @@ mod tests {
     #[test]
     fn geometry_record_index_counts_the_records_before_each_sphere() {
         // issue 10: the index is filled chunk by chunk in parallel; against a
-        // plain count, for beds below and above the serial size, with empty
+        // plain count, for one chunk and for many, with empty
         // chunks, several records per sphere and records at chunk edges.
         let mut rng = Lcg(99);
         for n in [1, 7, 4 * GRAIN, 4 * GRAIN + 1, 20 * GRAIN + 37] {

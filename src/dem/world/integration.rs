@@ -159,22 +159,26 @@ impl FirstHalf<'_> {
         d.norm_squared() > self.lim2
     }
 
-    /// The spheres of body k from its (new) pose. Methods, not closures, so
-    /// that they inline into [`FirstHalf::rows_wide`] with its features.
+    /// The spheres of body k from its new orientation and angular velocity,
+    /// passed in registers: read back from the body just after they were
+    /// stored, they waited on the stores (a load spanning two of them is not
+    /// forwarded). Methods, not closures, so that they inline into
+    /// [`FirstHalf::rows_wide`] with its features.
     ///
     /// # Safety
     /// As [`FirstHalf::rows`], for body k.
     #[inline(always)]
-    unsafe fn place(&self, k: usize, moved: &mut bool) {
+    unsafe fn place(&self, k: usize, orient: &UnitQuaternion<f64>, omega: &Vector3<f64>, moved: &mut bool) {
         let kin = unsafe { self.body.at(k) };
+        let (pos, vel) = (kin.pos, kin.vel);
         for s in self.ss[k] as usize..self.ss[k + 1] as usize {
-            let r = kin.orient.transform_vector(&self.loc[s]);
-            let x = kin.pos + r;
+            let r = orient.transform_vector(&self.loc[s]);
+            let x = pos + r;
             unsafe {
                 *self.pos.at(s) = x;
-                *self.vel.at(s) = kin.vel + kin.omega.cross(&r);
+                *self.vel.at(s) = vel + omega.cross(&r);
                 *self.arm.at(s) = r;
-                *self.om.at(s) = kin.omega;
+                *self.om.at(s) = *omega;
             }
             *moved |= self.check && self.far(&x, s);
         }
@@ -188,23 +192,24 @@ impl FirstHalf<'_> {
     #[inline(always)]
     unsafe fn rotate(&self, pend: &[usize; integrate::ROT_W], np: usize, moved: &mut bool) {
         let mut rb = integrate::RotBatch::default();
-        let mut l = [[0.0; 3]; integrate::ROT_W];
         for lane in 0..integrate::ROT_W {
             // Unused lanes repeat the first body; their results are dropped.
             let k = pend[if lane < np { lane } else { 0 }];
             let kin = unsafe { self.body.at(k) };
             let q = kin.orient.quaternion();
-            rb.q[lane] = [q.w, q.i, q.j, q.k];
-            rb.inv_i[lane] = self.inv_i[self.tpl[k] as usize];
-            l[lane] = [kin.angmom.x, kin.angmom.y, kin.angmom.z];
+            let l = [kin.angmom.x, kin.angmom.y, kin.angmom.z];
+            rb.set(lane, [q.w, q.i, q.j, q.k], self.inv_i[self.tpl[k] as usize], l);
         }
-        let w = integrate::rotate_free_batch::<{ integrate::ROT_W }>(&mut rb, &l, self.dt);
+        integrate::rotate_free_batch::<{ integrate::ROT_W }>(&mut rb, self.dt);
         for lane in 0..np {
             let kin = unsafe { self.body.at(pend[lane]) };
-            let [qw, qx, qy, qz] = rb.q[lane];
-            kin.orient = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(qw, qx, qy, qz));
-            kin.omega = Vector3::new(w[lane][0], w[lane][1], w[lane][2]);
-            unsafe { self.place(pend[lane], moved) };
+            let [qw, qx, qy, qz] = rb.quat(lane);
+            let orient = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(qw, qx, qy, qz));
+            let w = rb.omega(lane);
+            let omega = Vector3::new(w[0], w[1], w[2]);
+            kin.orient = orient;
+            kin.omega = omega;
+            unsafe { self.place(pend[lane], &orient, &omega, moved) };
         }
     }
 

@@ -171,9 +171,26 @@ pub struct BatchOut {
     pub xi: V3,
 }
 
-/// Evaluate a batch (`DAMP`, `ROLL` as in [`interact`](crate::dem::contact::interact)).
+/// The damping prefactors of eqs. 4 and 10, c_n = 2·sqrt(5/6)·β·sqrt(2E*)
+/// and c_t = 2·sqrt(5/6)·β·sqrt(8G*): derived once per stage, not per batch
+/// (two scalar square roots a batch, which the compiler could not hoist).
+#[derive(Clone, Copy, Debug)]
+pub struct Damping {
+    c_n: f64,
+    c_t: f64,
+}
+
+impl Damping {
+    /// The prefactors of `p`, computed as the scalar law computes them.
+    pub fn of(p: &PairCoeffs) -> Self {
+        Damping { c_n: p.damp * (2.0 * p.e_star).sqrt(), c_t: p.damp * (8.0 * p.g_star).sqrt() }
+    }
+}
+
+/// Evaluate a batch (`DAMP`, `ROLL` as in [`interact`](crate::dem::contact::interact));
+/// `dmp` is [`Damping::of`] `p`.
 #[inline(always)]
-pub fn pair_batch<const DAMP: bool, const ROLL: bool>(p: &PairCoeffs, b: &Batch, dt: f64) -> BatchOut {
+pub fn pair_batch<const DAMP: bool, const ROLL: bool>(p: &PairCoeffs, dmp: &Damping, b: &Batch, dt: f64) -> BatchOut {
     let d2 = b.d.dot(&b.d);
     let dist = map(|l| d2[l].sqrt());
     let inv = map(|l| 1.0 / dist[l]);
@@ -200,8 +217,7 @@ pub fn pair_batch<const DAMP: bool, const ROLL: bool>(p: &PairCoeffs, b: &Batch,
     let mut f_n = f_el;
     let mut eta_t = [0.0; W];
     if DAMP {
-        let c_n = p.damp * (2.0 * p.e_star).sqrt();
-        let c_t = p.damp * (8.0 * p.g_star).sqrt();
+        let (c_n, c_t) = (dmp.c_n, dmp.c_t);
         let sm = map(|l| (sd[l] * m_star[l]).sqrt());
         f_n = map(|l| f_n[l] - c_n * sm[l] * vn[l]);
         eta_t = map(|l| c_t * sm[l]);
@@ -214,7 +230,11 @@ pub fn pair_batch<const DAMP: bool, const ROLL: bool>(p: &PairCoeffs, b: &Batch,
     xi = xi.sub(&n.scale(&xn));
     let l2 = xi.dot(&xi);
     // len2/l2 is exactly 1 when xn = 0, and an empty history stays empty.
-    let keep = map(|l| if l2[l] > 0.0 { (len2[l] / l2[l].max(f64::MIN_POSITIVE)).sqrt() } else { 1.0 });
+    // Every lane computes both sides and then selects: a branch per lane
+    // kept the compiler from packing these lanes (scalar divisions and
+    // square roots, one lane at a time). The selected value is the same.
+    let k1 = map(|l| (len2[l] / l2[l].max(f64::MIN_POSITIVE)).sqrt());
+    let keep = map(|l| if l2[l] > 0.0 { k1[l] } else { 1.0 });
     xi = xi.scale(&keep);
     let dtl = [dt; W];
     xi = xi.add(&vt.scale(&dtl));
@@ -226,8 +246,9 @@ pub fn pair_batch<const DAMP: bool, const ROLL: bool>(p: &PairCoeffs, b: &Batch,
     let fmax = map(|l| p.mu_s * f_lim[l]);
     let slide = map(|l| (ft2[l] > fmax[l] * fmax[l]) as u8 as f64);
     let scale = map(|l| (fmax[l] / ft2[l].sqrt().max(f64::MIN_POSITIVE)).min(1.0));
+    let r_st = map(|l| 1.0 / s_t[l].max(f64::MIN_POSITIVE));
+    let inv_st = map(|l| if s_t[l] > 0.0 { r_st[l] } else { 0.0 });
     f_t = f_t.scale(&scale);
-    let inv_st = map(|l| if s_t[l] > 0.0 { 1.0 / s_t[l].max(f64::MIN_POSITIVE) } else { 0.0 });
     let xi_slide = f_t.neg().scale(&inv_st);
     xi = xi.blend(&xi_slide, &slide);
     // --- torques (tangential lever, and type-A rolling, eq. 11) ---
@@ -333,7 +354,7 @@ mod tests {
                 b.arm_i.set(l, &g.centered_vec(0.004));
                 b.arm_j.set(l, &g.centered_vec(0.004));
             }
-            let o = pair_batch::<D, R>(pc, &b, dt);
+            let o = pair_batch::<D, R>(pc, &Damping::of(pc), &b, dt);
             for l in 0..W {
                 let mut h = hs[l];
                 match scalar::<D, R>(pc, &b, l, &mut h, dt) {

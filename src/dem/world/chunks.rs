@@ -4,6 +4,19 @@
 
 use rayon::prelude::*;
 
+/// Whether this CPU can run the kernels compiled a second time for AVX2 (the
+/// integration stage's first half and the pair stage's batched law).
+pub(super) fn wide_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// Write access to distinct elements of a slice from several workers.
 /// Invariant: every index is written by at most one chunk of a stage.
 pub(super) struct Disjoint<T>(*mut T, usize);

@@ -2,7 +2,7 @@
 //! placement) and the sphere update from body poses; the closing half kick
 //! runs inside the gather (see [`super::gather`]).
 
-use super::chunks::{for_grains, map_grains, Disjoint, GRAIN};
+use super::chunks::{for_grains, map_grains, wide_available, Disjoint, GRAIN};
 use super::World;
 use crate::dem::clump::ClumpTemplate;
 use crate::dem::integrate;
@@ -94,18 +94,6 @@ impl World {
     }
 }
 
-/// Whether this CPU can run [`FirstHalf::rows_wide`].
-fn wide_available() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
 /// What the first half reads and the slots it writes, for a chunk of bodies
 /// at a time.
 struct FirstHalf<'a> {
@@ -135,7 +123,7 @@ impl FirstHalf<'_> {
     /// arithmetic packs into 256-bit registers. Fused multiply-add is not
     /// enabled and Rust never reassociates, so each operation is the same
     /// IEEE operation as in the portable build and the results are bitwise
-    /// the same (test `wide_and_portable_integration_agree_bitwise`).
+    /// the same (test `wide_and_portable_builds_agree_bitwise`).
     ///
     /// # Safety
     /// As [`FirstHalf::rows`], and the CPU has AVX2.
@@ -263,7 +251,7 @@ impl FirstHalf<'_> {
 
 #[cfg(test)]
 mod tests {
-    use super::wide_available;
+    use super::super::chunks::wide_available;
     use crate::dem::geometry::PlaneWall;
     use crate::dem::material::Material;
     use crate::dem::neighbor::Domain;
@@ -273,9 +261,14 @@ mod tests {
     use nalgebra::{UnitQuaternion, Vector3};
 
     /// A periodic bed of spheres, unequal pairs and three-sphere clumps
-    /// (three distinct principal moments) falling on a floor.
-    fn bed(wide: bool) -> World {
-        let mat = Material::resolve("1311").unwrap();
+    /// (three distinct principal moments) falling on a floor; with `rolling`,
+    /// particle–particle rolling friction as well (1311 has it only against
+    /// geometry).
+    fn bed(wide: bool, rolling: bool) -> World {
+        let mut mat = Material::resolve("1311").unwrap();
+        if rolling {
+            mat.rolling_friction_pp = 0.2;
+        }
         let r = 0.005;
         let v = Vector3::new;
         let templates = vec![
@@ -321,18 +314,26 @@ mod tests {
     }
 
     #[test]
-    fn wide_and_portable_integration_agree_bitwise() {
-        // issue 10: the integration stage's AVX2 build must change no bit.
-        let (mut a, mut b) = (bed(true), bed(false));
-        for _ in 0..4 {
-            a.step_n(250);
-            b.step_n(250);
-            assert!(fingerprint(&a) == fingerprint(&b), "the AVX2 build diverged at step {}", a.steps());
+    fn wide_and_portable_builds_agree_bitwise() {
+        // issue 10: the AVX2 builds of the integration stage and of the pair
+        // stage's batched law (with and without rolling) must change no bit.
+        for rolling in [false, true] {
+            let (mut a, mut b) = (bed(true, rolling), bed(false, rolling));
+            assert_eq!(a.pair_coeffs().0.parts.rolling, rolling);
+            for _ in 0..4 {
+                a.step_n(250);
+                b.step_n(250);
+                assert!(
+                    fingerprint(&a) == fingerprint(&b),
+                    "the AVX2 build diverged at step {} (rolling {rolling})",
+                    a.steps()
+                );
+            }
+            let s = a.stability();
+            assert!(s.pair_contacts > 50 && !s.non_finite, "{s:?}");
+            // Spinning clumps: the rotation is exercised, not only the drift.
+            assert!(a.particles().body.iter().any(|k| k.omega.norm() > 1.0));
         }
-        let s = a.stability();
-        assert!(s.pair_contacts > 50 && !s.non_finite, "{s:?}");
-        // Spinning clumps: the rotation is exercised, not only the drift.
-        assert!(a.particles().body.iter().any(|k| k.omega.norm() > 1.0));
         if !wide_available() {
             eprintln!("this CPU has no AVX2: both runs took the portable build");
         }

@@ -513,8 +513,9 @@ impl World {
         self.hot_workers = on;
     }
 
-    /// Whether the integration stage runs its AVX2 build where the CPU has
-    /// AVX2 (default on); off, the portable build everywhere. The results
+    /// Whether the integration stage and the pair stage's batched law run
+    /// their AVX2 builds where the CPU has AVX2 (default on); off, the
+    /// portable build everywhere. The results
     /// are bitwise the same either way; for tests and measurement.
     #[doc(hidden)]
     pub fn set_wide_kernels(&mut self, on: bool) {
@@ -619,7 +620,7 @@ impl World {
         let hist = Disjoint::new(&mut self.st.list.hist);
         let bodies = BodySlots::of(&mut self.st.particles);
         let st = &self.st;
-        let pctx = PairCtx::new(&pp, &st.particles, &st.domain, (&st.list, hist), slots, st.dt);
+        let pctx = PairCtx::new(&pp, &st.particles, &st.domain, (&st.list, hist), slots, (st.dt, self.wide));
         let gctx = GatherCtx::new(st, slots, bodies, kick);
         let lists = (&st.list.row_start[..], &st.list.pair_j[..], &st.particles.sphere_start[..]);
         let out = dispatch_parts!(pp.parts, fused_pass(&pctx, &gctx, lists, self.fused_ranges));
@@ -641,7 +642,7 @@ impl World {
         let slots = self.pair_slots();
         let hist = Disjoint::new(&mut self.st.list.hist);
         let st = &self.st;
-        let ctx = PairCtx::new(&pp, &st.particles, &st.domain, (&st.list, hist), slots, st.dt);
+        let ctx = PairCtx::new(&pp, &st.particles, &st.domain, (&st.list, hist), slots, (st.dt, self.wide));
         self.stats = dispatch_parts!(pp.parts, pair_stage(&ctx));
     }
 }

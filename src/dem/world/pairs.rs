@@ -2,7 +2,7 @@
 //! cohesion go through the batched law of [`crate::dem::lanes`], JKR contacts
 //! through the scalar law.
 
-use super::chunks::{map_grains, Disjoint, GRAIN};
+use super::chunks::{map_grains, wide_available, Disjoint, GRAIN};
 use crate::dem::contact::{interact, pair_wrench, ContactData, History};
 use crate::dem::lanes;
 use crate::dem::material::PairCoeffs;
@@ -96,20 +96,23 @@ pub(super) struct PairCtx<'a> {
     hist: Disjoint<History>,
     slots: PairSlots,
     dt: f64,
+    // The batched law's AVX2 build (see `pair_rows`).
+    wide: bool,
 }
 
 impl<'a> PairCtx<'a> {
-    /// `hist` writes `list.hist`, which nothing else touches meanwhile.
+    /// `hist` writes `list.hist`, which nothing else touches meanwhile;
+    /// `wide` asks for the AVX2 build where the CPU has it.
     pub(super) fn new(
         pc: &'a PairCoeffs,
         p: &'a Particles,
         dom: &'a Domain,
         (list, hist): (&'a NeighborList, Disjoint<History>),
         slots: PairSlots,
-        dt: f64,
+        (dt, wide): (f64, bool),
     ) -> Self {
         let (rs, pi, pj, rp) = (&list.row_start[..], &list.pair_i[..], &list.pair_j[..], &list.rev_pos[..]);
-        PairCtx { pc, p, dom, rs, pi, pj, rp, hist, slots, dt }
+        PairCtx { pc, p, dom, rs, pi, pj, rp, hist, slots, dt, wide: wide && wide_available() }
     }
 }
 
@@ -138,6 +141,48 @@ impl PairStats {
     }
 }
 
+/// [`rows`] for rows `a..b`: the batched law (no cohesion) compiled a second
+/// time for AVX2 where the CPU has it and the world asks for it.
+///
+/// Why: the law is a few hundred floating-point operations per contact, and
+/// the portable (SSE2) build spends many of them copying registers (two-operand
+/// instructions) and two lanes at a time; with AVX2 the same operations run
+/// four lanes at a time. Fused multiply-add stays off and Rust never
+/// reassociates, so every operation is the same IEEE operation and the
+/// results are bitwise the same (test
+/// `wide_and_portable_builds_agree_bitwise` in `src/dem/world/integration.rs`).
+///
+/// # Safety
+/// As [`rows`].
+pub(super) unsafe fn pair_rows<const D: bool, const R: bool, const J: bool>(
+    c: &PairCtx<'_>,
+    a: usize,
+    b: usize,
+    sel: &mut Vec<u32>,
+) -> PairStats {
+    #[cfg(target_arch = "x86_64")]
+    if c.wide && !J {
+        // SAFETY: `c.wide` holds only where the CPU has AVX2 (`PairCtx::new`).
+        return unsafe { rows_wide::<D, R, J>(c, a, b, sel) };
+    }
+    unsafe { rows::<D, R, J>(c, a, b, sel) }
+}
+
+/// [`rows`] compiled for AVX2.
+///
+/// # Safety
+/// As [`rows`], and the CPU has AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn rows_wide<const D: bool, const R: bool, const J: bool>(
+    c: &PairCtx<'_>,
+    a: usize,
+    b: usize,
+    sel: &mut Vec<u32>,
+) -> PairStats {
+    unsafe { rows::<D, R, J>(c, a, b, sel) }
+}
+
 /// Evaluate rows `a..b` of the list (the pairs whose first sphere is in
 /// `a..b`): zero those spheres' own slots, then sum each row's first shares
 /// into them and store the partners' shares in their reverse slots. Each
@@ -148,7 +193,8 @@ impl PairStats {
 /// No other worker evaluates any of rows `a..b` at the same time (a row's
 /// pairs, its sphere's slots and its pairs' reverse slots belong to the row:
 /// `rev_pos` is a permutation).
-pub(super) unsafe fn pair_rows<const D: bool, const R: bool, const J: bool>(
+#[inline(always)]
+unsafe fn rows<const D: bool, const R: bool, const J: bool>(
     c: &PairCtx<'_>,
     a: usize,
     b: usize,
@@ -254,6 +300,7 @@ pub(super) unsafe fn pair_rows<const D: bool, const R: bool, const J: bool>(
         // bytes) one per four contacts: every input the law reads is
         // written for every lane before each evaluation.
         let mut bt = lanes::Batch::default();
+        let dmp = lanes::Damping::of(pc);
         let mut k = 0;
         while k < m {
             let mut qs = [0usize; lanes::W];
@@ -292,7 +339,7 @@ pub(super) unsafe fn pair_rows<const D: bool, const R: bool, const J: bool>(
             for l in cnt..lanes::W {
                 bt.copy_lane(0, l);
             }
-            let o = lanes::pair_batch::<D, R>(pc, &bt, dt);
+            let o = lanes::pair_batch::<D, R>(pc, &dmp, &bt, dt);
             for (l, &q) in qs.iter().enumerate().take(cnt) {
                 // SAFETY: as above.
                 let h = unsafe { hist.at(q) };

@@ -192,8 +192,12 @@ def test_ctrl_c_mid_sweep_keeps_the_finished_rows_stops_the_workers_and_resumes(
     args = ["--materials", "1311,1111", "--side-slips", "0,12", "--slips", "0,0.1,0.216",
             "--soil-model", "1", "--stop-time", "2", "--window", "1", "--step", "0.001",
             "--fmu", fmu_path, "--table", str(t)]
+    # SIGINT back to its default in the child: a runner started in the background of a
+    # non-interactive shell passes SIGINT on as ignored, and Python then installs no
+    # KeyboardInterrupt handler, so the sweep would never see the interrupt.
     p = subprocess.Popen([sys.executable, "-m", "wheelsoil.sweep", *args, "--workers", "2"],
-                         stderr=subprocess.PIPE, text=True)
+                         stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         deadline = time.monotonic() + 60
         while not (t.exists() and len(t.read_text().splitlines()) >= 3):

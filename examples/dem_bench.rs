@@ -21,6 +21,7 @@
 use clap::Parser;
 use nalgebra::{UnitQuaternion, Vector3};
 use std::time::Instant;
+use wheelsoil::dem::balance::{self, Schedule};
 use wheelsoil::dem::neighbor::Domain;
 use wheelsoil::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig};
 use wheelsoil::test_rng::Lcg;
@@ -77,6 +78,28 @@ struct Args {
     /// With `--private-pool`: let its threads sleep between stages.
     #[arg(long)]
     cold_workers: bool,
+    /// Work balance (issue 10 item 2): time every chunk of every parallel
+    /// region on one thread, on the sweep's bed of each `--balance-sizes`,
+    /// and predict the speed-up on `--balance-workers` cores; beside it, a
+    /// two-thread world on the same bed, measured.
+    #[arg(long)]
+    balance: bool,
+    /// Sphere counts of the balance beds (spheres and clumps each).
+    #[arg(long, value_delimiter = ',', default_values_t = [200_000usize])]
+    balance_sizes: Vec<usize>,
+    /// Worker counts to predict.
+    #[arg(long, value_delimiter = ',', default_values_t = [2usize, 4, 8, 16])]
+    balance_workers: Vec<usize>,
+    /// Steps before the balance is recorded (the lattice falls into contact).
+    #[arg(long, default_value_t = 300)]
+    balance_warmup: usize,
+    /// Steps per block; each round runs a recorded one-thread block, a plain
+    /// one-thread block and a two-thread block, in rotating order.
+    #[arg(long, default_value_t = 50)]
+    balance_steps: usize,
+    /// Rounds of blocks (the figures are medians over them).
+    #[arg(long, default_value_t = 3)]
+    balance_rounds: usize,
 }
 
 /// `--private-pool`: (threads, hot) for every world made.
@@ -178,13 +201,23 @@ fn lattice(
 
 /// The peer box scaled along x by `xscale`, filled with `n` bodies up to `fill_z`.
 fn scene(n: usize, clumps: bool, xscale: f64, fill_z: f64, gap: f64, fused: bool) -> World {
+    scene_on(n, clumps, (xscale, fill_z, gap), fused, POOL.get().copied().flatten())
+}
+
+/// [`scene`] on a private pool of (threads, kept awake), or rayon's global one.
+fn scene_on(
+    n: usize,
+    clumps: bool,
+    (xscale, fill_z, gap): (f64, f64, f64),
+    fused: bool,
+    pool: Option<(usize, bool)>,
+) -> World {
     let mat = Material::resolve("1311").unwrap();
     let mut cfg = WorldConfig::new(mat.clone(), templates(&mat));
     cfg.dt = Some(1e-4);
     // LIGGGHTS' neighbor skin in the peer input.
     cfg.skin = Some(0.004);
     cfg.fused = fused;
-    let pool = POOL.get().copied().flatten();
     cfg.threads = pool.map(|p| p.0);
     let lx = 1.2 * xscale;
     cfg.domain =
@@ -285,6 +318,202 @@ fn ab(w: &mut World, blocks: usize, steps: usize, json: bool) {
         median(fu),
         median(ratio)
     );
+}
+
+/// Per region name: (name, instances, chunks, work ns, makespans per worker
+/// count for the shared queue and the blocks).
+type RegionSum = (&'static str, usize, usize, u64, Vec<(u64, u64)>);
+
+/// The log of one recorded block, summed per region name; the serial
+/// remainder (the block's wall time outside every region); and the regions'
+/// own cost beyond their chunks (starting and joining them, on one thread),
+/// which a prediction keeps as it is.
+fn summarise(regions: &[balance::Region], wall_ns: u64, workers: &[usize]) -> (Vec<RegionSum>, u64, u64) {
+    let mut sums: Vec<RegionSum> = Vec::new();
+    let (mut inside, mut fork) = (0, 0);
+    for r in regions {
+        inside += r.wall_ns;
+        fork += r.wall_ns.saturating_sub(r.work_ns());
+        let k = match sums.iter().position(|s| s.0 == r.name) {
+            Some(k) => k,
+            None => {
+                sums.push((r.name, 0, 0, 0, vec![(0, 0); workers.len()]));
+                sums.len() - 1
+            }
+        };
+        let s = &mut sums[k];
+        s.1 += 1;
+        s.2 += r.chunks.len();
+        s.3 += r.work_ns();
+        for (m, &p) in s.4.iter_mut().zip(workers) {
+            m.0 += balance::makespan(&r.chunks, p, Schedule::Shared);
+            m.1 += balance::makespan(&r.chunks, p, Schedule::Blocks);
+        }
+    }
+    sums.sort_by_key(|s| std::cmp::Reverse(s.3));
+    (sums, wall_ns.saturating_sub(inside), fork)
+}
+
+/// Issue 10 item 2's work-balance measurement on the sweep's bed of `n`
+/// spheres; returns its JSON row.
+fn balance_point(n: usize, clumps: bool, a: &Args, json: bool) -> String {
+    let nb = if clumps { n / 2 } else { n };
+    let per_len = if clumps { 8_000.0 } else { 16_500.0 };
+    let geo = (nb as f64 / per_len, 0.2, 1.02);
+    // Three worlds on the same bed, each stepping every step: recorded on one
+    // thread, plain on one thread, plain on two.
+    let mut worlds: Vec<World> =
+        [(1, false), (1, false), (2, true)].iter().map(|&p| scene_on(nb, clumps, geo, false, Some(p))).collect();
+    for w in &mut worlds {
+        w.step_n(a.balance_warmup);
+    }
+    let ns = worlds[0].particles().n_spheres();
+    let k = a.balance_steps;
+    let mut walls = [Vec::new(), Vec::new(), Vec::new()];
+    let mut logs = Vec::new();
+    for round in 0..a.balance_rounds {
+        for which in (0..3).map(|j| (j + round) % 3) {
+            balance::record(which == 0);
+            worlds[which].reset_timers();
+            let t0 = Instant::now();
+            worlds[which].step_n(k);
+            let wall = t0.elapsed();
+            balance::record(false);
+            walls[which].push(wall.as_secs_f64());
+            if which == 0 {
+                logs.push((balance::take(), wall.as_nanos() as u64, *worlds[0].timers()));
+            }
+        }
+    }
+    // The same steps on any thread count, recorded or not: the same state to the bit.
+    for w in &worlds[1..] {
+        assert!(w.particles().s_pos == worlds[0].particles().s_pos, "the balance's worlds diverged");
+    }
+    let [rec, plain, par] = walls;
+    let measured2 = median(plain.iter().zip(&par).map(|(a, b)| a / b).collect());
+    let overhead = median(rec.iter().zip(&plain).map(|(a, b)| a / b).collect());
+    let ws = &a.balance_workers;
+    // The round with the median recorded wall time stands for the others.
+    let mut order: Vec<usize> = (0..logs.len()).collect();
+    order.sort_by_key(|&i| logs[i].1);
+    let (regions, wall_ns, timers) = &logs[order[order.len() / 2]];
+    let (sums, serial, fork) = summarise(regions, *wall_ns, ws);
+    let per_step = |ns: u64| ns as f64 / 1e3 / k as f64;
+    let kind = if clumps { "clumps" } else { "spheres" };
+    say!(
+        json,
+        "{kind}: {} bodies, {ns} spheres; one thread {:.2} ms/step ({k} steps per block, median of {} rounds)",
+        worlds[0].particles().n_bodies(),
+        1e3 * median(plain.clone()) / k as f64,
+        a.balance_rounds
+    );
+    say!(
+        json,
+        "  {:<24} {:>9} {:>7} {:>9} {:>6}  {}",
+        "region",
+        "per step",
+        "chunks",
+        "us/step",
+        "share",
+        ws.iter().map(|p| format!("eff@{p} q/b")).collect::<Vec<_>>().join("  ")
+    );
+    let mut rows = Vec::new();
+    let (mut pred_q, mut pred_b) = (vec![serial + fork; ws.len()], vec![serial + fork; ws.len()]);
+    for (name, inst, chunks, work, mk) in &sums {
+        let eff: Vec<(f64, f64)> = mk
+            .iter()
+            .zip(ws)
+            .map(|(m, &p)| {
+                (*work as f64 / (p as f64 * m.0.max(1) as f64), *work as f64 / (p as f64 * m.1.max(1) as f64))
+            })
+            .collect();
+        for (i, m) in mk.iter().enumerate() {
+            pred_q[i] += m.0;
+            pred_b[i] += m.1;
+        }
+        say!(
+            json,
+            "  {:<24} {:>9.2} {:>7} {:>9.1} {:>5.1}%  {}",
+            name,
+            *inst as f64 / k as f64,
+            chunks / inst.max(&1),
+            per_step(*work),
+            100.0 * *work as f64 / *wall_ns as f64,
+            eff.iter().map(|e| format!("{:.3}/{:.3}", e.0, e.1)).collect::<Vec<_>>().join("  ")
+        );
+        rows.push(
+            Obj::default()
+                .str("region", name)
+                .num("per_step", *inst as f64 / k as f64)
+                .int("chunks", chunks / inst.max(&1))
+                .num("work_us_per_step", per_step(*work))
+                .raw(
+                    "efficiency_queue",
+                    format!("[{}]", eff.iter().map(|e| format!("{:.4}", e.0)).collect::<Vec<_>>().join(", ")),
+                )
+                .raw(
+                    "efficiency_blocks",
+                    format!("[{}]", eff.iter().map(|e| format!("{:.4}", e.1)).collect::<Vec<_>>().join(", ")),
+                )
+                .text(),
+        );
+    }
+    // Each stage's wall time outside its regions: where the serial part is.
+    let stage_us = |d: std::time::Duration| d.as_secs_f64() * 1e6 / k as f64;
+    let mut serial_split = Vec::new();
+    for (stage, d) in [
+        ("neighbors", timers.neighbors),
+        ("pair_forces", timers.pair_forces),
+        ("geometry", timers.geometry),
+        ("gather", timers.gather),
+        ("integrate", timers.integrate),
+    ] {
+        let inside: u64 = regions.iter().filter(|r| r.stage() == stage).map(|r| r.wall_ns).sum();
+        serial_split.push(format!("{stage} {:.0}", stage_us(d) - per_step(inside)));
+    }
+    let outside = *wall_ns as f64 / 1e3 / k as f64 - stage_us(timers.total());
+    say!(json, "  serial per stage, us/step: {}, between stages {outside:.0}", serial_split.join(", "));
+    say!(
+        json,
+        "  {:<24} {:>9} {:>7} {:>9.1} {:>5.1}%",
+        "serial (outside regions)",
+        "",
+        "",
+        per_step(serial),
+        100.0 * serial as f64 / *wall_ns as f64
+    );
+    say!(
+        json,
+        "  {:<24} {:>9} {:>7} {:>9.1} {:>5.1}%",
+        "regions beyond chunks",
+        "",
+        "",
+        per_step(fork),
+        100.0 * fork as f64 / *wall_ns as f64
+    );
+    let sp = |t: &[u64]| t.iter().map(|&x| *wall_ns as f64 / x.max(1) as f64).collect::<Vec<_>>();
+    let (sq, sb) = (sp(&pred_q), sp(&pred_b));
+    for (i, p) in ws.iter().enumerate() {
+        say!(json, "  predicted on {p:>2} cores: {:.2}x (shared queue), {:.2}x (fixed blocks); Amdahl bound of serial and region costs {:.1}x", sq[i], sb[i], *wall_ns as f64 / (serial + fork).max(1) as f64);
+    }
+    say!(json, "  measured on this machine: two threads {measured2:.3}x one (median of {} paired blocks); recording cost {:.1} %", a.balance_rounds, 100.0 * (overhead - 1.0));
+    say!(json, "RESULT kind=balance_{kind} spheres={ns} predicted_2={:.3} predicted_8={:.3} predicted_16={:.3} measured_2={measured2:.3}", sq.first().copied().unwrap_or(f64::NAN), ws.iter().position(|&p| p == 8).map_or(f64::NAN, |i| sq[i]), ws.iter().position(|&p| p == 16).map_or(f64::NAN, |i| sq[i]));
+    let list = |v: &[f64]| format!("[{}]", v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", "));
+    Obj::default()
+        .str("kind", kind)
+        .int("bodies", worlds[0].particles().n_bodies())
+        .int("spheres", ns)
+        .int("steps", k)
+        .num("ms_per_step_1t", 1e3 * median(plain) / k as f64)
+        .num("serial_us_per_step", per_step(serial))
+        .num("region_cost_us_per_step", per_step(fork))
+        .raw("workers", format!("[{}]", ws.iter().map(|p| p.to_string()).collect::<Vec<_>>().join(", ")))
+        .raw("predicted_queue", list(&sq))
+        .raw("predicted_blocks", list(&sb))
+        .num("measured_2t", measured2)
+        .num("recording_cost", overhead - 1.0)
+        .raw("regions", format!("[{}]", rows.join(", ")))
+        .text()
 }
 
 fn main() {
@@ -419,12 +648,22 @@ fn main() {
             }
         }
     }
+    let mut balance_json: Vec<String> = Vec::new();
+    if args.balance {
+        say!(json, "work balance: the sweep's bed (dense lattice, gap 2 % of 2r, depth 0.2 m), {} steps to fall into contact; eff@P = work / (P x makespan) for the shared queue (q) and fixed blocks (b)", args.balance_warmup);
+        for clumps in [false, true] {
+            for &n in &args.balance_sizes {
+                balance_json.push(balance_point(n, clumps, &args, json));
+            }
+        }
+    }
     if json {
         let out = Obj::default()
             .str("bench", "dem_bench")
             .int("threads", threads)
             .raw("fill", fill_json)
             .raw("sweep", format!("[{}]", sweep_json.join(", ")))
+            .raw("balance", format!("[{}]", balance_json.join(", ")))
             .text();
         println!("{out}");
     }

@@ -2,6 +2,8 @@
 //! integration. Knows nothing of FMI.
 //!
 //! - [`material`]: validated material and per-pair coefficients.
+//! - [`balance`]: per-chunk timing of the parallel regions, and what it
+//!   predicts for more cores.
 //! - [`clump`]: multi-sphere templates (mass properties of the union).
 //! - [`contact`]: the contact law composed from parts.
 //! - [`particles`]: structure-of-arrays storage.
@@ -36,6 +38,7 @@
 //!   integrated, and do not query geometry; pairs of two frozen spheres are not
 //!   listed, their histories are parked by tag until one wakes.
 
+pub mod balance;
 pub mod clump;
 pub mod contact;
 pub mod geometry;

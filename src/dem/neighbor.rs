@@ -5,6 +5,7 @@
 //! (via the reorder permutation), and across freezing by a side store keyed
 //! by sphere tags.
 
+use crate::dem::balance;
 use crate::dem::contact::History;
 use crate::dem::particles::Particles;
 use nalgebra::Vector3;
@@ -260,7 +261,12 @@ impl NeighborList {
         if n <= 4 * CHUNK {
             moved(0..n)
         } else {
-            (0..n.div_ceil(CHUNK)).into_par_iter().any(|c| moved(c * CHUNK..((c + 1) * CHUNK).min(n)))
+            let span = balance::open("neighbors/moved", n.div_ceil(CHUNK));
+            let any = (0..n.div_ceil(CHUNK))
+                .into_par_iter()
+                .any(|c| balance::chunk(&span, c, || moved(c * CHUNK..((c + 1) * CHUNK).min(n))));
+            balance::close(span);
+            any
         }
     }
 
@@ -303,44 +309,48 @@ impl NeighborList {
             })
             .collect();
         let nch = n.div_ceil(CHUNK);
+        let span = balance::open("neighbors/rows", nch);
         let rows: Vec<(Vec<u32>, Vec<u32>)> = (0..nch)
             .into_par_iter()
             .map(|c| {
-                let (a, b) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
-                let mut counts = Vec::with_capacity(b - a);
-                let mut js = Vec::with_capacity((b - a) * 8);
-                for i in a..b {
-                    let before = js.len();
-                    let xi = p.s_pos[i];
-                    let ri = p.s_radius[i];
-                    let bi = p.s_body[i];
-                    let ai = p.s_active[i];
-                    grid.for_each_neighbor_cell(&xi, |cell| {
-                        if !ai && !cell_active[cell] {
-                            return;
-                        }
-                        let (s, e) = (grid.start[cell] as usize, grid.start[cell + 1] as usize);
-                        for &j in &grid.items[s..e] {
-                            let ju = j as usize;
-                            if ju <= i || p.s_body[ju] == bi || !(ai || p.s_active[ju]) {
-                                continue;
+                balance::chunk(&span, c, || {
+                    let (a, b) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
+                    let mut counts = Vec::with_capacity(b - a);
+                    let mut js = Vec::with_capacity((b - a) * 8);
+                    for i in a..b {
+                        let before = js.len();
+                        let xi = p.s_pos[i];
+                        let ri = p.s_radius[i];
+                        let bi = p.s_body[i];
+                        let ai = p.s_active[i];
+                        grid.for_each_neighbor_cell(&xi, |cell| {
+                            if !ai && !cell_active[cell] {
+                                return;
                             }
-                            let mut d = xi - p.s_pos[ju];
-                            dom.min_image(&mut d);
-                            let cut = ri + p.s_radius[ju] + skin;
-                            if d.norm_squared() < cut * cut {
-                                js.push(j);
+                            let (s, e) = (grid.start[cell] as usize, grid.start[cell + 1] as usize);
+                            for &j in &grid.items[s..e] {
+                                let ju = j as usize;
+                                if ju <= i || p.s_body[ju] == bi || !(ai || p.s_active[ju]) {
+                                    continue;
+                                }
+                                let mut d = xi - p.s_pos[ju];
+                                dom.min_image(&mut d);
+                                let cut = ri + p.s_radius[ju] + skin;
+                                if d.norm_squared() < cut * cut {
+                                    js.push(j);
+                                }
                             }
-                        }
-                    });
-                    // Sorting a row makes it independent of cell layout, and
-                    // keeps j accesses monotone.
-                    js[before..].sort_unstable();
-                    counts.push((js.len() - before) as u32);
-                }
-                (counts, js)
+                        });
+                        // Sorting a row makes it independent of cell layout, and
+                        // keeps j accesses monotone.
+                        js[before..].sort_unstable();
+                        counts.push((js.len() - before) as u32);
+                    }
+                    (counts, js)
+                })
             })
             .collect();
+        balance::close(span);
         let mut row_start = Vec::with_capacity(n + 1);
         row_start.push(0u32);
         let mut pair_j = Vec::new();
@@ -380,14 +390,18 @@ impl NeighborList {
                 }
             })
         };
+        let span = balance::open("neighbors/history", np.div_ceil(CHUNK));
         hist.par_chunks_mut(CHUNK).enumerate().for_each(|(c, hs)| {
-            for (k, h) in hs.iter_mut().enumerate() {
-                let q = c * CHUNK + k;
-                if let Some(o) = lookup(pair_i[q] as usize, pair_j[q] as usize) {
-                    *h = o;
+            balance::chunk(&span, c, || {
+                for (k, h) in hs.iter_mut().enumerate() {
+                    let q = c * CHUNK + k;
+                    if let Some(o) = lookup(pair_i[q] as usize, pair_j[q] as usize) {
+                        *h = o;
+                    }
                 }
-            }
+            })
         });
+        balance::close(span);
         if !self.frozen_hist.is_empty() {
             let mut used = vec![false; self.frozen_hist.len()];
             for q in 0..np {

@@ -2,6 +2,7 @@
 //! slots: every parallel stage partitions its work this way, so results do
 //! not depend on the thread count.
 
+use crate::dem::balance;
 use rayon::prelude::*;
 
 /// Whether this CPU can run the kernels compiled a second time for AVX2 (the
@@ -74,20 +75,36 @@ impl<T> Disjoint<T> {
 pub(super) const GRAIN: usize = 128;
 
 /// Run `f(start, end)` over fixed chunks of `grain` items of `0..n`, in
-/// parallel when there are several.
-pub(super) fn for_grains(n: usize, grain: usize, f: impl Fn(usize, usize) + Sync + Send) {
+/// parallel when there are several; `name` labels the region for
+/// [`crate::dem::balance`].
+pub(super) fn for_grains(name: &'static str, n: usize, grain: usize, f: impl Fn(usize, usize) + Sync + Send) {
+    let span = balance::open(name, n.div_ceil(grain).max(1));
     if n <= grain {
-        f(0, n);
+        balance::chunk(&span, 0, || f(0, n));
     } else {
-        (0..n.div_ceil(grain)).into_par_iter().for_each(|c| f(c * grain, ((c + 1) * grain).min(n)));
+        (0..n.div_ceil(grain))
+            .into_par_iter()
+            .for_each(|c| balance::chunk(&span, c, || f(c * grain, ((c + 1) * grain).min(n))));
     }
+    balance::close(span);
 }
 
 /// Like [`for_grains`], collecting one result per chunk in chunk order.
-pub(super) fn map_grains<R: Send>(n: usize, grain: usize, f: impl Fn(usize, usize) -> R + Sync + Send) -> Vec<R> {
-    if n <= grain {
-        vec![f(0, n)]
+pub(super) fn map_grains<R: Send>(
+    name: &'static str,
+    n: usize,
+    grain: usize,
+    f: impl Fn(usize, usize) -> R + Sync + Send,
+) -> Vec<R> {
+    let span = balance::open(name, n.div_ceil(grain).max(1));
+    let out = if n <= grain {
+        vec![balance::chunk(&span, 0, || f(0, n))]
     } else {
-        (0..n.div_ceil(grain)).into_par_iter().map(|c| f(c * grain, ((c + 1) * grain).min(n))).collect()
-    }
+        (0..n.div_ceil(grain))
+            .into_par_iter()
+            .map(|c| balance::chunk(&span, c, || f(c * grain, ((c + 1) * grain).min(n))))
+            .collect()
+    };
+    balance::close(span);
+    out
 }

@@ -16,6 +16,7 @@
 //! (tested).
 
 use super::chunks::GRAIN;
+use crate::dem::balance;
 const TILE: usize = 4 * GRAIN;
 use super::gather::{gather_bodies, GatherCtx};
 use super::pairs::{pair_rows, PairCtx, PairStats};
@@ -74,47 +75,55 @@ pub(super) fn fused_pass<const D: bool, const R: bool, const J: bool>(
             b0 + ss[b0..b1].partition_point(|&s| (s as usize) < heads[r])
         })
         .collect();
+    let span = balance::open("fused/rows", nr);
     let parts: Vec<FusedOut> = (0..nr)
         .into_par_iter()
         .map(|r| {
-            let mut out = FusedOut::default();
-            let mut sel = Vec::new();
-            let (b0, b1, bd) = (bounds[r], bounds[r + 1], deferred_end[r]);
-            let mut t = b0;
-            while t < b1 {
-                let te = (t + TILE).min(b1);
-                let c0 = Instant::now();
-                // SAFETY: rows of bodies t..te belong to this task only.
-                let st = unsafe { pair_rows::<D, R, J>(pctx, ss[t] as usize, ss[te] as usize, &mut sel) };
-                out.stats = PairStats::merge(out.stats, st);
-                let c1 = Instant::now();
-                out.pair_cpu += c1 - c0;
-                if te > bd {
-                    // SAFETY: these bodies belong to this task, and every row
-                    // reaching them is done (module comment).
-                    unsafe { gather_bodies(gctx, t.max(bd), te) };
-                    out.gather_cpu += c1.elapsed();
+            balance::chunk(&span, r, || {
+                let mut out = FusedOut::default();
+                let mut sel = Vec::new();
+                let (b0, b1, bd) = (bounds[r], bounds[r + 1], deferred_end[r]);
+                let mut t = b0;
+                while t < b1 {
+                    let te = (t + TILE).min(b1);
+                    let c0 = Instant::now();
+                    // SAFETY: rows of bodies t..te belong to this task only.
+                    let st = unsafe { pair_rows::<D, R, J>(pctx, ss[t] as usize, ss[te] as usize, &mut sel) };
+                    out.stats = PairStats::merge(out.stats, st);
+                    let c1 = Instant::now();
+                    out.pair_cpu += c1 - c0;
+                    if te > bd {
+                        // SAFETY: these bodies belong to this task, and every row
+                        // reaching them is done (module comment).
+                        unsafe { gather_bodies(gctx, t.max(bd), te) };
+                        out.gather_cpu += c1.elapsed();
+                    }
+                    t = te;
                 }
-                t = te;
-            }
-            out
+                out
+            })
         })
         .collect();
+    balance::close(span);
     // The heads, now that every row is done.
+    let span = balance::open("fused/heads", nr);
     let head_cpu: Vec<Duration> = (0..nr)
         .into_par_iter()
         .map(|r| {
-            let c0 = Instant::now();
-            let mut t = bounds[r];
-            while t < deferred_end[r] {
-                let te = (t + GRAIN).min(deferred_end[r]);
-                // SAFETY: each head belongs to one task; all rows are done.
-                unsafe { gather_bodies(gctx, t, te) };
-                t = te;
-            }
-            c0.elapsed()
+            balance::chunk(&span, r, || {
+                let c0 = Instant::now();
+                let mut t = bounds[r];
+                while t < deferred_end[r] {
+                    let te = (t + GRAIN).min(deferred_end[r]);
+                    // SAFETY: each head belongs to one task; all rows are done.
+                    unsafe { gather_bodies(gctx, t, te) };
+                    t = te;
+                }
+                c0.elapsed()
+            })
         })
         .collect();
+    balance::close(span);
     let mut out = FusedOut::default();
     for p in parts {
         out.stats = PairStats::merge(out.stats, p.stats);

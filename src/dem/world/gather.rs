@@ -86,7 +86,7 @@ impl World {
         let bodies = BodySlots::of(&mut self.st.particles);
         let g = GatherCtx::new(&self.st, pair, bodies, kick);
         // SAFETY: the chunks of bodies are disjoint, and the pair stage is done.
-        for_grains(n, GRAIN, |a, b| unsafe { gather_bodies(&g, a, b) });
+        for_grains("gather/bodies", n, GRAIN, |a, b| unsafe { gather_bodies(&g, a, b) });
         self.sum_loads();
     }
 
@@ -96,10 +96,11 @@ impl World {
         for l in &mut st.loads {
             *l = GeometryLoad::default();
         }
-        // Each body's reference point once, not a (virtual) motion per contact.
-        let refs: Vec<Vector3<f64>> = self.geometry.iter().map(|g| g.motion().reference).collect();
-        for c in st.geo.iter() {
-            st.loads[c.geometry as usize].add_contact(c, &refs[c.geometry as usize]);
+        // The shares were made with the records, this step, with the same
+        // reference points (the bodies do not move between the stages).
+        debug_assert_eq!(self.geo_shares.len(), st.geo.len());
+        for s in &self.geo_shares {
+            st.loads[s.body as usize].add(s);
         }
     }
 }

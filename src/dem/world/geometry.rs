@@ -1,9 +1,10 @@
 //! The geometry stage: each sphere queries the geometry bodies and applies
 //! the particle–geometry law; its records and the loads they sum to.
 
-use super::chunks::GRAIN;
+use super::chunks::{Disjoint, GRAIN};
 use super::near_bodies::Bounds;
 use super::World;
+use crate::dem::balance;
 use crate::dem::contact::{interact, ContactData, History};
 use crate::dem::geometry::{GeometryBody, PlaneWall};
 use crate::dem::material::PairCoeffs;
@@ -62,9 +63,75 @@ impl GeometryLoad {
     /// [`BodyMotion::reference`](crate::dem::BodyMotion::reference)). The one
     /// rule by which the world sums its loads.
     pub fn add_contact(&mut self, c: &GeoContact, reference: &Vector3<f64>) {
-        let f = -(c.f_normal + c.f_tangential);
-        self.force += f;
-        self.moment += (c.point - reference).cross(&f);
+        let s = LoadShare::of(c, reference);
+        self.add(&s);
+    }
+
+    pub(super) fn add(&mut self, s: &LoadShare) {
+        self.force += s.force;
+        self.moment += s.moment;
+    }
+}
+
+/// One record's share of its body's load, as [`GeometryLoad::add_contact`]
+/// adds it. Made beside the records, in parallel, so the one serial part of
+/// the loads, the sum in record order (which keeps their bits), reads 56
+/// bytes per record instead of the record (issue 10 item 2: on 200 k spheres
+/// that sum was the largest serial part of a step).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct LoadShare {
+    pub(super) body: u32,
+    force: Vector3<f64>,
+    moment: Vector3<f64>,
+}
+
+impl LoadShare {
+    fn of(c: &GeoContact, reference: &Vector3<f64>) -> LoadShare {
+        let force = -(c.f_normal + c.f_tangential);
+        LoadShare { body: c.geometry, force, moment: (c.point - reference).cross(&force) }
+    }
+}
+
+/// Concatenate the chunks' records into `geo` in chunk order, and their load
+/// shares into `shares` (each body's reference point in `refs`), every chunk
+/// copying its own records in parallel: on a large bed the records are
+/// megabytes, and a serial copy was the geometry stage's serial part.
+fn concat_records(
+    chunks: &[Vec<GeoContact>],
+    refs: &[Vector3<f64>],
+    geo: &mut Vec<GeoContact>,
+    shares: &mut Vec<LoadShare>,
+) {
+    let mut start = Vec::with_capacity(chunks.len() + 1);
+    start.push(0usize);
+    for c in chunks {
+        start.push(start[start.len() - 1] + c.len());
+    }
+    let total = start[chunks.len()];
+    geo.clear();
+    geo.reserve(total);
+    shares.clear();
+    shares.reserve(total);
+    let dg = Disjoint::new(&mut geo.spare_capacity_mut()[..total]);
+    let ds = Disjoint::new(&mut shares.spare_capacity_mut()[..total]);
+    let span = balance::open("geometry/records", chunks.len());
+    chunks.par_iter().enumerate().for_each(|(c, recs)| {
+        balance::chunk(&span, c, || {
+            for (k, r) in recs.iter().enumerate() {
+                // SAFETY: slots start[c]..start[c + 1] belong to chunk c alone.
+                unsafe {
+                    dg.at(start[c] + k).write(*r);
+                    ds.at(start[c] + k).write(LoadShare::of(r, &refs[r.geometry as usize]));
+                }
+            }
+        })
+    });
+    balance::close(span);
+    // SAFETY: every slot below `total` was written above (the chunks' slots
+    // tile 0..total).
+    unsafe {
+        geo.set_len(total);
+        shares.set_len(total);
     }
 }
 
@@ -89,7 +156,9 @@ pub(super) fn rebuild_geo_start(geo: &[GeoContact], start: &mut Vec<u32>, n: usi
             *o = k as u32;
         }
     };
-    start[..n].par_chunks_mut(GRAIN).enumerate().for_each(|(c, out)| fill(c, out));
+    let span = balance::open("geometry/index", n.div_ceil(GRAIN));
+    start[..n].par_chunks_mut(GRAIN).enumerate().for_each(|(c, out)| balance::chunk(&span, c, || fill(c, out)));
+    balance::close(span);
 }
 
 /// A geometry body as the force stage sees it: plane walls are recognised once
@@ -163,82 +232,89 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
     // step is large enough to be mapped and unmapped by the allocator each
     // time, and the page faults cost more than the contacts.
     chunks.resize_with(n.div_ceil(GRAIN).max(1), Vec::new);
+    let span = balance::open("geometry/contacts", chunks.len());
     chunks.par_iter_mut().enumerate().for_each(|(c, recs)| {
-        let (a, b) = (c * GRAIN, ((c + 1) * GRAIN).min(n));
-        recs.clear();
-        let mut buf = Vec::new();
-        for k in a..b {
-            let s = visit.map_or(k, |v| v[k] as usize);
-            if !p.s_active[s] {
-                continue;
-            }
-            let (x, r) = (p.s_pos[s], p.s_radius[s]);
-            let margin = if J { -pc.jkr_break_overlap(r) } else { 0.0 };
-            let prev =
-                if s + 1 < old_start.len() { &old[old_start[s] as usize..old_start[s + 1] as usize] } else { &[][..] };
-            // Bodies to query: those not filtered, and the filtered ones near s.
-            let query = if filtered == 0 { !0 } else { !filtered | near[s] };
-            if query == 0 && bodies.len() <= 32 {
-                continue;
-            }
-            for (g, body) in bodies.iter().enumerate() {
-                if g < 32 && query & (1 << g) == 0 {
+        balance::chunk(&span, c, || {
+            let (a, b) = (c * GRAIN, ((c + 1) * GRAIN).min(n));
+            recs.clear();
+            let mut buf = Vec::new();
+            for k in a..b {
+                let s = visit.map_or(k, |v| v[k] as usize);
+                if !p.s_active[s] {
                     continue;
                 }
-                if let Some((lo, hi)) = bounds[g] {
-                    let e = Vector3::repeat(r + margin);
-                    if (x + e).zip_map(&lo, |a, b| (a < b) as u8).sum() > 0
-                        || (x - e).zip_map(&hi, |a, b| (a > b) as u8).sum() > 0
-                    {
+                let (x, r) = (p.s_pos[s], p.s_radius[s]);
+                let margin = if J { -pc.jkr_break_overlap(r) } else { 0.0 };
+                let prev = if s + 1 < old_start.len() {
+                    &old[old_start[s] as usize..old_start[s + 1] as usize]
+                } else {
+                    &[][..]
+                };
+                // Bodies to query: those not filtered, and the filtered ones near s.
+                let query = if filtered == 0 { !0 } else { !filtered | near[s] };
+                if query == 0 && bodies.len() <= 32 {
+                    continue;
+                }
+                for (g, body) in bodies.iter().enumerate() {
+                    if g < 32 && query & (1 << g) == 0 {
                         continue;
                     }
-                }
-                buf.clear();
-                match body {
-                    GeomRef::Plane(w) => w.contacts(&x, r, margin, &mut buf),
-                    GeomRef::Other(g) => g.contacts(&x, r, margin, &mut buf),
-                }
-                for sc in &buf {
-                    let mut h = carried_history(prev, g as u32, body.body(), sc);
-                    let lever = sc.point - x;
-                    let v_rel = p.s_vel[s] + p.s_omega[s].cross(&lever) - motions[g].velocity_at(&sc.point);
-                    let mut di = 0.0;
-                    if R {
-                        di = (p.s_arm[s] + lever).norm();
+                    if let Some((lo, hi)) = bounds[g] {
+                        let e = Vector3::repeat(r + margin);
+                        if (x + e).zip_map(&lo, |a, b| (a < b) as u8).sum() > 0
+                            || (x - e).zip_map(&hi, |a, b| (a > b) as u8).sum() > 0
+                        {
+                            continue;
+                        }
                     }
-                    let c = ContactData {
-                        n: sc.normal,
-                        delta: sc.overlap,
-                        r_star: r,
-                        m_star: 1.0 / p.s_inv_mass[s],
-                        v_rel,
-                    };
-                    if let Some(cf) = interact::<D, R, J>(pc, &c, &mut h, dt) {
-                        let fnv = sc.normal * cf.f_n;
-                        let torque = lever.cross(&(fnv + cf.f_t));
-                        // Eq. 11: the particle's couple acts against its own
-                        // spin, whatever the surface's; the wheel's is not applied.
-                        let roll = if R { cf.roll * di } else { 0.0 };
-                        recs.push(GeoContact {
-                            sphere: s as u32,
-                            sphere_tag: p.s_tag[s],
-                            geometry: g as u32,
-                            feature: sc.feature,
-                            point: sc.point,
-                            normal: sc.normal,
-                            overlap: sc.overlap,
-                            f_normal: fnv,
-                            f_tangential: cf.f_t,
-                            torque,
-                            roll,
+                    buf.clear();
+                    match body {
+                        GeomRef::Plane(w) => w.contacts(&x, r, margin, &mut buf),
+                        GeomRef::Other(g) => g.contacts(&x, r, margin, &mut buf),
+                    }
+                    for sc in &buf {
+                        let mut h = carried_history(prev, g as u32, body.body(), sc);
+                        let lever = sc.point - x;
+                        let v_rel = p.s_vel[s] + p.s_omega[s].cross(&lever) - motions[g].velocity_at(&sc.point);
+                        let mut di = 0.0;
+                        if R {
+                            di = (p.s_arm[s] + lever).norm();
+                        }
+                        let c = ContactData {
+                            n: sc.normal,
+                            delta: sc.overlap,
+                            r_star: r,
+                            m_star: 1.0 / p.s_inv_mass[s],
                             v_rel,
-                            hist: h,
-                        });
+                        };
+                        if let Some(cf) = interact::<D, R, J>(pc, &c, &mut h, dt) {
+                            let fnv = sc.normal * cf.f_n;
+                            let torque = lever.cross(&(fnv + cf.f_t));
+                            // Eq. 11: the particle's couple acts against its own
+                            // spin, whatever the surface's; the wheel's is not applied.
+                            let roll = if R { cf.roll * di } else { 0.0 };
+                            recs.push(GeoContact {
+                                sphere: s as u32,
+                                sphere_tag: p.s_tag[s],
+                                geometry: g as u32,
+                                feature: sc.feature,
+                                point: sc.point,
+                                normal: sc.normal,
+                                overlap: sc.overlap,
+                                f_normal: fnv,
+                                f_tangential: cf.f_t,
+                                torque,
+                                roll,
+                                v_rel,
+                                hist: h,
+                            });
+                        }
                     }
                 }
             }
-        }
+        })
     });
+    balance::close(span);
 }
 
 impl World {
@@ -262,6 +338,7 @@ impl World {
         let pg = self.st.pg;
         if self.geometry.is_empty() {
             self.st.geo.clear();
+            self.geo_shares.clear();
         } else {
             let bounds: Vec<_> = self.geometry.iter().map(|g| g.bounds()).collect();
             let st = &self.st;
@@ -285,10 +362,8 @@ impl World {
                     st.dt
                 )
             );
-            self.st.geo.clear();
-            for c in &self.geo_chunks {
-                self.st.geo.extend_from_slice(c);
-            }
+            let refs: Vec<_> = self.geometry.iter().map(|g| g.motion().reference).collect();
+            concat_records(&self.geo_chunks, &refs, &mut self.st.geo, &mut self.geo_shares);
         }
         rebuild_geo_start(&self.st.geo, &mut self.st.geo_start, self.st.particles.n_spheres());
     }

@@ -44,7 +44,7 @@ impl World {
             lim2: 0.25 * st.list.skin * st.list.skin,
         };
         let wide = self.wide && wide_available();
-        let moved = map_grains(p.body.len(), GRAIN, |a, b| {
+        let moved = map_grains("integrate/bodies", p.body.len(), GRAIN, |a, b| {
             // SAFETY: the chunks are disjoint, and `rows_wide` runs only
             // where the CPU has its features (checked above).
             unsafe {
@@ -68,7 +68,7 @@ impl World {
             Disjoint::new(&mut p.s_arm),
         );
         let (sb, loc, act, body) = (&p.s_body, &p.s_local, &p.s_active, &p.body);
-        for_grains(n, GRAIN, |a, b| {
+        for_grains("integrate/spheres", n, GRAIN, |a, b| {
             for s in a..b {
                 if !act[s] {
                     continue;

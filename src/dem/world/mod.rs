@@ -149,6 +149,9 @@ pub struct World {
     near_lists: bool,
     /// Per-chunk geometry contact buffers (reused scratch).
     geo_chunks: Vec<Vec<GeoContact>>,
+    /// Each record's share of its body's load, beside `st.geo` (made by the
+    /// geometry stage, summed by `sum_loads`).
+    geo_shares: Vec<geometry::LoadShare>,
     /// See [`WorldConfig::fused`].
     fused: bool,
     /// Ranges of the fused pass (`None`: by thread count and size).
@@ -241,6 +244,7 @@ impl World {
             near: NearBodies::new(),
             near_lists: true,
             geo_chunks: Vec::new(),
+            geo_shares: Vec::new(),
             fused: cfg.fused,
             fused_ranges: None,
             wide: true,

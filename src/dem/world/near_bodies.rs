@@ -3,6 +3,7 @@
 //! fixed plane walls are listed at each Verlet build, bounded bodies (the
 //! wheel's mesh) whenever their box leaves the box they were listed in.
 
+use crate::dem::balance;
 use crate::dem::geometry::{GeometryBody, PlaneWall};
 use crate::dem::material::PairCoeffs;
 use crate::dem::neighbor::{Domain, NeighborList, CHUNK};
@@ -122,27 +123,32 @@ impl NearBodies {
             let jkr = pg.parts.jkr;
             let skin = list.skin;
             let boxes = &again;
+            let span = balance::open("geometry/near_boxes", self.mask.len().div_ceil(CHUNK));
             self.mask.par_chunks_mut(CHUNK).enumerate().for_each(|(c, ms)| {
-                for (k, m) in ms.iter_mut().enumerate() {
-                    let s = c * CHUNK + k;
-                    *m &= !bits;
-                    // See `list_planes`: frozen spheres query no body.
-                    if !p.s_active[s] {
-                        continue;
-                    }
-                    let r = p.s_radius[s];
-                    let margin = if jkr { -pg.jkr_break_overlap(r) } else { 0.0 };
-                    let reach = (r + margin + skin) * 1.01;
-                    let x = p.s_pos[s];
-                    for &(g, blo, bhi) in boxes {
-                        let near = (0..3)
-                            .all(|a| (a < 2 && dom.periodic[a]) || (x[a] + reach >= blo[a] && x[a] - reach <= bhi[a]));
-                        if near {
-                            *m |= 1 << g;
+                balance::chunk(&span, c, || {
+                    for (k, m) in ms.iter_mut().enumerate() {
+                        let s = c * CHUNK + k;
+                        *m &= !bits;
+                        // See `list_planes`: frozen spheres query no body.
+                        if !p.s_active[s] {
+                            continue;
+                        }
+                        let r = p.s_radius[s];
+                        let margin = if jkr { -pg.jkr_break_overlap(r) } else { 0.0 };
+                        let reach = (r + margin + skin) * 1.01;
+                        let x = p.s_pos[s];
+                        for &(g, blo, bhi) in boxes {
+                            let near = (0..3).all(|a| {
+                                (a < 2 && dom.periodic[a]) || (x[a] + reach >= blo[a] && x[a] - reach <= bhi[a])
+                            });
+                            if near {
+                                *m |= 1 << g;
+                            }
                         }
                     }
-                }
+                })
             });
+            balance::close(span);
             self.boxes.extend(again);
         }
         self.listed.clear();
@@ -161,28 +167,32 @@ impl NearBodies {
         let jkr = pg.parts.jkr;
         let planes = &self.planes;
         self.mask.resize(p.n_spheres(), 0);
+        let span = balance::open("geometry/near_planes", self.mask.len().div_ceil(CHUNK));
         self.mask.par_chunks_mut(CHUNK).enumerate().for_each(|(c, ms)| {
-            for (k, m) in ms.iter_mut().enumerate() {
-                let s = c * CHUNK + k;
-                *m = 0;
-                // A frozen sphere queries no body (the geometry stage skips
-                // it), and waking one invalidates the list, whose next build
-                // makes every mask afresh: frozen soil is neither tested nor
-                // visited.
-                if !p.s_active[s] {
-                    continue;
-                }
-                let r = p.s_radius[s];
-                let margin = if jkr { -pg.jkr_break_overlap(r) } else { 0.0 };
-                // 1 % slack over the bound keeps rounding on the safe side.
-                let reach = (r + margin + half_skin) * 1.01;
-                for &(g, x0, nrm) in planes {
-                    if (p.s_pos[s] - x0).dot(&nrm) < reach {
-                        *m |= 1 << g;
+            balance::chunk(&span, c, || {
+                for (k, m) in ms.iter_mut().enumerate() {
+                    let s = c * CHUNK + k;
+                    *m = 0;
+                    // A frozen sphere queries no body (the geometry stage skips
+                    // it), and waking one invalidates the list, whose next build
+                    // makes every mask afresh: frozen soil is neither tested nor
+                    // visited.
+                    if !p.s_active[s] {
+                        continue;
+                    }
+                    let r = p.s_radius[s];
+                    let margin = if jkr { -pg.jkr_break_overlap(r) } else { 0.0 };
+                    // 1 % slack over the bound keeps rounding on the safe side.
+                    let reach = (r + margin + half_skin) * 1.01;
+                    for &(g, x0, nrm) in planes {
+                        if (p.s_pos[s] - x0).dot(&nrm) < reach {
+                            *m |= 1 << g;
+                        }
                     }
                 }
-            }
+            })
         });
+        balance::close(span);
     }
 
     /// The spheres the stage must visit when every body is filtered

@@ -124,7 +124,7 @@ pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(ctx: &Pair
         // vector per chunk and step was an allocation each time).
         static SEL: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
     }
-    let parts = map_grains(n, GRAIN, |a, b| {
+    let parts = map_grains("pair_forces/rows", n, GRAIN, |a, b| {
         SEL.with_borrow_mut(|sel| {
             // SAFETY: the chunks of rows are disjoint.
             unsafe { pair_rows::<D, R, J>(ctx, a, b, sel) }

@@ -11,6 +11,14 @@
 //!     cargo run --release --example dem_bench -- --sweep --sweep-steps 100
 //!     cargo run --release --example dem_bench -- --no-fill --sweep --json > sweep.json
 //!     cargo run --release --example dem_bench -- --steps 3000 --threads 2 --ab-blocks 8   # staged vs fused pass
+//!     cargo run --release --example dem_bench -- --no-fill --balance --threads 1   # work balance, 200 k spheres
+//!     cargo run --release --example dem_bench -- --balance --balance-sizes 0 --threads 1   # on the settled peer bed
+//!
+//! `--balance` (issue 10 item 2) times every chunk of every parallel region
+//! on one thread (`wheelsoil::dem::balance`) and predicts the speed-up on 2
+//! to 16 cores from the chunks' times and the serial remainder, beside a
+//! two-thread world on the same bed, measured (module docs of
+//! `dem::balance` for the two schedules and what the model leaves out).
 //!
 //! Prints `RESULT key=value …` lines for `benches/liggghts/run.sh`. With
 //! `--json` the report goes to stderr and stdout carries one JSON object:
@@ -23,7 +31,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use std::time::Instant;
 use wheelsoil::dem::balance::{self, Schedule};
 use wheelsoil::dem::neighbor::Domain;
-use wheelsoil::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig};
+use wheelsoil::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig, WorldSnapshot};
 use wheelsoil::test_rng::Lcg;
 
 #[derive(Parser, Debug)]
@@ -84,7 +92,8 @@ struct Args {
     /// two-thread world on the same bed, measured.
     #[arg(long)]
     balance: bool,
-    /// Sphere counts of the balance beds (spheres and clumps each).
+    /// Sphere counts of the sweep's beds for `--balance` (spheres and clumps
+    /// each; 0: none, only the settled bed of the fill).
     #[arg(long, value_delimiter = ',', default_values_t = [200_000usize])]
     balance_sizes: Vec<usize>,
     /// Worker counts to predict.
@@ -354,19 +363,31 @@ fn summarise(regions: &[balance::Region], wall_ns: u64, workers: &[usize]) -> (V
     (sums, wall_ns.saturating_sub(inside), fork)
 }
 
-/// Issue 10 item 2's work-balance measurement on the sweep's bed of `n`
-/// spheres; returns its JSON row.
-fn balance_point(n: usize, clumps: bool, a: &Args, json: bool) -> String {
-    let nb = if clumps { n / 2 } else { n };
-    let per_len = if clumps { 8_000.0 } else { 16_500.0 };
-    let geo = (nb as f64 / per_len, 0.2, 1.02);
-    // Three worlds on the same bed, each stepping every step: recorded on one
-    // thread, plain on one thread, plain on two.
-    let mut worlds: Vec<World> =
-        [(1, false), (1, false), (2, true)].iter().map(|&p| scene_on(nb, clumps, geo, false, Some(p))).collect();
-    for w in &mut worlds {
-        w.step_n(a.balance_warmup);
-    }
+/// The three worlds of a balance measurement, on one bed: recorded on one
+/// thread, plain on one thread, plain on two (kept awake). `make` builds the
+/// bed on a pool; `from` (the settled bed) is restored into each, else each
+/// steps `warmup` steps on its own.
+fn balance_worlds(
+    make: &dyn Fn(Option<(usize, bool)>) -> World,
+    from: Option<&WorldSnapshot>,
+    warmup: usize,
+) -> Vec<World> {
+    [(1, false), (1, false), (2, true)]
+        .iter()
+        .map(|&p| {
+            let mut w = make(Some(p));
+            match from {
+                Some(s) => w.restore(s).expect("the settled bed restores into its own scene"),
+                None => w.step_n(warmup),
+            }
+            w
+        })
+        .collect()
+}
+
+/// Issue 10 item 2's work-balance measurement on `worlds` ([`balance_worlds`]);
+/// returns its JSON row.
+fn balance_point(kind: &str, mut worlds: Vec<World>, a: &Args, json: bool) -> String {
     let ns = worlds[0].particles().n_spheres();
     let k = a.balance_steps;
     let mut walls = [Vec::new(), Vec::new(), Vec::new()];
@@ -399,7 +420,6 @@ fn balance_point(n: usize, clumps: bool, a: &Args, json: bool) -> String {
     let (regions, wall_ns, timers) = &logs[order[order.len() / 2]];
     let (sums, serial, fork) = summarise(regions, *wall_ns, ws);
     let per_step = |ns: u64| ns as f64 / 1e3 / k as f64;
-    let kind = if clumps { "clumps" } else { "spheres" };
     say!(
         json,
         "{kind}: {} bodies, {ns} spheres; one thread {:.2} ms/step ({k} steps per block, median of {} rounds)",
@@ -520,6 +540,8 @@ fn main() {
     let args = Args::parse();
     let json = args.json;
     let mut fill_json = "null".to_string();
+    // The settled bed, for the balance measurement (with `--balance`).
+    let (mut settled, mut settled_n) = (None, 0);
     let mut sweep_json: Vec<String> = Vec::new();
     if let Some(t) = args.threads {
         rayon::ThreadPoolBuilder::new().num_threads(t).build_global().unwrap();
@@ -537,6 +559,7 @@ fn main() {
     );
     if !args.no_fill {
         let n = args.n.unwrap_or(if args.clumps { 11_387 } else { 17_809 });
+        settled_n = n;
         let mut w = scene(n, args.clumps, 1.0, 0.34, 1.0, args.fused);
         let ns = w.particles().n_spheres();
         let t0 = Instant::now();
@@ -587,6 +610,9 @@ fn main() {
             if args.clumps { "clumps" } else { "spheres" },
             args.steps
         );
+        if args.balance {
+            settled = Some(w.snapshot());
+        }
         w.set_fused_ranges(args.fused_ranges);
         if args.ab_blocks > 0 {
             ab(&mut w, args.ab_blocks, args.ab_steps, json);
@@ -650,10 +676,20 @@ fn main() {
     }
     let mut balance_json: Vec<String> = Vec::new();
     if args.balance {
-        say!(json, "work balance: the sweep's bed (dense lattice, gap 2 % of 2r, depth 0.2 m), {} steps to fall into contact; eff@P = work / (P x makespan) for the shared queue (q) and fixed blocks (b)", args.balance_warmup);
+        say!(json, "work balance: the settled bed of the fill (unless --no-fill), then the sweep's beds (dense lattice, gap 2 % of 2r, depth 0.2 m) after {} steps to fall into contact; eff@P = work / (P x makespan) for the shared queue (q) and fixed blocks (b)", args.balance_warmup);
+        if let Some(bed) = &settled {
+            let (n, clumps) = (settled_n, args.clumps);
+            let make = |p| scene_on(n, clumps, (1.0, 0.34, 1.0), args.fused, p);
+            let kind = if clumps { "peer_clumps" } else { "peer_spheres" };
+            balance_json.push(balance_point(kind, balance_worlds(&make, Some(bed), 0), &args, json));
+        }
         for clumps in [false, true] {
-            for &n in &args.balance_sizes {
-                balance_json.push(balance_point(n, clumps, &args, json));
+            for &n in args.balance_sizes.iter().filter(|&&n| n > 0) {
+                let nb = if clumps { n / 2 } else { n };
+                let per_len = if clumps { 8_000.0 } else { 16_500.0 };
+                let make = |p| scene_on(nb, clumps, (nb as f64 / per_len, 0.2, 1.02), false, p);
+                let worlds = balance_worlds(&make, None, args.balance_warmup);
+                balance_json.push(balance_point(if clumps { "clumps" } else { "spheres" }, worlds, &args, json));
             }
         }
     }

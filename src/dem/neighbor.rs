@@ -304,6 +304,7 @@ impl NeighborList {
         // active ones, so it skips every other cell, and soil frozen far from
         // any active sphere costs 27 flag reads per build, not a search.
         let cell_active: Vec<bool> = (0..grid.start.len() - 1)
+            .into_par_iter()
             .map(|c| {
                 grid.items[grid.start[c] as usize..grid.start[c + 1] as usize].iter().any(|&j| p.s_active[j as usize])
             })
@@ -351,23 +352,8 @@ impl NeighborList {
             })
             .collect();
         balance::close(span);
-        let mut row_start = Vec::with_capacity(n + 1);
-        row_start.push(0u32);
-        let mut pair_j = Vec::new();
-        for (counts, js) in &rows {
-            for &c in counts {
-                let last = *row_start.last().unwrap();
-                row_start.push(last + c);
-            }
-            pair_j.extend_from_slice(js);
-        }
+        let (row_start, pair_i, pair_j) = concat_rows(&rows, n);
         let np = pair_j.len();
-        let mut pair_i = vec![0u32; np];
-        for s in 0..n {
-            for k in row_start[s]..row_start[s + 1] {
-                pair_i[k as usize] = s as u32;
-            }
-        }
         // Carry history over from the old list.
         let old = (&self.row_start, &self.pair_j, &self.hist);
         let mut hist = vec![History::default(); np];
@@ -445,10 +431,56 @@ impl NeighborList {
         self.rev_start = rev_start;
         self.rev_pair = rev_pair;
         self.rev_pos = rev_pos;
-        self.ref_pos = p.s_pos.clone();
+        self.ref_pos.resize(n, Vector3::zeros());
+        self.ref_pos.par_chunks_mut(CHUNK).zip(p.s_pos.par_chunks(CHUNK)).for_each(|(r, x)| r.copy_from_slice(x));
         self.valid = true;
         self.builds += 1;
     }
+}
+
+/// `v` cut into consecutive pieces of lengths `lens` (summing to its length).
+fn pieces<'a, T>(mut v: &'a mut [T], lens: impl Iterator<Item = usize>) -> Vec<&'a mut [T]> {
+    let mut out = Vec::new();
+    for l in lens {
+        let (a, b) = std::mem::take(&mut v).split_at_mut(l);
+        out.push(a);
+        v = b;
+    }
+    out
+}
+
+/// The list's rows from the chunks' (counts, partners) of `n` spheres: row
+/// starts, and each pair's sphere and partner. Every chunk fills its own
+/// rows in parallel: on a large bed these arrays are tens of megabytes, and
+/// their serial fill was the largest serial part of a build (issue 10 item 2).
+fn concat_rows(rows: &[(Vec<u32>, Vec<u32>)], n: usize) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
+    let mut first = Vec::with_capacity(rows.len() + 1);
+    first.push(0usize);
+    for (_, js) in rows {
+        first.push(first[first.len() - 1] + js.len());
+    }
+    let np = first[rows.len()];
+    let (mut row_start, mut pair_i, mut pair_j) = (vec![0u32; n + 1], vec![0u32; np], vec![0u32; np]);
+    let lens = || rows.iter().map(|r| r.1.len());
+    let (pis, pjs) = (pieces(&mut pair_i, lens()), pieces(&mut pair_j, lens()));
+    let span = balance::open("neighbors/concat", rows.len());
+    row_start[1..].par_chunks_mut(CHUNK).zip(pis.into_par_iter().zip(pjs.into_par_iter())).enumerate().for_each(
+        |(c, (starts, (pi, pj)))| {
+            balance::chunk(&span, c, || {
+                let (counts, js) = &rows[c];
+                pj.copy_from_slice(js);
+                let (mut end, mut q) = (first[c], 0);
+                for (k, (&m, st)) in counts.iter().zip(starts.iter_mut()).enumerate() {
+                    pi[q..q + m as usize].fill((c * CHUNK + k) as u32);
+                    q += m as usize;
+                    end += m as usize;
+                    *st = end as u32;
+                }
+            })
+        },
+    );
+    balance::close(span);
+    (row_start, pair_i, pair_j)
 }
 
 #[inline]
@@ -464,4 +496,40 @@ fn negate(mut h: History) -> History {
 pub fn cell_order(p: &Particles, h: f64, dom: &Domain) -> Vec<u32> {
     let pts: Vec<Vector3<f64>> = p.body.iter().map(|k| k.pos).collect();
     Grid::build(&pts, h, dom).items
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{concat_rows, CHUNK};
+    use crate::test_rng::Lcg;
+
+    #[test]
+    fn rows_filled_in_parallel_equal_a_serial_concatenation() {
+        // issue 10 item 2: every chunk writes its own rows; against a plain
+        // serial concatenation, with empty rows, empty chunks and a last
+        // chunk that is not full.
+        let mut rng = Lcg(5);
+        for n in [0, 1, CHUNK, 3 * CHUNK + 17] {
+            let rows: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
+                .map(|c| {
+                    let m = CHUNK.min(n - c * CHUNK);
+                    let empty = c == 1;
+                    let counts: Vec<u32> = (0..m).map(|_| if empty { 0 } else { (rng.next() * 4.0) as u32 }).collect();
+                    let js = (0..counts.iter().sum::<u32>()).map(|_| (rng.next() * 1e6) as u32).collect();
+                    (counts, js)
+                })
+                .collect();
+            let (mut rs, mut pi, mut pj) = (vec![0u32], Vec::new(), Vec::new());
+            let mut s = 0u32;
+            for (counts, js) in &rows {
+                for &m in counts {
+                    rs.push(rs[rs.len() - 1] + m);
+                    pi.extend(std::iter::repeat_n(s, m as usize));
+                    s += 1;
+                }
+                pj.extend_from_slice(js);
+            }
+            assert_eq!(concat_rows(&rows, n), (rs, pi, pj), "n {n}");
+        }
+    }
 }

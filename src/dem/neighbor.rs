@@ -439,7 +439,7 @@ impl NeighborList {
 }
 
 /// `v` cut into consecutive pieces of lengths `lens` (summing to its length).
-fn pieces<'a, T>(mut v: &'a mut [T], lens: impl Iterator<Item = usize>) -> Vec<&'a mut [T]> {
+fn pieces<T>(mut v: &mut [T], lens: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
     let mut out = Vec::new();
     for l in lens {
         let (a, b) = std::mem::take(&mut v).split_at_mut(l);

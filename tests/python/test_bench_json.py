@@ -39,3 +39,30 @@ def test_dem_bench_json_is_one_object_with_a_row_per_sweep_point():
         assert abs(sum(shares) - 100.0) < 1e-6
     # The human report went to stderr.
     assert "scaling sweep" in out.stderr
+
+
+def test_dem_bench_balance_json_predicts_at_most_linear_speed_up_from_every_stage():
+    # issue 10 item 2: the work-balance rows, on tiny beds.
+    out = subprocess.run(
+        [str(bench_binary()), "--no-fill", "--balance", "--balance-sizes", "3000", "--balance-steps", "3",
+         "--balance-rounds", "1", "--balance-warmup", "5", "--threads", "1", "--json"],
+        cwd=ROOT, check=True, capture_output=True, text=True, timeout=300,
+    )
+    doc = json.loads(out.stdout)
+    rows = doc["balance"]
+    assert [(r["kind"], r["spheres"]) for r in rows] == [("spheres", 3000), ("clumps", 3000)]
+    for r in rows:
+        assert r["workers"] == [2, 4, 8, 16]
+        for pred in (r["predicted_queue"], r["predicted_blocks"]):
+            assert len(pred) == 4
+            # The serial part and the regions' own cost stay: never more
+            # than linear.
+            assert all(1.0 <= s <= p + 1e-9 for s, p in zip(pred, r["workers"])), pred
+        # Blocks for 4, 8 and 16 workers split those for 2: never slower.
+        assert r["predicted_blocks"] == sorted(r["predicted_blocks"]), r["predicted_blocks"]
+        names = {g["region"] for g in r["regions"]}
+        assert {"pair_forces/rows", "gather/bodies", "integrate/bodies", "geometry/contacts"} <= names, names
+        for g in r["regions"]:
+            assert all(0.0 < e <= 1.0 for e in g["efficiency_queue"] + g["efficiency_blocks"]), g
+        assert r["measured_2t"] > 0 and r["serial_us_per_step"] >= 0
+    assert "work balance" in out.stderr

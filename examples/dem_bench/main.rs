@@ -22,16 +22,19 @@
 //!
 //! Prints `RESULT key=value …` lines for `benches/liggghts/run.sh`. With
 //! `--json` the report goes to stderr and stdout carries one JSON object:
-//! `threads`, `fill` (the fill-and-settle run, or null) and `sweep` (one row
+//! `threads`, `fill` (the fill-and-settle run, or null), `sweep` (one row
 //! per point: kind, bodies, spheres, steps, us_per_sphere_step, ms_per_step and
-//! the stage shares in per cent).
+//! the stage shares in per cent) and `balance` (with `--balance`, one row per
+//! bed: kind, bodies, spheres, steps per block, ms_per_step_1t, the serial and
+//! region costs per step, `workers` and the predicted speed-ups for each
+//! (`predicted_queue`, `predicted_blocks`), measured_2t, recording_cost, and
+//! per region its work per step and efficiency per worker count).
 
 use clap::Parser;
 use nalgebra::{UnitQuaternion, Vector3};
 use std::time::Instant;
-use wheelsoil::dem::balance::{self, Schedule};
 use wheelsoil::dem::neighbor::Domain;
-use wheelsoil::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig, WorldSnapshot};
+use wheelsoil::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig};
 use wheelsoil::test_rng::Lcg;
 
 #[derive(Parser, Debug)]
@@ -159,6 +162,9 @@ macro_rules! say {
         if $json { eprintln!($($t)*) } else { println!($($t)*) }
     };
 }
+
+mod balance;
+use balance::{balance_point, balance_worlds};
 
 const R: f64 = 0.0095;
 
@@ -327,213 +333,6 @@ fn ab(w: &mut World, blocks: usize, steps: usize, json: bool) {
         median(fu),
         median(ratio)
     );
-}
-
-/// Per region name: (name, instances, chunks, work ns, makespans per worker
-/// count for the shared queue and the blocks).
-type RegionSum = (&'static str, usize, usize, u64, Vec<(u64, u64)>);
-
-/// The log of one recorded block, summed per region name; the serial
-/// remainder (the block's wall time outside every region); and the regions'
-/// own cost beyond their chunks (starting and joining them, on one thread),
-/// which a prediction keeps as it is.
-fn summarise(regions: &[balance::Region], wall_ns: u64, workers: &[usize]) -> (Vec<RegionSum>, u64, u64) {
-    let mut sums: Vec<RegionSum> = Vec::new();
-    let (mut inside, mut fork) = (0, 0);
-    for r in regions {
-        inside += r.wall_ns;
-        fork += r.wall_ns.saturating_sub(r.work_ns());
-        let k = match sums.iter().position(|s| s.0 == r.name) {
-            Some(k) => k,
-            None => {
-                sums.push((r.name, 0, 0, 0, vec![(0, 0); workers.len()]));
-                sums.len() - 1
-            }
-        };
-        let s = &mut sums[k];
-        s.1 += 1;
-        s.2 += r.chunks.len();
-        s.3 += r.work_ns();
-        for (m, &p) in s.4.iter_mut().zip(workers) {
-            m.0 += balance::makespan(&r.chunks, p, Schedule::Shared);
-            m.1 += balance::makespan(&r.chunks, p, Schedule::Blocks);
-        }
-    }
-    sums.sort_by_key(|s| std::cmp::Reverse(s.3));
-    (sums, wall_ns.saturating_sub(inside), fork)
-}
-
-/// The three worlds of a balance measurement, on one bed: recorded on one
-/// thread, plain on one thread, plain on two (kept awake). `make` builds the
-/// bed on a pool; `from` (the settled bed) is restored into each, else each
-/// steps `warmup` steps on its own.
-fn balance_worlds(
-    make: &dyn Fn(Option<(usize, bool)>) -> World,
-    from: Option<&WorldSnapshot>,
-    warmup: usize,
-) -> Vec<World> {
-    [(1, false), (1, false), (2, true)]
-        .iter()
-        .map(|&p| {
-            let mut w = make(Some(p));
-            match from {
-                Some(s) => w.restore(s).expect("the settled bed restores into its own scene"),
-                None => w.step_n(warmup),
-            }
-            w
-        })
-        .collect()
-}
-
-/// Issue 10 item 2's work-balance measurement on `worlds` ([`balance_worlds`]);
-/// returns its JSON row.
-fn balance_point(kind: &str, mut worlds: Vec<World>, a: &Args, json: bool) -> String {
-    let ns = worlds[0].particles().n_spheres();
-    let k = a.balance_steps;
-    let mut walls = [Vec::new(), Vec::new(), Vec::new()];
-    let mut logs = Vec::new();
-    for round in 0..a.balance_rounds {
-        for which in (0..3).map(|j| (j + round) % 3) {
-            balance::record(which == 0);
-            worlds[which].reset_timers();
-            let t0 = Instant::now();
-            worlds[which].step_n(k);
-            let wall = t0.elapsed();
-            balance::record(false);
-            walls[which].push(wall.as_secs_f64());
-            if which == 0 {
-                logs.push((balance::take(), wall.as_nanos() as u64, *worlds[0].timers()));
-            }
-        }
-    }
-    // The same steps on any thread count, recorded or not: the same state to the bit.
-    for w in &worlds[1..] {
-        assert!(w.particles().s_pos == worlds[0].particles().s_pos, "the balance's worlds diverged");
-    }
-    let [rec, plain, par] = walls;
-    let measured2 = median(plain.iter().zip(&par).map(|(a, b)| a / b).collect());
-    let overhead = median(rec.iter().zip(&plain).map(|(a, b)| a / b).collect());
-    let ws = &a.balance_workers;
-    // The round with the median recorded wall time stands for the others.
-    let mut order: Vec<usize> = (0..logs.len()).collect();
-    order.sort_by_key(|&i| logs[i].1);
-    let (regions, wall_ns, timers) = &logs[order[order.len() / 2]];
-    let (sums, serial, fork) = summarise(regions, *wall_ns, ws);
-    let per_step = |ns: u64| ns as f64 / 1e3 / k as f64;
-    say!(
-        json,
-        "{kind}: {} bodies, {ns} spheres; one thread {:.2} ms/step ({k} steps per block, median of {} rounds)",
-        worlds[0].particles().n_bodies(),
-        1e3 * median(plain.clone()) / k as f64,
-        a.balance_rounds
-    );
-    say!(
-        json,
-        "  {:<24} {:>9} {:>7} {:>9} {:>6}  {}",
-        "region",
-        "per step",
-        "chunks",
-        "us/step",
-        "share",
-        ws.iter().map(|p| format!("eff@{p} q/b")).collect::<Vec<_>>().join("  ")
-    );
-    let mut rows = Vec::new();
-    let (mut pred_q, mut pred_b) = (vec![serial + fork; ws.len()], vec![serial + fork; ws.len()]);
-    for (name, inst, chunks, work, mk) in &sums {
-        let eff: Vec<(f64, f64)> = mk
-            .iter()
-            .zip(ws)
-            .map(|(m, &p)| {
-                (*work as f64 / (p as f64 * m.0.max(1) as f64), *work as f64 / (p as f64 * m.1.max(1) as f64))
-            })
-            .collect();
-        for (i, m) in mk.iter().enumerate() {
-            pred_q[i] += m.0;
-            pred_b[i] += m.1;
-        }
-        say!(
-            json,
-            "  {:<24} {:>9.2} {:>7} {:>9.1} {:>5.1}%  {}",
-            name,
-            *inst as f64 / k as f64,
-            chunks / inst.max(&1),
-            per_step(*work),
-            100.0 * *work as f64 / *wall_ns as f64,
-            eff.iter().map(|e| format!("{:.3}/{:.3}", e.0, e.1)).collect::<Vec<_>>().join("  ")
-        );
-        rows.push(
-            Obj::default()
-                .str("region", name)
-                .num("per_step", *inst as f64 / k as f64)
-                .int("chunks", chunks / inst.max(&1))
-                .num("work_us_per_step", per_step(*work))
-                .raw(
-                    "efficiency_queue",
-                    format!("[{}]", eff.iter().map(|e| format!("{:.4}", e.0)).collect::<Vec<_>>().join(", ")),
-                )
-                .raw(
-                    "efficiency_blocks",
-                    format!("[{}]", eff.iter().map(|e| format!("{:.4}", e.1)).collect::<Vec<_>>().join(", ")),
-                )
-                .text(),
-        );
-    }
-    // Each stage's wall time outside its regions: where the serial part is.
-    let stage_us = |d: std::time::Duration| d.as_secs_f64() * 1e6 / k as f64;
-    let mut serial_split = Vec::new();
-    for (stage, d) in [
-        ("neighbors", timers.neighbors),
-        ("pair_forces", timers.pair_forces),
-        ("geometry", timers.geometry),
-        ("gather", timers.gather),
-        ("integrate", timers.integrate),
-    ] {
-        let inside: u64 = regions.iter().filter(|r| r.stage() == stage).map(|r| r.wall_ns).sum();
-        serial_split.push(format!("{stage} {:.0}", stage_us(d) - per_step(inside)));
-    }
-    let outside = *wall_ns as f64 / 1e3 / k as f64 - stage_us(timers.total());
-    say!(json, "  serial per stage, us/step: {}, between stages {outside:.0}", serial_split.join(", "));
-    say!(
-        json,
-        "  {:<24} {:>9} {:>7} {:>9.1} {:>5.1}%",
-        "serial (outside regions)",
-        "",
-        "",
-        per_step(serial),
-        100.0 * serial as f64 / *wall_ns as f64
-    );
-    say!(
-        json,
-        "  {:<24} {:>9} {:>7} {:>9.1} {:>5.1}%",
-        "regions beyond chunks",
-        "",
-        "",
-        per_step(fork),
-        100.0 * fork as f64 / *wall_ns as f64
-    );
-    let sp = |t: &[u64]| t.iter().map(|&x| *wall_ns as f64 / x.max(1) as f64).collect::<Vec<_>>();
-    let (sq, sb) = (sp(&pred_q), sp(&pred_b));
-    for (i, p) in ws.iter().enumerate() {
-        say!(json, "  predicted on {p:>2} cores: {:.2}x (shared queue), {:.2}x (fixed blocks); Amdahl bound of serial and region costs {:.1}x", sq[i], sb[i], *wall_ns as f64 / (serial + fork).max(1) as f64);
-    }
-    say!(json, "  measured on this machine: two threads {measured2:.3}x one (median of {} paired blocks); recording cost {:.1} %", a.balance_rounds, 100.0 * (overhead - 1.0));
-    say!(json, "RESULT kind=balance_{kind} spheres={ns} predicted_2={:.3} predicted_8={:.3} predicted_16={:.3} measured_2={measured2:.3}", sq.first().copied().unwrap_or(f64::NAN), ws.iter().position(|&p| p == 8).map_or(f64::NAN, |i| sq[i]), ws.iter().position(|&p| p == 16).map_or(f64::NAN, |i| sq[i]));
-    let list = |v: &[f64]| format!("[{}]", v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", "));
-    Obj::default()
-        .str("kind", kind)
-        .int("bodies", worlds[0].particles().n_bodies())
-        .int("spheres", ns)
-        .int("steps", k)
-        .num("ms_per_step_1t", 1e3 * median(plain) / k as f64)
-        .num("serial_us_per_step", per_step(serial))
-        .num("region_cost_us_per_step", per_step(fork))
-        .raw("workers", format!("[{}]", ws.iter().map(|p| p.to_string()).collect::<Vec<_>>().join(", ")))
-        .raw("predicted_queue", list(&sq))
-        .raw("predicted_blocks", list(&sb))
-        .num("measured_2t", measured2)
-        .num("recording_cost", overhead - 1.0)
-        .raw("regions", format!("[{}]", rows.join(", ")))
-        .text()
 }
 
 fn main() {

@@ -124,3 +124,65 @@ fn woken_soil_finds_its_walls_and_the_wheel_on_the_next_step() {
     assert_eq!(a.mesh_force, b.mesh_force);
     assert!(a.state == b.state, "the near-body listing and the full scan differ");
 }
+
+/// A walled bed of spheres and two-sphere clumps dropped from a lattice,
+/// not yet stepped (the same bed every call).
+fn dropped_bed() -> World {
+    let mat = Material::resolve("1311").unwrap();
+    let r = 0.005;
+    let pair = ClumpTemplate::new(
+        &[(Vector3::new(-0.35 * r, 0.0, 0.0), r), (Vector3::new(0.35 * r, 0.0, 0.0), r)],
+        mat.density,
+    );
+    let templates = vec![ClumpTemplate::sphere(r, mat.density).unwrap(), pair.unwrap()];
+    let mut cfg = WorldConfig::new(mat, templates);
+    let (lx, ly) = (0.12, 0.08);
+    cfg.domain = Domain { lo: Vector3::zeros(), hi: Vector3::new(lx, ly, 0.4), periodic: [false, false] };
+    let mut w = World::new(cfg).unwrap();
+    let z = Vector3::zeros();
+    for (p, n) in [(z, Vector3::z()), (z, Vector3::x()), (Vector3::new(lx, 0.0, 0.0), -Vector3::x())] {
+        w.add_geometry(Box::new(PlaneWall::new(p, n)));
+    }
+    let mut rng = Lcg(99);
+    let h = 2.3 * r;
+    for k in 0..4 {
+        for j in 0..(ly / h) as usize {
+            for i in 0..(lx / h) as usize - 1 {
+                let p =
+                    Vector3::new((i + 1) as f64 * h, (j as f64 + 0.5) * h, 1.2 * r + k as f64 * h) + rng.vec(0.1 * r);
+                let q = UnitQuaternion::from_euler_angles(rng.range(0.0, 3.0), rng.range(0.0, 3.0), 0.0);
+                w.add_body((i + j + k) % 2, p, z, q, z).unwrap();
+            }
+        }
+    }
+    w
+}
+
+/// issue 10: the pair stage leaves the contact sums of frozen spheres as
+/// they are (only active bodies are gathered). A woken sphere must start
+/// from zero: the world that froze and woke its soil in place continues
+/// bitwise like a fresh world restored from its snapshot, whose sums are
+/// all zero.
+#[test]
+fn waking_frozen_soil_reads_no_stale_contact_sums() {
+    let mut w = dropped_bed();
+    w.step_n(2000);
+    let far: Vec<u32> = (0..w.particles().n_bodies() as u32).filter(|&t| w.body(t).pos.x > 0.06).collect();
+    assert!(far.len() > 50 && far.len() < w.particles().n_bodies() - 50, "half the bed frozen");
+    for &t in &far {
+        w.set_active(t, false);
+    }
+    // The active half keeps pressing on the frozen one while it is frozen.
+    w.step_n(1000);
+    let mut fresh = dropped_bed();
+    fresh.restore(&w.snapshot()).unwrap();
+    for v in [&mut w, &mut fresh] {
+        for &t in &far {
+            v.set_active(t, true);
+        }
+        v.step_n(500);
+    }
+    let contacts = w.stability().pair_contacts;
+    assert!(contacts > 100, "a bed in contact: {contacts} pair contacts");
+    assert!(fingerprint(&w) == fingerprint(&fresh), "the woken soil saw the sums of its frozen steps");
+}

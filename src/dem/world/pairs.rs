@@ -247,6 +247,14 @@ unsafe fn rows<const D: bool, const R: bool, const J: bool>(
     // SAFETY: the first m slots were written above.
     unsafe { sel.set_len(m) };
     for i in a..b {
+        // Only the gather reads these sums, and only for active bodies: a
+        // frozen sphere's are left as they are (on the paper's bed, with
+        // most spheres frozen, zeroing them all wrote some 7 MB per step).
+        // A sphere that wakes is active from its next pair stage on, which
+        // zeroes its sums before any contact adds to them.
+        if !p.s_active[i] {
+            continue;
+        }
         // SAFETY: sphere i belongs to this chunk only.
         unsafe {
             *fo.at(i) = Vector3::zeros();

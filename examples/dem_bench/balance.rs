@@ -63,6 +63,22 @@ pub(super) fn balance_worlds(
         .collect()
 }
 
+/// The speed-ups on each of `workers` cores that the regions of one block
+/// predict (shared queue, fixed blocks): the serial remainder and the
+/// regions' own cost stay, each region takes its makespan.
+fn predict(regions: &[balance::Region], wall_ns: u64, workers: &[usize]) -> (Vec<f64>, Vec<f64>) {
+    let (sums, serial, fork) = summarise(regions, wall_ns, workers);
+    let t = |pick: fn(&(u64, u64)) -> u64| -> Vec<f64> {
+        (0..workers.len())
+            .map(|i| {
+                let spans: u64 = sums.iter().map(|s| pick(&s.4[i])).sum();
+                wall_ns as f64 / (serial + fork + spans).max(1) as f64
+            })
+            .collect()
+    };
+    (t(|m| m.0), t(|m| m.1))
+}
+
 /// Issue 10 item 2's work-balance measurement on `worlds` ([`balance_worlds`]);
 /// returns its JSON row.
 pub(super) fn balance_point(kind: &str, mut worlds: Vec<World>, a: &Args, json: bool) -> String {
@@ -89,15 +105,17 @@ pub(super) fn balance_point(kind: &str, mut worlds: Vec<World>, a: &Args, json: 
         assert!(w.particles().s_pos == worlds[0].particles().s_pos, "the balance's worlds diverged");
     }
     let [rec, plain, par] = walls;
-    let measured2 = median(plain.iter().zip(&par).map(|(a, b)| a / b).collect());
+    let paired: Vec<f64> = plain.iter().zip(&par).map(|(a, b)| a / b).collect();
+    let (lo2, hi2) = paired.iter().fold((f64::MAX, f64::MIN), |(l, h), &x| (l.min(x), h.max(x)));
+    let measured2 = median(paired);
     let overhead = median(rec.iter().zip(&plain).map(|(a, b)| a / b).collect());
     let ws = &a.balance_workers;
     // All recorded blocks together (a list build falls in some blocks and
     // not in others, so one block's serial part is not representative).
     let mut regions = Vec::new();
     let (mut wall_ns, mut timers) = (0u64, wheelsoil::dem::StageTimers::default());
-    for (r, w, t) in logs {
-        regions.extend(r);
+    for (r, w, t) in &logs {
+        regions.extend(r.iter().cloned());
         wall_ns += w;
         timers.neighbors += t.neighbors;
         timers.pair_forces += t.pair_forces;
@@ -128,7 +146,6 @@ pub(super) fn balance_point(kind: &str, mut worlds: Vec<World>, a: &Args, json: 
         ws.iter().map(|p| format!("eff@{p} q/b")).collect::<Vec<_>>().join("  ")
     );
     let mut rows = Vec::new();
-    let (mut pred_q, mut pred_b) = (vec![serial + fork; ws.len()], vec![serial + fork; ws.len()]);
     for (name, inst, chunks, work, mk) in &sums {
         let eff: Vec<(f64, f64)> = mk
             .iter()
@@ -137,10 +154,6 @@ pub(super) fn balance_point(kind: &str, mut worlds: Vec<World>, a: &Args, json: 
                 (*work as f64 / (p as f64 * m.0.max(1) as f64), *work as f64 / (p as f64 * m.1.max(1) as f64))
             })
             .collect();
-        for (i, m) in mk.iter().enumerate() {
-            pred_q[i] += m.0;
-            pred_b[i] += m.1;
-        }
         say!(
             json,
             "  {:<24} {:>9.2} {:>7} {:>9.1} {:>5.1}%  {}",
@@ -201,13 +214,22 @@ pub(super) fn balance_point(kind: &str, mut worlds: Vec<World>, a: &Args, json: 
         per_step(fork),
         100.0 * fork as f64 / *wall_ns as f64
     );
-    let sp = |t: &[u64]| t.iter().map(|&x| *wall_ns as f64 / x.max(1) as f64).collect::<Vec<_>>();
-    let (sq, sb) = (sp(&pred_q), sp(&pred_b));
+    // One prediction per recorded block, and their medians: a chunk that the
+    // system preempted counts its wait as work, and one such block must not
+    // set the figure.
+    let per_block: Vec<_> = logs.iter().map(|(r, w, _)| predict(r, *w, ws)).collect();
+    let sq: Vec<f64> = (0..ws.len()).map(|i| median(per_block.iter().map(|b| b.0[i]).collect())).collect();
+    let sb: Vec<f64> = (0..ws.len()).map(|i| median(per_block.iter().map(|b| b.1[i]).collect())).collect();
+    let amdahl = *wall_ns as f64 / (serial + fork).max(1) as f64;
     for (i, p) in ws.iter().enumerate() {
-        say!(json, "  predicted on {p:>2} cores: {:.2}x (shared queue), {:.2}x (fixed blocks); Amdahl bound of serial and region costs {:.1}x", sq[i], sb[i], *wall_ns as f64 / (serial + fork).max(1) as f64);
+        let (q, b) = (sq[i], sb[i]);
+        say!(json, "  predicted on {p:>2} cores (median of the blocks): {q:.2}x (shared queue), {b:.2}x (fixed blocks); bound of the serial and region costs {amdahl:.1}x");
     }
-    say!(json, "  measured on this machine: two threads {measured2:.3}x one (median of {} paired blocks); recording cost {:.1} %", a.balance_rounds, 100.0 * (overhead - 1.0));
-    say!(json, "RESULT kind=balance_{kind} spheres={ns} predicted_2={:.3} predicted_8={:.3} predicted_16={:.3} measured_2={measured2:.3}", sq.first().copied().unwrap_or(f64::NAN), ws.iter().position(|&p| p == 8).map_or(f64::NAN, |i| sq[i]), ws.iter().position(|&p| p == 16).map_or(f64::NAN, |i| sq[i]));
+    let cost = 100.0 * (overhead - 1.0);
+    say!(json, "  measured on this machine: two threads {measured2:.3}x one (median of {} paired blocks, {lo2:.3} to {hi2:.3}); recording cost {cost:.1} %", a.balance_rounds);
+    let at = |p: usize| ws.iter().position(|&w| w == p).map_or(f64::NAN, |i| sq[i]);
+    let (p2, p8, p16) = (at(2), at(8), at(16));
+    say!(json, "RESULT kind=balance_{kind} spheres={ns} predicted_2={p2:.3} predicted_8={p8:.3} predicted_16={p16:.3} measured_2={measured2:.3}");
     let list = |v: &[f64]| format!("[{}]", v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", "));
     Obj::default()
         .str("kind", kind)
@@ -222,6 +244,7 @@ pub(super) fn balance_point(kind: &str, mut worlds: Vec<World>, a: &Args, json: 
         .raw("predicted_queue", list(&sq))
         .raw("predicted_blocks", list(&sb))
         .num("measured_2t", measured2)
+        .raw("measured_2t_range", format!("[{lo2:.4}, {hi2:.4}]"))
         .num("recording_cost", overhead - 1.0)
         .raw("regions", format!("[{}]", rows.join(", ")))
         .text()

@@ -52,8 +52,8 @@ impl Region {
 }
 
 /// Turn the recording on (clearing any earlier log) or off (keeping the log
-/// for [`take`]), for every world of the process: a benchmark's switch, not a model setting. The results
-/// of a step are the same either way.
+/// for [`take`]), for every world of the process: a benchmark's switch, not
+/// a model setting. The results of a step are the same either way.
 pub fn record(on: bool) {
     if on {
         LOG.lock().unwrap_or_else(|e| e.into_inner()).clear();

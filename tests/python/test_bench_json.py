@@ -64,5 +64,7 @@ def test_dem_bench_balance_json_predicts_at_most_linear_speed_up_from_every_stag
         assert {"pair_forces/rows", "gather/bodies", "integrate/bodies", "geometry/contacts"} <= names, names
         for g in r["regions"]:
             assert all(0.0 < e <= 1.0 for e in g["efficiency_queue"] + g["efficiency_blocks"]), g
-        assert r["measured_2t"] > 0 and r["serial_us_per_step"] >= 0
+        lo, hi = r["measured_2t_range"]
+        assert 0 < lo <= r["measured_2t"] + 1e-3 and r["measured_2t"] <= hi + 1e-3, (lo, r["measured_2t"], hi)
+        assert r["serial_us_per_step"] >= 0 and r["rounds"] == 1
     assert "work balance" in out.stderr

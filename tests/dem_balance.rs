@@ -5,12 +5,12 @@
 //! so no other test's world steps while one records.
 
 mod common;
-use common::{fingerprint, Lcg};
+use common::{fingerprint, sphere_and_pair, Lcg};
 use nalgebra::{UnitQuaternion, Vector3};
 use std::sync::Mutex;
 use wheelsoil::dem::balance::{self, Region};
 use wheelsoil::dem::neighbor::Domain;
-use wheelsoil::dem::{ClumpTemplate, GeometryLoad, Material, PlaneWall, World, WorldConfig};
+use wheelsoil::dem::{GeometryLoad, Material, PlaneWall, World, WorldConfig};
 
 static RECORDER: Mutex<()> = Mutex::new(());
 
@@ -20,11 +20,7 @@ static RECORDER: Mutex<()> = Mutex::new(());
 fn boxed_bed(threads: usize) -> World {
     let mat = Material::resolve("1311").unwrap();
     let r = 0.005;
-    let pair = ClumpTemplate::new(
-        &[(Vector3::new(-0.35 * r, 0.0, 0.0), r), (Vector3::new(0.35 * r, 0.0, 0.0), r)],
-        mat.density,
-    );
-    let templates = vec![ClumpTemplate::sphere(r, mat.density).unwrap(), pair.unwrap()];
+    let templates = sphere_and_pair(r, mat.density);
     let mut cfg = WorldConfig::new(mat, templates);
     let (lx, ly) = (0.2, 0.1);
     cfg.domain = Domain { lo: Vector3::zeros(), hi: Vector3::new(lx, ly, 0.5), periodic: [false, false] };

@@ -4,11 +4,11 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 use wheelsoil::dem::neighbor::Domain;
-use wheelsoil::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig};
+use wheelsoil::dem::{Material, PlaneWall, World, WorldConfig};
 use wheelsoil::geom::{wheel_mesh, MeshBody, Pose};
 
 mod common;
-use common::{fingerprint, Lcg};
+use common::{fingerprint, sphere_and_pair, Lcg};
 
 /// Geometry contacts per phase: all active, the far half frozen, one step
 /// after waking it; and the end state.
@@ -27,9 +27,7 @@ fn run(near_lists: bool) -> Run {
     let mat = Material::resolve("1311").unwrap();
     let r = 0.005;
     let rho = mat.density;
-    let pair =
-        ClumpTemplate::new(&[(Vector3::new(-0.35 * r, 0.0, 0.0), r), (Vector3::new(0.35 * r, 0.0, 0.0), r)], rho);
-    let templates = vec![ClumpTemplate::sphere(r, rho).unwrap(), pair.unwrap()];
+    let templates = sphere_and_pair(r, rho);
     let mut cfg = WorldConfig::new(mat, templates);
     let (lx, ly) = (0.2, 0.1);
     cfg.domain = Domain { lo: Vector3::zeros(), hi: Vector3::new(lx, ly, 0.4), periodic: [false, false] };
@@ -130,11 +128,7 @@ fn woken_soil_finds_its_walls_and_the_wheel_on_the_next_step() {
 fn dropped_bed() -> World {
     let mat = Material::resolve("1311").unwrap();
     let r = 0.005;
-    let pair = ClumpTemplate::new(
-        &[(Vector3::new(-0.35 * r, 0.0, 0.0), r), (Vector3::new(0.35 * r, 0.0, 0.0), r)],
-        mat.density,
-    );
-    let templates = vec![ClumpTemplate::sphere(r, mat.density).unwrap(), pair.unwrap()];
+    let templates = sphere_and_pair(r, mat.density);
     let mut cfg = WorldConfig::new(mat, templates);
     let (lx, ly) = (0.12, 0.08);
     cfg.domain = Domain { lo: Vector3::zeros(), hi: Vector3::new(lx, ly, 0.4), periodic: [false, false] };

@@ -17,3 +17,14 @@ pub fn fingerprint(w: &wheelsoil::dem::World) -> Vec<u64> {
     }
     v
 }
+
+/// A single sphere of radius `r` and a two-sphere clump of the same spheres
+/// 0.7 r apart, of density `rho`: the templates of the small mixed beds.
+#[allow(dead_code)] // not every test that shares these helpers builds a bed
+pub fn sphere_and_pair(r: f64, rho: f64) -> Vec<wheelsoil::dem::ClumpTemplate> {
+    use nalgebra::Vector3;
+    use wheelsoil::dem::ClumpTemplate;
+    let pair =
+        ClumpTemplate::new(&[(Vector3::new(-0.35 * r, 0.0, 0.0), r), (Vector3::new(0.35 * r, 0.0, 0.0), r)], rho);
+    vec![ClumpTemplate::sphere(r, rho).unwrap(), pair.unwrap()]
+}

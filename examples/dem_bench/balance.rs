@@ -117,11 +117,7 @@ pub(super) fn balance_point(kind: &str, mut worlds: Vec<World>, a: &Args, json: 
     for (r, w, t) in &logs {
         regions.extend(r.iter().cloned());
         wall_ns += w;
-        timers.neighbors += t.neighbors;
-        timers.pair_forces += t.pair_forces;
-        timers.geometry += t.geometry;
-        timers.gather += t.gather;
-        timers.integrate += t.integrate;
+        timers += *t;
     }
     let (regions, wall_ns, timers) = (&regions, &wall_ns, &timers);
     let block = k;

@@ -381,14 +381,7 @@ fn main() {
                 t0.elapsed().as_secs_f64()
             );
             say!(json, "    us/step: {}", t.per_step_line());
-            total.neighbors += t.neighbors;
-            total.pair_forces += t.pair_forces;
-            total.geometry += t.geometry;
-            total.gather += t.gather;
-            total.integrate += t.integrate;
-            total.steps += t.steps;
-            total.rebuilds += t.rebuilds;
-            total.reorders += t.reorders;
+            total += t;
         }
         let wall = t0.elapsed().as_secs_f64();
         let ms = 1e3 * wall / args.steps as f64;

@@ -45,6 +45,20 @@ impl StageTimers {
     }
 }
 
+/// Timers of several runs or blocks, summed stage by stage (counts too).
+impl std::ops::AddAssign for StageTimers {
+    fn add_assign(&mut self, o: StageTimers) {
+        self.neighbors += o.neighbors;
+        self.pair_forces += o.pair_forces;
+        self.geometry += o.geometry;
+        self.gather += o.gather;
+        self.integrate += o.integrate;
+        self.steps += o.steps;
+        self.rebuilds += o.rebuilds;
+        self.reorders += o.reorders;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::StageTimers;
@@ -64,5 +78,11 @@ mod tests {
         };
         assert_eq!(t.per_step_line(), "neighbours 10 (2 builds), pairs 300, geometry 50, gather 20, integrate 100");
         assert_eq!(t.total(), Duration::from_micros(1440));
+        let mut sum = t;
+        sum += t;
+        assert_eq!(sum.total(), Duration::from_micros(2880));
+        assert_eq!((sum.steps, sum.rebuilds, sum.reorders), (6, 4, 0));
+        // Twice the time over twice the steps; the builds add up.
+        assert_eq!(sum.per_step_line(), "neighbours 10 (4 builds), pairs 300, geometry 50, gather 20, integrate 100");
     }
 }

@@ -78,15 +78,8 @@ pub(super) const GRAIN: usize = 128;
 /// parallel when there are several; `name` labels the region for
 /// [`crate::dem::balance`].
 pub(super) fn for_grains(name: &'static str, n: usize, grain: usize, f: impl Fn(usize, usize) + Sync + Send) {
-    let span = balance::open(name, n.div_ceil(grain).max(1));
-    if n <= grain {
-        balance::chunk(&span, 0, || f(0, n));
-    } else {
-        (0..n.div_ceil(grain))
-            .into_par_iter()
-            .for_each(|c| balance::chunk(&span, c, || f(c * grain, ((c + 1) * grain).min(n))));
-    }
-    balance::close(span);
+    // A vector of `()` holds nothing and allocates nothing.
+    map_grains(name, n, grain, f);
 }
 
 /// Like [`for_grains`], collecting one result per chunk in chunk order.

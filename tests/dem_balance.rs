@@ -79,14 +79,18 @@ fn recording_times_every_chunk_of_every_stage_and_changes_no_result() {
         ("pair_forces/rows", ns.div_ceil(128)),
         ("gather/bodies", nb.div_ceil(128)),
         ("integrate/bodies", nb.div_ceil(128)),
-        ("geometry/index", ns.div_ceil(128)),
     ] {
         let rs = named(&log, name);
         assert_eq!(rs.len(), steps, "{name}: one region per step");
         assert!(rs.iter().all(|r| r.chunks.len() == chunks), "{name}: {chunks} chunks each");
     }
-    assert_eq!(named(&log, "geometry/contacts").len(), steps);
-    assert_eq!(named(&log, "geometry/records").len(), steps);
+    let (contacts, records) = (named(&log, "geometry/contacts"), named(&log, "geometry/records"));
+    assert_eq!(contacts.len(), steps);
+    assert_eq!(records.len(), steps);
+    // The record index is filled beside the records, chunk by chunk, not
+    // in a pass of its own each step.
+    assert!(contacts.iter().zip(&records).all(|(c, r)| c.chunks.len() == r.chunks.len()));
+    assert!(named(&log, "geometry/index").len() < steps, "the index has no region of its own each step");
     let builds = named(&log, "neighbors/rows").len();
     assert!(builds >= 1, "the falling bed rebuilds its list within {steps} steps");
     assert_eq!(named(&log, "neighbors/history").len(), builds);

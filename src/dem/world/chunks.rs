@@ -18,6 +18,18 @@ pub(super) fn wide_available() -> bool {
     }
 }
 
+/// A hint to bring `p`'s line into the cache; never faults, changes no result.
+#[inline(always)]
+pub(super) fn prefetch<T>(p: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch of any address is a hint that cannot fault.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p as *const i8)
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
+
 /// Write access to distinct elements of a slice from several workers.
 /// Invariant: every index is written by at most one chunk of a stage.
 pub(super) struct Disjoint<T>(*mut T, usize);

@@ -1,7 +1,7 @@
 //! The geometry stage: each sphere queries the geometry bodies and applies
 //! the particle–geometry law; its records and the loads they sum to.
 
-use super::chunks::{Disjoint, GRAIN};
+use super::chunks::{prefetch, Disjoint, GRAIN};
 use super::near_bodies::Bounds;
 use super::World;
 use crate::dem::balance;
@@ -96,11 +96,20 @@ impl LoadShare {
 /// shares into `shares` (each body's reference point in `refs`), every chunk
 /// copying its own records in parallel: on a large bed the records are
 /// megabytes, and a serial copy was the geometry stage's serial part.
+///
+/// Each chunk also fills its part of the per-sphere record index `index`
+/// (as [`rebuild_geo_start`] would, bitwise): chunk c owns the spheres from
+/// its first visited sphere up to the next chunk's (`visit`, or every sphere
+/// in chunks of [`GRAIN`]; the first chunk from sphere 0, the last up to
+/// `n`, the number of spheres), since its records are exactly those of the
+/// spheres in that range. No bisection and no second pass over the records:
+/// on a bed of mostly frozen soil that pass read every record again for an
+/// index over every sphere.
 fn concat_records(
     chunks: &[Vec<GeoContact>],
     refs: &[Vector3<f64>],
-    geo: &mut Vec<GeoContact>,
-    shares: &mut Vec<LoadShare>,
+    (geo, shares): (&mut Vec<GeoContact>, &mut Vec<LoadShare>),
+    (index, visit, n): (&mut Vec<u32>, Option<&[u32]>, usize),
 ) {
     let mut start = Vec::with_capacity(chunks.len() + 1);
     start.push(0usize);
@@ -114,15 +123,38 @@ fn concat_records(
     shares.reserve(total);
     let dg = Disjoint::new(&mut geo.spare_capacity_mut()[..total]);
     let ds = Disjoint::new(&mut shares.spare_capacity_mut()[..total]);
+    index.resize(n + 1, 0);
+    index[n] = total as u32;
+    let di = Disjoint::new(&mut index[..n]);
+    // First sphere of chunk c's range.
+    let lo = |c: usize| match c {
+        0 => 0,
+        c if c >= chunks.len() => n,
+        c => visit.map_or(c * GRAIN, |v| v[c * GRAIN] as usize),
+    };
     let span = balance::open("geometry/records", chunks.len());
     chunks.par_iter().enumerate().for_each(|(c, recs)| {
         balance::chunk(&span, c, || {
+            let (a, b) = (lo(c), lo(c + 1));
+            let mut next = a;
             for (k, r) in recs.iter().enumerate() {
-                // SAFETY: slots start[c]..start[c + 1] belong to chunk c alone.
+                let at = start[c] + k;
+                let s = r.sphere as usize;
+                debug_assert!(s >= a && s < b, "record of sphere {s} outside chunk {c}'s spheres {a}..{b}");
+                // SAFETY: slots start[c]..start[c + 1] of the records and
+                // a..b of the index belong to chunk c alone.
                 unsafe {
-                    dg.at(start[c] + k).write(*r);
-                    ds.at(start[c] + k).write(LoadShare::of(r, &refs[r.geometry as usize]));
+                    dg.at(at).write(*r);
+                    ds.at(at).write(LoadShare::of(r, &refs[r.geometry as usize]));
+                    while next <= s {
+                        *di.at(next) = at as u32;
+                        next += 1;
+                    }
                 }
+            }
+            for i in next..b {
+                // SAFETY: as above.
+                unsafe { *di.at(i) = (start[c] + recs.len()) as u32 };
             }
         })
     });
@@ -211,6 +243,40 @@ fn carried_history(prev: &[GeoContact], g: u32, body: &dyn GeometryBody, sc: &Su
     best.map(|b| b.1).unwrap_or_default()
 }
 
+/// How many listed spheres ahead the geometry stage asks for a sphere's state.
+const GEO_AHEAD: usize = 8;
+
+/// The listed spheres near a body (the floor layer, the wheel's footprint)
+/// lie scattered over a bed sorted by cell: on a bed larger than the cache
+/// each array a sphere's query reads is a miss, so they are asked for a few
+/// spheres ahead, and last step's records of the sphere half as far ahead
+/// (their index is then in cache). Bitwise neutral: a prefetch is a hint.
+#[inline(always)]
+fn ask_ahead<const R: bool>(p: &Particles, v: &[u32], k: usize, (old, old_start): (&[GeoContact], &[u32])) {
+    if let Some(&sa) = v.get(k + GEO_AHEAD) {
+        let sa = sa as usize;
+        prefetch(p.s_pos.as_ptr().wrapping_add(sa));
+        prefetch(p.s_vel.as_ptr().wrapping_add(sa));
+        prefetch(p.s_omega.as_ptr().wrapping_add(sa));
+        prefetch(p.s_radius.as_ptr().wrapping_add(sa));
+        prefetch(p.s_inv_mass.as_ptr().wrapping_add(sa));
+        prefetch(p.s_active.as_ptr().wrapping_add(sa));
+        prefetch(p.s_tag.as_ptr().wrapping_add(sa));
+        prefetch(old_start.as_ptr().wrapping_add(sa));
+        if R {
+            prefetch(p.s_arm.as_ptr().wrapping_add(sa));
+        }
+    }
+    if let Some(&sb) = v.get(k + GEO_AHEAD / 2) {
+        if let Some(&o) = old_start.get(sb as usize) {
+            let rec = old.as_ptr().wrapping_add(o as usize) as *const u8;
+            prefetch(rec);
+            prefetch(rec.wrapping_add(64));
+            prefetch(rec.wrapping_add(128));
+        }
+    }
+}
+
 /// Contacts of every active sphere with the geometry bodies, one record
 /// buffer per chunk of spheres (`chunks`, concatenated by the caller in chunk
 /// order); tangential history comes from last step's record of the same
@@ -239,6 +305,9 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
             recs.clear();
             let mut buf = Vec::new();
             for k in a..b {
+                if let Some(v) = visit {
+                    ask_ahead::<R>(p, v, k, (old, old_start));
+                }
                 let s = visit.map_or(k, |v| v[k] as usize);
                 if !p.s_active[s] {
                     continue;
@@ -363,7 +432,14 @@ impl World {
                 )
             );
             let refs: Vec<_> = self.geometry.iter().map(|g| g.motion().reference).collect();
-            concat_records(&self.geo_chunks, &refs, &mut self.st.geo, &mut self.geo_shares);
+            let n = self.st.particles.n_spheres();
+            concat_records(
+                &self.geo_chunks,
+                &refs,
+                (&mut self.st.geo, &mut self.geo_shares),
+                (&mut self.st.geo_start, near.2, n),
+            );
+            return;
         }
         rebuild_geo_start(&self.st.geo, &mut self.st.geo_start, self.st.particles.n_spheres());
     }
@@ -371,7 +447,7 @@ impl World {
 
 #[cfg(test)]
 mod tests {
-    use super::{rebuild_geo_start, GeoContact, GRAIN};
+    use super::{concat_records, rebuild_geo_start, GeoContact, GRAIN};
     use crate::test_rng::Lcg;
     use nalgebra::Vector3;
 
@@ -415,6 +491,38 @@ mod tests {
                 for s in 0..=n {
                     let before = geo.iter().filter(|g| (g.sphere as usize) < s).count();
                     assert_eq!(start[s] as usize, before, "n {n}, fill {fill}, sphere {s}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn index_filled_beside_the_records_equals_the_rebuilt_one() {
+        // issue 10: concat_records fills the per-sphere index chunk by chunk
+        // over each chunk's own sphere range; against rebuild_geo_start on
+        // the concatenated records, for chunks over every sphere and over a
+        // sparse visit list (empty chunks, spheres past the last visited
+        // one, several records per sphere, none at all).
+        let mut rng = Lcg(7);
+        for n in [0usize, 1, 5, 3 * GRAIN + 17, 12 * GRAIN] {
+            for sparse in [false, true] {
+                for fill in [0.0, 0.2, 0.9] {
+                    let visit: Option<Vec<u32>> = sparse.then(|| (0..n as u32).filter(|_| rng.next() < 0.3).collect());
+                    let m = visit.as_ref().map_or(n, |v| v.len());
+                    let mut chunks = vec![Vec::new(); m.div_ceil(GRAIN).max(1)];
+                    for k in 0..m {
+                        let s = visit.as_ref().map_or(k as u32, |v| v[k]);
+                        let recs = if rng.next() < fill { 1 + (rng.next() * 3.0) as usize } else { 0 };
+                        chunks[k / GRAIN].extend((0..recs).map(|_| record(s)));
+                    }
+                    let (mut geo, mut shares, mut index) = (Vec::new(), Vec::new(), vec![9u32; n + 40]);
+                    let refs = [Vector3::zeros()];
+                    concat_records(&chunks, &refs, (&mut geo, &mut shares), (&mut index, visit.as_deref(), n));
+                    let mut want = Vec::new();
+                    rebuild_geo_start(&geo, &mut want, n);
+                    assert_eq!(index, want, "n {n}, sparse {sparse}, fill {fill}");
+                    assert_eq!(geo, chunks.concat());
+                    assert_eq!(shares.len(), geo.len());
                 }
             }
         }

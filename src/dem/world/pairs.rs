@@ -2,7 +2,7 @@
 //! cohesion go through the batched law of [`crate::dem::lanes`], JKR contacts
 //! through the scalar law.
 
-use super::chunks::{map_grains, wide_available, Disjoint, GRAIN};
+use super::chunks::{map_grains, prefetch, wide_available, Disjoint, GRAIN};
 use crate::dem::contact::{interact, pair_wrench, ContactData, History};
 use crate::dem::lanes;
 use crate::dem::material::PairCoeffs;
@@ -46,18 +46,6 @@ impl PairOutJ {
 
 /// How many selected contacts ahead pass 2 asks for the partner's state.
 const PREFETCH_AHEAD: usize = 8;
-
-/// A hint to bring `p`'s line into the cache; never faults, changes no result.
-#[inline(always)]
-fn prefetch<T>(p: *const T) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: a prefetch of any address is a hint that cannot fault.
-    unsafe {
-        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p as *const i8)
-    };
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = p;
-}
 
 #[inline(always)]
 fn widen(v: &[f32; 3]) -> Vector3<f64> {

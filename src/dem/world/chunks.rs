@@ -76,6 +76,15 @@ impl<T> Disjoint<T> {
         debug_assert!(i < self.1);
         &mut *self.0.add(i)
     }
+    /// Elements `a..b`, to write.
+    /// # Safety
+    /// In bounds, and no other worker accesses them during the stage.
+    #[inline(always)]
+    #[allow(clippy::mut_from_ref)]
+    pub(super) unsafe fn range(&self, a: usize, b: usize) -> &mut [T] {
+        debug_assert!(a <= b && b <= self.1);
+        std::slice::from_raw_parts_mut(self.0.add(a), b - a)
+    }
 }
 
 /// Items per work item of the stages whose items are independent (each body

@@ -136,26 +136,23 @@ fn concat_records(
     chunks.par_iter().enumerate().for_each(|(c, recs)| {
         balance::chunk(&span, c, || {
             let (a, b) = (lo(c), lo(c + 1));
-            let mut next = a;
+            let first = start[c];
+            // SAFETY: slots start[c]..start[c + 1] of the records and a..b of
+            // the index belong to chunk c alone.
+            let (out, sh, idx) =
+                unsafe { (dg.range(first, start[c + 1]), ds.range(first, start[c + 1]), di.range(a, b)) };
+            let mut next = 0;
             for (k, r) in recs.iter().enumerate() {
-                let at = start[c] + k;
-                let s = r.sphere as usize;
-                debug_assert!(s >= a && s < b, "record of sphere {s} outside chunk {c}'s spheres {a}..{b}");
-                // SAFETY: slots start[c]..start[c + 1] of the records and
-                // a..b of the index belong to chunk c alone.
-                unsafe {
-                    dg.at(at).write(*r);
-                    ds.at(at).write(LoadShare::of(r, &refs[r.geometry as usize]));
-                    while next <= s {
-                        *di.at(next) = at as u32;
-                        next += 1;
-                    }
+                out[k].write(*r);
+                sh[k].write(LoadShare::of(r, &refs[r.geometry as usize]));
+                let s = r.sphere as usize - a;
+                debug_assert!(s < b - a, "record of sphere {} outside chunk {c}'s spheres {a}..{b}", s + a);
+                if s >= next {
+                    idx[next..=s].fill((first + k) as u32);
+                    next = s + 1;
                 }
             }
-            for i in next..b {
-                // SAFETY: as above.
-                unsafe { *di.at(i) = (start[c] + recs.len()) as u32 };
-            }
+            idx[next..].fill((first + recs.len()) as u32);
         })
     });
     balance::close(span);

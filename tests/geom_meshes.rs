@@ -206,7 +206,6 @@ fn mesh_body_velocity_wrench_and_prescribed_motion() {
     // the load gets the reaction (here (-10, 0, 100) on the wheel).
     let rec = GeoContact {
         sphere: 0,
-        sphere_tag: 0,
         geometry: 0,
         feature: 0,
         point: bottom,
@@ -216,7 +215,6 @@ fn mesh_body_velocity_wrench_and_prescribed_motion() {
         f_tangential: v(10.0, 0.0, 0.0),
         torque: Vector3::zeros(),
         roll: 0.0,
-        v_rel: Vector3::zeros(),
         hist: History::default(),
     };
     let reference = body.motion().reference;

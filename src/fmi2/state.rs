@@ -14,7 +14,9 @@ use serde::{Deserialize, Serialize};
 pub const KIND: &[u8; 8] = b"FMUSTATE";
 /// Version of the serialised layout.
 /// 2: contact histories hold single-precision displacements (issue 10 item 1).
-pub const FORMAT_VERSION: u32 = 2;
+/// 3: geometry contact records without the relative velocity and sphere tag
+/// (read by nothing; 200 → 168 bytes a record, issue 10).
+pub const FORMAT_VERSION: u32 = 3;
 
 /// Everything needed to put an instance back where it was.
 #[derive(Debug, Clone, Serialize, Deserialize)]

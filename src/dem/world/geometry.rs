@@ -19,8 +19,6 @@ use serde::{Deserialize, Serialize};
 pub struct GeoContact {
     /// Sphere index (valid until the next reorder).
     pub sphere: u32,
-    /// Stable sphere tag.
-    pub sphere_tag: u32,
     /// Geometry body index.
     pub geometry: u32,
     /// Feature of the geometry (face, edge, vertex id).
@@ -41,8 +39,6 @@ pub struct GeoContact {
     /// direction, against the body's spin, and the guard are applied per body
     /// in the gather).
     pub roll: f64,
-    /// Velocity of the sphere's material point minus the surface's, at the point.
-    pub v_rel: Vector3<f64>,
     /// Tangential history.
     pub hist: History,
 }
@@ -258,7 +254,6 @@ fn ask_ahead<const R: bool>(p: &Particles, v: &[u32], k: usize, (old, old_start)
         prefetch(p.s_radius.as_ptr().wrapping_add(sa));
         prefetch(p.s_inv_mass.as_ptr().wrapping_add(sa));
         prefetch(p.s_active.as_ptr().wrapping_add(sa));
-        prefetch(p.s_tag.as_ptr().wrapping_add(sa));
         prefetch(old_start.as_ptr().wrapping_add(sa));
         if R {
             prefetch(p.s_arm.as_ptr().wrapping_add(sa));
@@ -361,7 +356,6 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
                             let roll = if R { cf.roll * di } else { 0.0 };
                             recs.push(GeoContact {
                                 sphere: s as u32,
-                                sphere_tag: p.s_tag[s],
                                 geometry: g as u32,
                                 feature: sc.feature,
                                 point: sc.point,
@@ -371,7 +365,6 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
                                 f_tangential: cf.f_t,
                                 torque,
                                 roll,
-                                v_rel,
                                 hist: h,
                             });
                         }
@@ -452,7 +445,6 @@ mod tests {
         let z = Vector3::zeros();
         GeoContact {
             sphere,
-            sphere_tag: sphere,
             geometry: 0,
             feature: 0,
             point: z,
@@ -462,7 +454,6 @@ mod tests {
             f_tangential: z,
             torque: z,
             roll: 0.0,
-            v_rel: z,
             hist: Default::default(),
         }
     }

@@ -88,7 +88,6 @@ impl World {
         st.geo.retain(|g| inv[g.sphere as usize] != u32::MAX);
         for g in &mut st.geo {
             g.sphere = inv[g.sphere as usize];
-            g.sphere_tag = s_tag_map[g.sphere_tag as usize];
         }
         st.geo.sort_by_key(|g| g.sphere);
         rebuild_geo_start(&st.geo, &mut st.geo_start, perm.len());

@@ -164,9 +164,11 @@ fn concat_records(
 /// sphere s are `geo[start[s]..start[s + 1]]`, so the gather and the history
 /// lookup read them without a search.
 ///
-/// Each chunk of spheres finds its first record by bisection and fills its
-/// own entries: a pass over every sphere of the bed each step, frozen soil
-/// included, so it runs in parallel rather than as a serial prefix sum.
+/// For records that were not made by the stage's chunks (after a reorder or
+/// a removal; the stage fills the index beside its records in
+/// [`concat_records`]). Each chunk of spheres finds its first record by
+/// bisection and fills its own entries, in parallel: a pass over every
+/// sphere of the bed, frozen soil included.
 pub(super) fn rebuild_geo_start(geo: &[GeoContact], start: &mut Vec<u32>, n: usize) {
     debug_assert!(geo.windows(2).all(|w| w[0].sphere <= w[1].sphere));
     start.resize(n + 1, 0);

@@ -96,7 +96,7 @@ impl LoadShare {
 /// Each chunk also fills its part of the per-sphere record index `index`
 /// (as [`rebuild_geo_start`] would, bitwise): chunk c owns the spheres from
 /// its first visited sphere up to the next chunk's (`visit`, or every sphere
-/// in chunks of [`GRAIN`]; the first chunk from sphere 0, the last up to
+/// in chunks of [`grain`]; the first chunk from sphere 0, the last up to
 /// `n`, the number of spheres), since its records are exactly those of the
 /// spheres in that range. No bisection and no second pass over the records:
 /// on a bed of mostly frozen soil that pass read every record again for an
@@ -126,7 +126,7 @@ fn concat_records(
     let lo = |c: usize| match c {
         0 => 0,
         c if c >= chunks.len() => n,
-        c => visit.map_or(c * GRAIN, |v| v[c * GRAIN] as usize),
+        c => visit.map_or(c * grain(visit), |v| v[c * grain(visit)] as usize),
     };
     let span = balance::open("geometry/records", chunks.len());
     chunks.par_iter().enumerate().for_each(|(c, recs)| {
@@ -238,6 +238,21 @@ fn carried_history(prev: &[GeoContact], g: u32, body: &dyn GeometryBody, sc: &Su
     best.map(|b| b.1).unwrap_or_default()
 }
 
+/// Spheres per chunk of the geometry stage: [`GRAIN`] when it scans every
+/// sphere, a quarter of that when it visits only the listed spheres near the
+/// bodies. Those are few (some 1,000 in the FMU's default scene, 2,500 on the
+/// peer bed) and their work is uneven (a sphere on the wheel's mesh costs
+/// several on a plane), so chunks of 128 left two threads, and the work
+/// balance model's sixteen, waiting on the last chunks. Which chunk holds a
+/// sphere changes no result: the records come out in sphere order either way.
+pub(super) fn grain(visit: Option<&[u32]>) -> usize {
+    if visit.is_some() {
+        GRAIN / 4
+    } else {
+        GRAIN
+    }
+}
+
 /// How many listed spheres ahead the geometry stage asks for a sphere's state.
 const GEO_AHEAD: usize = 8;
 
@@ -291,11 +306,12 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
     // One record buffer per chunk, kept from step to step: a fresh vector per
     // step is large enough to be mapped and unmapped by the allocator each
     // time, and the page faults cost more than the contacts.
-    chunks.resize_with(n.div_ceil(GRAIN).max(1), Vec::new);
+    let grain = grain(visit);
+    chunks.resize_with(n.div_ceil(grain).max(1), Vec::new);
     let span = balance::open("geometry/contacts", chunks.len());
     chunks.par_iter_mut().enumerate().for_each(|(c, recs)| {
         balance::chunk(&span, c, || {
-            let (a, b) = (c * GRAIN, ((c + 1) * GRAIN).min(n));
+            let (a, b) = (c * grain, ((c + 1) * grain).min(n));
             recs.clear();
             let mut buf = Vec::new();
             for k in a..b {
@@ -439,7 +455,7 @@ impl World {
 
 #[cfg(test)]
 mod tests {
-    use super::{concat_records, rebuild_geo_start, GeoContact, GRAIN};
+    use super::{concat_records, grain, rebuild_geo_start, GeoContact, GRAIN};
     use crate::test_rng::Lcg;
     use nalgebra::Vector3;
 
@@ -499,11 +515,12 @@ mod tests {
                 for fill in [0.0, 0.2, 0.9] {
                     let visit: Option<Vec<u32>> = sparse.then(|| (0..n as u32).filter(|_| rng.next() < 0.3).collect());
                     let m = visit.as_ref().map_or(n, |v| v.len());
-                    let mut chunks = vec![Vec::new(); m.div_ceil(GRAIN).max(1)];
+                    let g = grain(visit.as_deref());
+                    let mut chunks = vec![Vec::new(); m.div_ceil(g).max(1)];
                     for k in 0..m {
                         let s = visit.as_ref().map_or(k as u32, |v| v[k]);
                         let recs = if rng.next() < fill { 1 + (rng.next() * 3.0) as usize } else { 0 };
-                        chunks[k / GRAIN].extend((0..recs).map(|_| record(s)));
+                        chunks[k / g].extend((0..recs).map(|_| record(s)));
                     }
                     let (mut geo, mut shares, mut index) = (Vec::new(), Vec::new(), vec![9u32; n + 40]);
                     let refs = [Vector3::zeros()];

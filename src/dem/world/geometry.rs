@@ -123,10 +123,11 @@ fn concat_records(
     index[n] = total as u32;
     let di = Disjoint::new(&mut index[..n]);
     // First sphere of chunk c's range.
+    let g = grain(visit);
     let lo = |c: usize| match c {
         0 => 0,
         c if c >= chunks.len() => n,
-        c => visit.map_or(c * grain(visit), |v| v[c * grain(visit)] as usize),
+        c => visit.map_or(c * g, |v| v[c * g] as usize),
     };
     let span = balance::open("geometry/records", chunks.len());
     chunks.par_iter().enumerate().for_each(|(c, recs)| {
@@ -416,6 +417,7 @@ impl World {
         if self.geometry.is_empty() {
             self.st.geo.clear();
             self.geo_shares.clear();
+            rebuild_geo_start(&self.st.geo, &mut self.st.geo_start, self.st.particles.n_spheres());
         } else {
             let bounds: Vec<_> = self.geometry.iter().map(|g| g.bounds()).collect();
             let st = &self.st;
@@ -447,9 +449,7 @@ impl World {
                 (&mut self.st.geo, &mut self.geo_shares),
                 (&mut self.st.geo_start, near.2, n),
             );
-            return;
         }
-        rebuild_geo_start(&self.st.geo, &mut self.st.geo_start, self.st.particles.n_spheres());
     }
 }
 

@@ -180,3 +180,61 @@ fn waking_frozen_soil_reads_no_stale_contact_sums() {
     assert!(contacts > 100, "a bed in contact: {contacts} pair contacts");
     assert!(fingerprint(&w) == fingerprint(&fresh), "the woken soil saw the sums of its frozen steps");
 }
+
+/// issue 10: the pair and geometry stages read the spheres' position,
+/// radius, velocity and inverse mass from a packed copy (`view.rs`) that
+/// the integration stage keeps beside the arrays. Every other change to the
+/// particles (a velocity set, bodies frozen, woken, removed, added, a state
+/// restored, a reorder) must leave it marked stale, or the forces would be
+/// evaluated on old state: after each change the copy equals the arrays or
+/// is stale, and the world continues bitwise like a fresh world restored
+/// from its snapshot (whose copy is made afresh).
+#[test]
+fn pair_view_follows_every_change_to_the_particles() {
+    let mut w = dropped_bed();
+    let check = |w: &World, what: &str| assert!(w.view_matches(), "the pair view is stale after {what}");
+    w.step_n(2000);
+    check(&w, "stepping");
+    let n = w.particles().n_bodies() as u32;
+    for t in (0..n).step_by(7) {
+        w.set_velocity(t, Vector3::new(0.1, -0.05, 0.2), Vector3::new(3.0, 1.0, -2.0));
+    }
+    check(&w, "set_velocity");
+    w.step_n(50);
+    check(&w, "stepping after set_velocity");
+    let far: Vec<u32> = (0..n).filter(|&t| w.body(t).pos.x > 0.07).collect();
+    for &t in &far {
+        w.set_active(t, false);
+    }
+    check(&w, "freezing");
+    w.step_n(50);
+    for &t in &far[..far.len() / 2] {
+        w.set_active(t, true);
+    }
+    check(&w, "waking");
+    w.step_n(50);
+    w.remove_bodies(&[3, 11, 12]).unwrap();
+    check(&w, "removing bodies");
+    w.step_n(50);
+    let z = Vector3::zeros();
+    w.add_body(1, Vector3::new(0.05, 0.04, 0.2), Vector3::new(0.0, 0.0, -1.0), UnitQuaternion::identity(), z).unwrap();
+    check(&w, "adding a body");
+    // Reorders come every 20 list builds by default.
+    let reorders = w.timers().reorders;
+    w.step_n(400);
+    assert!(w.timers().reorders > reorders, "no reorder in these steps");
+    check(&w, "reordering");
+    let mut fresh = dropped_bed();
+    fresh.restore(&w.snapshot()).unwrap();
+    check(&fresh, "a restore");
+    for v in [&mut w, &mut fresh] {
+        for t in (0..n - 2).step_by(5) {
+            v.set_velocity(t, Vector3::new(-0.1, 0.0, 0.1), z);
+        }
+        v.step_n(300);
+    }
+    check(&w, "the last steps");
+    let contacts = w.stability().pair_contacts;
+    assert!(contacts > 100, "a bed in contact: {contacts} pair contacts");
+    assert!(fingerprint(&w) == fingerprint(&fresh), "a world stepped on a stale pair view");
+}

@@ -95,6 +95,17 @@ impl<T> Disjoint<T> {
 /// items for two threads (issue 10 item 4).
 pub(super) const GRAIN: usize = 128;
 
+/// At most this many chunks in one of rayon's leaves (the runs it hands a
+/// thread without splitting further unless another thread steals). Why:
+/// rayon splits a range only about as often as there are threads until a
+/// thread runs dry, so on a bed whose active soil lies in one stretch of
+/// the arrays (the zone around the wheel, in cell order) one thread was
+/// handed a quarter of the chunks holding most of the work and ran it
+/// alone while the other waited: on the paper's scene two threads ran the
+/// pair stage 1.5× faster than one. Results do not depend on how chunks are
+/// handed out.
+pub(super) const LEAF: usize = 8;
+
 /// Run `f(start, end)` over fixed chunks of `grain` items of `0..n`, in
 /// parallel when there are several; `name` labels the region for
 /// [`crate::dem::balance`].
@@ -116,6 +127,7 @@ pub(super) fn map_grains<R: Send>(
     } else {
         (0..n.div_ceil(grain))
             .into_par_iter()
+            .with_max_len(LEAF)
             .map(|c| balance::chunk(&span, c, || f(c * grain, ((c + 1) * grain).min(n))))
             .collect()
     };

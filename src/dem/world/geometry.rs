@@ -3,7 +3,6 @@
 
 use super::chunks::{prefetch, Disjoint, GRAIN};
 use super::near_bodies::Bounds;
-use super::view::SphereView;
 use super::World;
 use crate::dem::balance;
 use crate::dem::contact::{interact, ContactData, History};
@@ -264,16 +263,14 @@ const GEO_AHEAD: usize = 8;
 /// spheres ahead, and last step's records of the sphere half as far ahead
 /// (their index is then in cache). Bitwise neutral: a prefetch is a hint.
 #[inline(always)]
-fn ask_ahead<const R: bool>(
-    (p, vw): (&Particles, &[SphereView]),
-    v: &[u32],
-    k: usize,
-    (old, old_start): (&[GeoContact], &[u32]),
-) {
+fn ask_ahead<const R: bool>(p: &Particles, v: &[u32], k: usize, (old, old_start): (&[GeoContact], &[u32])) {
     if let Some(&sa) = v.get(k + GEO_AHEAD) {
         let sa = sa as usize;
-        prefetch(vw.as_ptr().wrapping_add(sa));
+        prefetch(p.s_pos.as_ptr().wrapping_add(sa));
+        prefetch(p.s_vel.as_ptr().wrapping_add(sa));
         prefetch(p.s_omega.as_ptr().wrapping_add(sa));
+        prefetch(p.s_radius.as_ptr().wrapping_add(sa));
+        prefetch(p.s_inv_mass.as_ptr().wrapping_add(sa));
         prefetch(p.s_active.as_ptr().wrapping_add(sa));
         prefetch(old_start.as_ptr().wrapping_add(sa));
         if R {
@@ -296,7 +293,7 @@ fn ask_ahead<const R: bool>(
 /// contact ([`carried_history`]).
 pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
     pc: &PairCoeffs,
-    (p, vw): (&Particles, &[SphereView]),
+    p: &Particles,
     (bodies, bounds): (&[GeomRef<'_>], &[Bounds]),
     (near, filtered, visit): (&[u32], u32, Option<&[u32]>),
     (old, old_start): (&[GeoContact], &[u32]),
@@ -320,14 +317,13 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
             let mut buf = Vec::new();
             for k in a..b {
                 if let Some(v) = visit {
-                    ask_ahead::<R>((p, vw), v, k, (old, old_start));
+                    ask_ahead::<R>(p, v, k, (old, old_start));
                 }
                 let s = visit.map_or(k, |v| v[k] as usize);
                 if !p.s_active[s] {
                     continue;
                 }
-                let e = &vw[s];
-                let (x, r) = (e.x, e.r);
+                let (x, r) = (p.s_pos[s], p.s_radius[s]);
                 let margin = if J { -pc.jkr_break_overlap(r) } else { 0.0 };
                 let prev = if s + 1 < old_start.len() {
                     &old[old_start[s] as usize..old_start[s + 1] as usize]
@@ -359,13 +355,18 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
                     for sc in &buf {
                         let mut h = carried_history(prev, g as u32, body.body(), sc);
                         let lever = sc.point - x;
-                        let v_rel = e.v + p.s_omega[s].cross(&lever) - motions[g].velocity_at(&sc.point);
+                        let v_rel = p.s_vel[s] + p.s_omega[s].cross(&lever) - motions[g].velocity_at(&sc.point);
                         let mut di = 0.0;
                         if R {
                             di = (p.s_arm[s] + lever).norm();
                         }
-                        let c =
-                            ContactData { n: sc.normal, delta: sc.overlap, r_star: r, m_star: 1.0 / e.inv_m, v_rel };
+                        let c = ContactData {
+                            n: sc.normal,
+                            delta: sc.overlap,
+                            r_star: r,
+                            m_star: 1.0 / p.s_inv_mass[s],
+                            v_rel,
+                        };
                         if let Some(cf) = interact::<D, R, J>(pc, &c, &mut h, dt) {
                             let fnv = sc.normal * cf.f_n;
                             let torque = lever.cross(&(fnv + cf.f_t));
@@ -418,7 +419,6 @@ impl World {
             self.geo_shares.clear();
             rebuild_geo_start(&self.st.geo, &mut self.st.geo_start, self.st.particles.n_spheres());
         } else {
-            self.refresh_view();
             let bounds: Vec<_> = self.geometry.iter().map(|g| g.bounds()).collect();
             let st = &self.st;
             let near = if self.near_lists {
@@ -433,7 +433,7 @@ impl World {
                 pg.parts,
                 geometry_stage(
                     &pg,
-                    (&st.particles, &self.view),
+                    &st.particles,
                     (&refs, &bounds),
                     near,
                     (&st.geo, &st.geo_start),

@@ -3,7 +3,6 @@
 //! runs inside the gather (see [`super::gather`]).
 
 use super::chunks::{for_grains, map_grains, wide_available, Disjoint, GRAIN};
-use super::view::SphereView;
 use super::World;
 use crate::dem::clump::ClumpTemplate;
 use crate::dem::integrate;
@@ -18,9 +17,6 @@ impl World {
     pub(super) fn first_half(&mut self) -> bool {
         let st = &mut self.st;
         let p = &mut st.particles;
-        // The moving spheres' records of the pair stage's view, written with
-        // their arrays (a stale or missing view is copied afresh anyway).
-        let has_view = self.view.len() == p.s_pos.len();
         // 1/I per template, not per body and step (three divisions saved per
         // clump; the same divisions, so bitwise the same).
         let inv_i: Vec<[f64; 3]> =
@@ -46,8 +42,6 @@ impl World {
             ref_pos: &st.list.ref_pos,
             check,
             lim2: 0.25 * st.list.skin * st.list.skin,
-            view: Disjoint::new(&mut self.view),
-            has_view,
         };
         let wide = self.wide && wide_available();
         let moved = map_grains("integrate/bodies", p.body.len(), GRAIN, |a, b| {
@@ -65,7 +59,6 @@ impl World {
     }
 
     pub(super) fn update_spheres(&mut self) {
-        self.view_fresh = false;
         let p = &mut self.st.particles;
         let n = p.n_spheres();
         let (pos, vel, om, arm) = (
@@ -123,8 +116,6 @@ struct FirstHalf<'a> {
     ref_pos: &'a [Vector3<f64>],
     check: bool,
     lim2: f64,
-    view: Disjoint<SphereView>,
-    has_view: bool,
 }
 
 impl FirstHalf<'_> {
@@ -146,19 +137,6 @@ impl FirstHalf<'_> {
     #[cfg(not(target_arch = "x86_64"))]
     unsafe fn rows_wide(&self, a: usize, b: usize) -> bool {
         unsafe { self.rows(a, b) }
-    }
-
-    /// Sphere s's new position and velocity into its view record.
-    ///
-    /// # Safety
-    /// As [`FirstHalf::rows`], for the body of sphere s.
-    #[inline(always)]
-    unsafe fn view_at(&self, s: usize, x: &Vector3<f64>, v: &Vector3<f64>) {
-        if self.has_view {
-            let e = unsafe { self.view.at(s) };
-            e.x = *x;
-            e.v = *v;
-        }
     }
 
     /// Whether sphere s, now at x, moved more than skin/2 since the last build.
@@ -184,13 +162,11 @@ impl FirstHalf<'_> {
         for s in self.ss[k] as usize..self.ss[k + 1] as usize {
             let r = orient.transform_vector(&self.loc[s]);
             let x = pos + r;
-            let v = vel + omega.cross(&r);
             unsafe {
                 *self.pos.at(s) = x;
-                *self.vel.at(s) = v;
+                *self.vel.at(s) = vel + omega.cross(&r);
                 *self.arm.at(s) = r;
                 *self.om.at(s) = *omega;
-                self.view_at(s, &x, &v);
             }
             *moved |= self.check && self.far(&x, s);
         }
@@ -255,7 +231,6 @@ impl FirstHalf<'_> {
                     *self.pos.at(s0) = kin.pos;
                     *self.vel.at(s0) = kin.vel;
                     *self.om.at(s0) = kin.omega;
-                    self.view_at(s0, &kin.pos, &kin.vel);
                     moved |= self.check && self.far(&kin.pos, s0);
                 } else {
                     pend[np] = k;

@@ -36,7 +36,6 @@ mod pairs;
 mod remove;
 mod state;
 mod timers;
-mod view;
 mod workers;
 
 pub use geometry::{GeoContact, GeometryLoad};
@@ -159,10 +158,6 @@ pub struct World {
     fused_ranges: Option<usize>,
     /// See [`World::set_wide_kernels`].
     wide: bool,
-    /// The pair stage's packed copy of the spheres' state (`view.rs`), and
-    /// whether it equals the particle arrays.
-    view: Vec<view::SphereView>,
-    view_fresh: bool,
 }
 
 impl World {
@@ -253,8 +248,6 @@ impl World {
             fused: cfg.fused,
             fused_ranges: None,
             wide: true,
-            view: Vec::new(),
-            view_fresh: false,
         })
     }
 
@@ -284,7 +277,6 @@ impl World {
         let n = self.st.particles.n_spheres();
         self.st.geo_start.resize(n + 1, *self.st.geo_start.last().unwrap());
         self.st.list.valid = false;
-        self.view_fresh = false;
         // Once running, a new body joins at the next force evaluation (its first
         // half kick sees no contact force); re-evaluating now would advance
         // every contact history twice.
@@ -327,7 +319,6 @@ impl World {
             return;
         }
         p.body_active[b] = active;
-        self.view_fresh = false;
         let t = &self.st.templates[p.body_template[b] as usize];
         if !active {
             let k = &mut p.body[b];
@@ -355,7 +346,6 @@ impl World {
         let p = &mut self.st.particles;
         let b = p.index_of_tag[tag as usize] as usize;
         let t = &self.st.templates[p.body_template[b] as usize];
-        self.view_fresh = false;
         let k = &mut p.body[b];
         k.vel = vel;
         let wb = k.orient.inverse_transform_vector(&omega);
@@ -630,13 +620,11 @@ impl World {
         self.geometry_forces();
         let t1 = Instant::now();
         self.timers.geometry += t1 - t0;
-        self.refresh_view();
         let slots = self.pair_slots();
         let hist = Disjoint::new(&mut self.st.list.hist);
         let bodies = BodySlots::of(&mut self.st.particles);
         let st = &self.st;
-        let pctx =
-            PairCtx::new(&pp, (&st.particles, &self.view), &st.domain, (&st.list, hist), slots, (st.dt, self.wide));
+        let pctx = PairCtx::new(&pp, &st.particles, &st.domain, (&st.list, hist), slots, (st.dt, self.wide));
         let gctx = GatherCtx::new(st, slots, bodies, kick);
         let lists = (&st.list.row_start[..], &st.list.pair_j[..], &st.particles.sphere_start[..]);
         let out = dispatch_parts!(pp.parts, fused_pass(&pctx, &gctx, lists, self.fused_ranges));
@@ -655,12 +643,10 @@ impl World {
     /// Stage 3, staged: every row of the list.
     fn pair_forces(&mut self) {
         let pp = self.st.pp;
-        self.refresh_view();
         let slots = self.pair_slots();
         let hist = Disjoint::new(&mut self.st.list.hist);
         let st = &self.st;
-        let ctx =
-            PairCtx::new(&pp, (&st.particles, &self.view), &st.domain, (&st.list, hist), slots, (st.dt, self.wide));
+        let ctx = PairCtx::new(&pp, &st.particles, &st.domain, (&st.list, hist), slots, (st.dt, self.wide));
         self.stats = dispatch_parts!(pp.parts, pair_stage(&ctx));
     }
 }

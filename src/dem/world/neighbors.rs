@@ -30,7 +30,6 @@ impl World {
                 let rmax = st.particles.s_radius.iter().copied().fold(0.0, f64::max);
                 let order = cell_order(&st.particles, 2.0 * rmax + st.list.skin, &st.domain);
                 let perm = st.particles.permute(&order);
-                self.view_fresh = false;
                 // Geometry history follows the spheres to their new indices.
                 let mut inv = vec![0u32; perm.len()];
                 for (new, &old) in perm.iter().enumerate() {

@@ -3,7 +3,6 @@
 //! through the scalar law.
 
 use super::chunks::{map_grains, prefetch, wide_available, Disjoint, GRAIN};
-use super::view::SphereView;
 use crate::dem::contact::{interact, pair_wrench, ContactData, History};
 use crate::dem::lanes;
 use crate::dem::material::PairCoeffs;
@@ -77,8 +76,6 @@ pub(super) struct PairSlots {
 pub(super) struct PairCtx<'a> {
     pc: &'a PairCoeffs,
     p: &'a Particles,
-    // The partners' state packed a line each (`view.rs`), equal to `p`'s arrays.
-    view: &'a [SphereView],
     dom: &'a Domain,
     rs: &'a [u32],
     pi: &'a [u32],
@@ -93,18 +90,17 @@ pub(super) struct PairCtx<'a> {
 
 impl<'a> PairCtx<'a> {
     /// `hist` writes `list.hist`, which nothing else touches meanwhile;
-    /// `wide` asks for the AVX2 build where the CPU has it; `view` is fresh.
+    /// `wide` asks for the AVX2 build where the CPU has it.
     pub(super) fn new(
         pc: &'a PairCoeffs,
-        (p, view): (&'a Particles, &'a [SphereView]),
+        p: &'a Particles,
         dom: &'a Domain,
         (list, hist): (&'a NeighborList, Disjoint<History>),
         slots: PairSlots,
         (dt, wide): (f64, bool),
     ) -> Self {
         let (rs, pi, pj, rp) = (&list.row_start[..], &list.pair_i[..], &list.pair_j[..], &list.rev_pos[..]);
-        debug_assert_eq!(view.len(), p.n_spheres());
-        PairCtx { pc, p, view, dom, rs, pi, pj, rp, hist, slots, dt, wide: wide && wide_available() }
+        PairCtx { pc, p, dom, rs, pi, pj, rp, hist, slots, dt, wide: wide && wide_available() }
     }
 }
 
@@ -192,7 +188,7 @@ unsafe fn rows<const D: bool, const R: bool, const J: bool>(
     b: usize,
     sel: &mut Vec<u32>,
 ) -> PairStats {
-    let (p, vw, dom, pc, dt) = (c.p, c.view, c.dom, c.pc, c.dt);
+    let (p, dom, pc, dt) = (c.p, c.dom, c.pc, c.dt);
     let (pi, pj, rp) = (c.pi, c.pj, c.rp);
     let PairSlots { fo, to, outj, ro, rj_out } = &c.slots;
     let hist = &c.hist;
@@ -208,15 +204,14 @@ unsafe fn rows<const D: bool, const R: bool, const J: bool>(
     let periodic = dom.periodic[0] || dom.periodic[1];
     for i in a..b {
         // A row's pairs share their first sphere: read it once.
-        let (xi, ri) = (vw[i].x, vw[i].r);
+        let (xi, ri) = (p.s_pos[i], p.s_radius[i]);
         for q in c.rs[i] as usize..c.rs[i + 1] as usize {
             let j = pj[q] as usize;
-            let vj = &vw[j];
-            let mut d = xi - vj.x;
+            let mut d = xi - p.s_pos[j];
             if periodic {
                 dom.min_image(&mut d);
             }
-            let sum = ri + vj.r;
+            let sum = ri + p.s_radius[j];
             // SAFETY: pair q belongs to this chunk only.
             let h = unsafe { hist.at(q) };
             let touch = d.norm_squared() < sum * sum || (J && h.touching);
@@ -258,7 +253,7 @@ unsafe fn rows<const D: bool, const R: bool, const J: bool>(
         }
     }
     // Both frozen (until the next build drops the pair): nothing moves.
-    let movable = |q: usize| vw[pi[q] as usize].inv_m + vw[pj[q] as usize].inv_m != 0.0;
+    let movable = |q: usize| p.s_inv_mass[pi[q] as usize] + p.s_inv_mass[pj[q] as usize] != 0.0;
     // The result of one contact, applied in pair order (so each sphere's
     // sum has the same order whatever the batching).
     let mut apply = |q: usize,
@@ -287,8 +282,9 @@ unsafe fn rows<const D: bool, const R: bool, const J: bool>(
     let ahead = |k: usize| {
         if let Some(&qa) = sel.get(k + PREFETCH_AHEAD) {
             let (qa, ja) = (qa as usize, pj[qa as usize] as usize);
-            prefetch(vw.as_ptr().wrapping_add(ja));
+            prefetch(p.s_vel.as_ptr().wrapping_add(ja));
             prefetch(p.s_omega.as_ptr().wrapping_add(ja));
+            prefetch(p.s_inv_mass.as_ptr().wrapping_add(ja));
             prefetch(outj.ptr().wrapping_add(rp[qa] as usize));
             if R {
                 prefetch(p.s_arm.as_ptr().wrapping_add(ja));
@@ -313,15 +309,14 @@ unsafe fn rows<const D: bool, const R: bool, const J: bool>(
                     continue;
                 }
                 let (i, j) = (pi[q] as usize, pj[q] as usize);
-                let (ei, ej) = (&vw[i], &vw[j]);
-                let mut d = ei.x - ej.x;
+                let mut d = p.s_pos[i] - p.s_pos[j];
                 dom.min_image(&mut d);
                 bt.d.set(cnt, &d);
-                bt.ri[cnt] = ei.r;
-                bt.rj[cnt] = ej.r;
-                bt.inv_m[cnt] = ei.inv_m + ej.inv_m;
-                bt.vi.set(cnt, &ei.v);
-                bt.vj.set(cnt, &ej.v);
+                bt.ri[cnt] = p.s_radius[i];
+                bt.rj[cnt] = p.s_radius[j];
+                bt.inv_m[cnt] = p.s_inv_mass[i] + p.s_inv_mass[j];
+                bt.vi.set(cnt, &p.s_vel[i]);
+                bt.vj.set(cnt, &p.s_vel[j]);
                 bt.wi.set(cnt, &p.s_omega[i]);
                 bt.wj.set(cnt, &p.s_omega[j]);
                 // SAFETY: as above.
@@ -367,17 +362,16 @@ unsafe fn rows<const D: bool, const R: bool, const J: bool>(
             // SAFETY: as above.
             let h = unsafe { hist.at(q) };
             let (i, j) = (pi[q] as usize, pj[q] as usize);
-            let (ei, ej) = (&vw[i], &vw[j]);
-            let mut d = ei.x - ej.x;
+            let mut d = p.s_pos[i] - p.s_pos[j];
             dom.min_image(&mut d);
-            let (ri, rj) = (ei.r, ej.r);
+            let (ri, rj) = (p.s_radius[i], p.s_radius[j]);
             let sum = ri + rj;
             let dist = d.norm_squared().sqrt();
             let nrm = d * (1.0 / dist);
             let delta = sum - dist;
             let (ai, aj) = (ri - 0.5 * delta, rj - 0.5 * delta);
-            let vi = ei.v - p.s_omega[i].cross(&nrm) * ai;
-            let vj = ej.v + p.s_omega[j].cross(&nrm) * aj;
+            let vi = p.s_vel[i] - p.s_omega[i].cross(&nrm) * ai;
+            let vj = p.s_vel[j] + p.s_omega[j].cross(&nrm) * aj;
             let (mut di, mut dj) = (0.0, 0.0);
             if R {
                 di = (p.s_arm[i] - nrm * ai).norm();
@@ -387,7 +381,7 @@ unsafe fn rows<const D: bool, const R: bool, const J: bool>(
                 n: nrm,
                 delta,
                 r_star: ri * rj / sum,
-                m_star: 1.0 / (ei.inv_m + ej.inv_m),
+                m_star: 1.0 / (p.s_inv_mass[i] + p.s_inv_mass[j]),
                 v_rel: vi - vj,
             };
             match interact::<D, R, J>(pc, &c, h, dt) {

@@ -70,7 +70,6 @@ impl World {
             .filter(|&b| !gone[st.particles.body_tag[b as usize] as usize])
             .collect();
         let perm = st.particles.permute(&order);
-        self.view_fresh = false;
         let p = &mut st.particles;
         p.index_of_tag = vec![0; order.len()];
         for b in 0..p.n_bodies() {

@@ -63,7 +63,6 @@ impl World {
             g.set_state(gs)?;
         }
         self.st = s.state.clone();
-        self.view_fresh = false;
         // Pair outputs are per-step scratch; the body forces they produced are in the state.
         self.reset_pair_slots();
         self.stats = PairStats::default();

@@ -130,7 +130,9 @@ impl Grid {
             g.stride[k] = st;
             st *= g.n[k];
         }
-        let cells: Vec<u32> = points.iter().map(|p| g.cell_of(p) as u32).collect();
+        // In parallel: on the paper's bed (184 k spheres) the serial binning
+        // was a sixth of a list build on two threads.
+        let cells: Vec<u32> = points.par_iter().with_min_len(4096).map(|p| g.cell_of(p) as u32).collect();
         let mut count = vec![0u32; ncell + 1];
         for &c in &cells {
             count[c as usize + 1] += 1;
@@ -309,10 +311,27 @@ impl NeighborList {
                 grid.items[grid.start[c] as usize..grid.start[c + 1] as usize].iter().any(|&j| p.s_active[j as usize])
             })
             .collect();
+        // Cells with an active cell among their 27: a frozen sphere anywhere
+        // else has no partner at all and skips its search with one read (on
+        // the paper's bed, most of the bed). Marked from one active sphere of
+        // each active cell, whose block is the cell's own; read only for
+        // frozen spheres, so not made when there are none.
+        let any_frozen = p.s_active.iter().any(|&a| !a);
+        let mut near_active = vec![false; if any_frozen { cell_active.len() } else { 0 }];
+        for (c, _) in cell_active.iter().enumerate().filter(|(_, &a)| a && any_frozen) {
+            let (s, e) = (grid.start[c] as usize, grid.start[c + 1] as usize);
+            if let Some(&j) = grid.items[s..e].iter().find(|&&j| p.s_active[j as usize]) {
+                grid.for_each_neighbor_cell(&p.s_pos[j as usize], |cell| near_active[cell] = true);
+            }
+        }
         let nch = n.div_ceil(CHUNK);
         let span = balance::open("neighbors/rows", nch);
+        // Leaves of at most two chunks: the active spheres' rows, nearly all
+        // of the work, lie in a few stretches of the bed (see `LEAF` in
+        // `world/chunks.rs`).
         let rows: Vec<(Vec<u32>, Vec<u32>)> = (0..nch)
             .into_par_iter()
+            .with_max_len(2)
             .map(|c| {
                 balance::chunk(&span, c, || {
                     let (a, b) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
@@ -324,6 +343,10 @@ impl NeighborList {
                         let ri = p.s_radius[i];
                         let bi = p.s_body[i];
                         let ai = p.s_active[i];
+                        if !ai && !near_active[grid.cell_of(&xi)] {
+                            counts.push(0);
+                            continue;
+                        }
                         grid.for_each_neighbor_cell(&xi, |cell| {
                             if !ai && !cell_active[cell] {
                                 return;

@@ -316,12 +316,14 @@ impl NeighborList {
         // the paper's bed, most of the bed). Marked from one active sphere of
         // each active cell, whose block is the cell's own; read only for
         // frozen spheres, so not made when there are none.
-        let any_frozen = p.s_active.iter().any(|&a| !a);
-        let mut near_active = vec![false; if any_frozen { cell_active.len() } else { 0 }];
-        for (c, _) in cell_active.iter().enumerate().filter(|(_, &a)| a && any_frozen) {
-            let (s, e) = (grid.start[c] as usize, grid.start[c + 1] as usize);
-            if let Some(&j) = grid.items[s..e].iter().find(|&&j| p.s_active[j as usize]) {
-                grid.for_each_neighbor_cell(&p.s_pos[j as usize], |cell| near_active[cell] = true);
+        let mut near_active = Vec::new();
+        if p.s_active.iter().any(|&a| !a) {
+            near_active.resize(cell_active.len(), false);
+            for c in (0..cell_active.len()).filter(|&c| cell_active[c]) {
+                let (s, e) = (grid.start[c] as usize, grid.start[c + 1] as usize);
+                if let Some(&j) = grid.items[s..e].iter().find(|&&j| p.s_active[j as usize]) {
+                    grid.for_each_neighbor_cell(&p.s_pos[j as usize], |cell| near_active[cell] = true);
+                }
             }
         }
         let nch = n.div_ceil(CHUNK);

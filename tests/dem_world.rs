@@ -546,6 +546,11 @@ fn plane_only_sphere_list_and_full_scan_agree_bitwise() {
 /// A walled bed (no periodic axis), settled, with a rolling wheel mesh
 /// sinking into it as it moves.
 fn ploughed_bed(near_lists: bool, steps: usize) -> (World, usize) {
+    ploughed_bed_with(near_lists, true, steps)
+}
+
+/// [`ploughed_bed`] with the geometry stage's batched law on or off.
+fn ploughed_bed_with(near_lists: bool, geometry_batches: bool, steps: usize) -> (World, usize) {
     let mat = Material::resolve("1311").unwrap();
     let r = 0.005;
     let templates = vec![ClumpTemplate::sphere(r, mat.density).unwrap(), clump2(r, mat.density)];
@@ -554,6 +559,7 @@ fn ploughed_bed(near_lists: bool, steps: usize) -> (World, usize) {
     cfg.domain = Domain { lo: Vector3::new(0.0, 0.0, 0.0), hi: Vector3::new(lx, ly, 0.4), periodic: [false, false] };
     let mut w = World::new(cfg).unwrap();
     w.set_near_lists(near_lists);
+    w.set_geometry_batches(geometry_batches);
     for (p, n) in [
         (zero(), Vector3::z()),
         (zero(), Vector3::x()),
@@ -616,6 +622,25 @@ fn moving_mesh_listing_and_full_scan_agree_bitwise() {
     assert_eq!((la.force, la.moment), (lb.force, lb.moment), "mesh loads differ");
     assert_eq!(a.stability(), b.stability());
     assert!(fingerprint(&a) == fingerprint(&b), "the near-body listing and the full scan differ");
+}
+
+/// The geometry stage evaluates its contacts four at a time with the batched
+/// law (issue 10); against the scalar law one contact at a time, on plane
+/// walls and a rolling mesh wheel, with damping and rolling friction:
+/// bitwise the same records, loads and state.
+#[test]
+fn geometry_batches_and_the_scalar_law_agree_bitwise() {
+    let steps = 400;
+    let (a, id) = ploughed_bed_with(true, true, steps);
+    let (b, _) = ploughed_bed_with(true, false, steps);
+    let parts = a.pair_coeffs().1.parts;
+    assert!(parts.damping && parts.rolling && !parts.jkr, "{parts:?}");
+    let on_mesh = a.geometry_contacts().iter().filter(|c| c.geometry == id as u32).count();
+    assert!(on_mesh > 5 && a.geometry_contacts().len() > 100, "{on_mesh} on the mesh");
+    assert!(a.geometry_contacts() == b.geometry_contacts(), "the records differ");
+    let (la, lb) = (a.geometry_load(id), b.geometry_load(id));
+    assert_eq!((la.force, la.moment), (lb.force, lb.moment), "mesh loads differ");
+    assert!(fingerprint(&a) == fingerprint(&b), "the batched and the scalar law differ");
 }
 
 /// Step until geometry body `id` has a contact; the step index (from 0), or

@@ -208,49 +208,8 @@ pub fn pair_batch<const DAMP: bool, const ROLL: bool>(p: &PairCoeffs, dmp: &Damp
     let v = vi.sub(&vj);
     let r_star = map(|l| b.ri[l] * b.rj[l] / sum[l]);
     let m_star = map(|l| 1.0 / b.inv_m[l]);
-    // --- normal (eqs. 1, 4, 7) ---
-    let sd = map(|l| (r_star[l] * delta[l]).sqrt());
-    let f_el = map(|l| 4.0 / 3.0 * p.e_star * sd[l] * delta[l]);
-    let vn = v.dot(&n);
-    let vt = v.sub(&n.scale(&vn));
-    let s_t = map(|l| 8.0 * p.g_star * sd[l]);
-    let mut f_n = f_el;
-    let mut eta_t = [0.0; W];
-    if DAMP {
-        let (c_n, c_t) = (dmp.c_n, dmp.c_t);
-        let sm = map(|l| (sd[l] * m_star[l]).sqrt());
-        f_n = map(|l| f_n[l] - c_n * sm[l] * vn[l]);
-        eta_t = map(|l| c_t * sm[l]);
-    }
-    let f_lim = map(|l| f_n[l].max(0.0));
-    // --- tangential (eqs. 8-10): rotate into the tangent plane, keep length ---
-    let mut xi = b.xi;
-    let xn = xi.dot(&n);
-    let len2 = xi.dot(&xi);
-    xi = xi.sub(&n.scale(&xn));
-    let l2 = xi.dot(&xi);
-    // len2/l2 is exactly 1 when xn = 0, and an empty history stays empty.
-    // Every lane computes both sides and then selects: a branch per lane
-    // kept the compiler from packing these lanes (scalar divisions and
-    // square roots, one lane at a time). The selected value is the same.
-    let k1 = map(|l| (len2[l] / l2[l].max(f64::MIN_POSITIVE)).sqrt());
-    let keep = map(|l| if l2[l] > 0.0 { k1[l] } else { 1.0 });
-    xi = xi.scale(&keep);
-    let dtl = [dt; W];
-    xi = xi.add(&vt.scale(&dtl));
-    let mut f_t = xi.scale(&s_t).neg();
-    if DAMP {
-        f_t = f_t.sub(&vt.scale(&eta_t));
-    }
-    let ft2 = f_t.dot(&f_t);
-    let fmax = map(|l| p.mu_s * f_lim[l]);
-    let slide = map(|l| (ft2[l] > fmax[l] * fmax[l]) as u8 as f64);
-    let scale = map(|l| (fmax[l] / ft2[l].sqrt().max(f64::MIN_POSITIVE)).min(1.0));
-    let r_st = map(|l| 1.0 / s_t[l].max(f64::MIN_POSITIVE));
-    let inv_st = map(|l| if s_t[l] > 0.0 { r_st[l] } else { 0.0 });
-    f_t = f_t.scale(&scale);
-    let xi_slide = f_t.neg().scale(&inv_st);
-    xi = xi.blend(&xi_slide, &slide);
+    let c = LawIn { n, delta, r_star, m_star, v, xi: b.xi };
+    let LawOut { f_n, f_t, xi, f_lim } = law::<DAMP>(p, dmp, &c, dt);
     // --- torques (tangential lever, and type-A rolling, eq. 11) ---
     let f = n.scale(&f_n).add(&f_t);
     let nxf = n.cross(&f_t);
@@ -278,6 +237,107 @@ pub fn pair_batch<const DAMP: bool, const ROLL: bool>(p: &PairCoeffs, dmp: &Damp
         out.touching[l] = on[l] > 0.0;
     }
     out
+}
+
+/// The law's inputs for [`W`] contacts, as [`ContactData`](crate::dem::contact::ContactData)
+/// holds them for one: unit normal (towards the sphere), overlap (≥ 0; a
+/// lane at 0 gives finite values that the caller drops), effective radius
+/// and mass, relative velocity at the contact, and the stored tangential
+/// displacement.
+#[derive(Clone, Copy, Default)]
+pub struct LawIn {
+    /// Unit normal.
+    pub n: V3,
+    /// Overlap.
+    pub delta: L,
+    /// Effective radius R*.
+    pub r_star: L,
+    /// Effective mass m*.
+    pub m_star: L,
+    /// Relative velocity at the contact point.
+    pub v: V3,
+    /// Stored tangential displacement.
+    pub xi: V3,
+}
+
+impl LawIn {
+    /// Copy every input of lane `from` to lane `to`.
+    #[inline(always)]
+    pub fn copy_lane(&mut self, from: usize, to: usize) {
+        for v in [&mut self.n, &mut self.v, &mut self.xi] {
+            v.x[to] = v.x[from];
+            v.y[to] = v.y[from];
+            v.z[to] = v.z[from];
+        }
+        for s in [&mut self.delta, &mut self.r_star, &mut self.m_star] {
+            s[to] = s[from];
+        }
+    }
+}
+
+/// What the law gives for each lane of a [`LawIn`].
+#[derive(Clone, Copy, Default)]
+pub struct LawOut {
+    /// Normal force magnitude (damping included).
+    pub f_n: L,
+    /// Tangential force.
+    pub f_t: V3,
+    /// New tangential displacement.
+    pub xi: V3,
+    /// The normal force that limits friction and rolling, max(F_n, 0).
+    pub f_lim: L,
+}
+
+/// The normal and tangential law of [`interact`](crate::dem::contact::interact)
+/// (no JKR) for [`W`] contacts, operation for operation the scalar law's: the
+/// particle pairs ([`pair_batch`]) and the particle–geometry contacts share it.
+#[inline(always)]
+pub fn law<const DAMP: bool>(p: &PairCoeffs, dmp: &Damping, c: &LawIn, dt: f64) -> LawOut {
+    let (n, delta, r_star, m_star, v) = (&c.n, &c.delta, &c.r_star, &c.m_star, &c.v);
+    // --- normal (eqs. 1, 4, 7) ---
+    let sd = map(|l| (r_star[l] * delta[l]).sqrt());
+    let f_el = map(|l| 4.0 / 3.0 * p.e_star * sd[l] * delta[l]);
+    let vn = v.dot(n);
+    let vt = v.sub(&n.scale(&vn));
+    let s_t = map(|l| 8.0 * p.g_star * sd[l]);
+    let mut f_n = f_el;
+    let mut eta_t = [0.0; W];
+    if DAMP {
+        let (c_n, c_t) = (dmp.c_n, dmp.c_t);
+        let sm = map(|l| (sd[l] * m_star[l]).sqrt());
+        f_n = map(|l| f_n[l] - c_n * sm[l] * vn[l]);
+        eta_t = map(|l| c_t * sm[l]);
+    }
+    let f_lim = map(|l| f_n[l].max(0.0));
+    // --- tangential (eqs. 8-10): rotate into the tangent plane, keep length ---
+    let mut xi = c.xi;
+    let xn = xi.dot(n);
+    let len2 = xi.dot(&xi);
+    xi = xi.sub(&n.scale(&xn));
+    let l2 = xi.dot(&xi);
+    // len2/l2 is exactly 1 when xn = 0, and an empty history stays empty.
+    // Every lane computes both sides and then selects: a branch per lane
+    // kept the compiler from packing these lanes (scalar divisions and
+    // square roots, one lane at a time). The selected value is the same.
+    let k1 = map(|l| (len2[l] / l2[l].max(f64::MIN_POSITIVE)).sqrt());
+    let keep = map(|l| if l2[l] > 0.0 { k1[l] } else { 1.0 });
+    xi = xi.scale(&keep);
+    let dtl = [dt; W];
+    xi = xi.add(&vt.scale(&dtl));
+    let mut f_t = xi.scale(&s_t).neg();
+    if DAMP {
+        f_t = f_t.sub(&vt.scale(&eta_t));
+    }
+    let ft2 = f_t.dot(&f_t);
+    let fmax = map(|l| p.mu_s * f_lim[l]);
+    let slide = map(|l| (ft2[l] > fmax[l] * fmax[l]) as u8 as f64);
+    let scale = map(|l| (fmax[l] / ft2[l].sqrt().max(f64::MIN_POSITIVE)).min(1.0));
+    let r_st = map(|l| 1.0 / s_t[l].max(f64::MIN_POSITIVE));
+    let inv_st = map(|l| if s_t[l] > 0.0 { r_st[l] } else { 0.0 });
+    f_t = f_t.scale(&scale);
+    let xi_slide = f_t.neg().scale(&inv_st);
+    xi = xi.blend(&xi_slide, &slide);
+    LawOut { f_n, f_t, xi, f_lim }
 }
 
 /// A history from lane `l` of a batch result.

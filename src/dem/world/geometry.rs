@@ -1,12 +1,14 @@
 //! The geometry stage: each sphere queries the geometry bodies and applies
 //! the particle–geometry law; its records and the loads they sum to.
 
-use super::chunks::{prefetch, Disjoint, GRAIN};
+use super::chunks::{prefetch, wide_available, Disjoint, GRAIN};
+use super::geo_lanes::{scalar_contact, GeoLanes, Pending};
 use super::near_bodies::Bounds;
 use super::World;
 use crate::dem::balance;
-use crate::dem::contact::{interact, ContactData, History};
-use crate::dem::geometry::{GeometryBody, PlaneWall};
+use crate::dem::contact::{ContactData, History};
+use crate::dem::geometry::{BodyMotion, GeometryBody, PlaneWall};
+use crate::dem::lanes;
 use crate::dem::material::PairCoeffs;
 use crate::dem::particles::Particles;
 use crate::geom::SurfaceContact;
@@ -298,9 +300,10 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
     (near, filtered, visit): (&[u32], u32, Option<&[u32]>),
     (old, old_start): (&[GeoContact], &[u32]),
     chunks: &mut Vec<Vec<GeoContact>>,
-    dt: f64,
+    (dt, batched): (f64, bool),
 ) {
     let motions: Vec<_> = bodies.iter().map(|b| b.body().motion()).collect();
+    let dmp = lanes::Damping::of(pc);
     // Every sphere, or only those near a body when every body is filtered
     // (in index order either way, so the records come out the same).
     let n = visit.map_or(p.n_spheres(), |v| v.len());
@@ -309,90 +312,141 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
     // time, and the page faults cost more than the contacts.
     let grain = grain(visit);
     chunks.resize_with(n.div_ceil(grain).max(1), Vec::new);
+    let wide = batched && wide_available();
+    let cx =
+        GeoCtx { pc, p, bodies, bounds, near, filtered, visit, old, old_start, motions: &motions, dmp, dt, batched };
     let span = balance::open("geometry/contacts", chunks.len());
     chunks.par_iter_mut().enumerate().for_each(|(c, recs)| {
         balance::chunk(&span, c, || {
             let (a, b) = (c * grain, ((c + 1) * grain).min(n));
             recs.clear();
-            let mut buf = Vec::new();
-            for k in a..b {
-                if let Some(v) = visit {
-                    ask_ahead::<R>(p, v, k, (old, old_start));
-                }
-                let s = visit.map_or(k, |v| v[k] as usize);
-                if !p.s_active[s] {
-                    continue;
-                }
-                let (x, r) = (p.s_pos[s], p.s_radius[s]);
-                let margin = if J { -pc.jkr_break_overlap(r) } else { 0.0 };
-                let prev = if s + 1 < old_start.len() {
-                    &old[old_start[s] as usize..old_start[s + 1] as usize]
+            // SAFETY: `rows_wide` runs only where the CPU has AVX2.
+            unsafe {
+                if wide {
+                    cx.rows_wide::<D, R, J>(a, b, recs)
                 } else {
-                    &[][..]
-                };
-                // Bodies to query: those not filtered, and the filtered ones near s.
-                let query = if filtered == 0 { !0 } else { !filtered | near[s] };
-                if query == 0 && bodies.len() <= 32 {
-                    continue;
-                }
-                for (g, body) in bodies.iter().enumerate() {
-                    if g < 32 && query & (1 << g) == 0 {
-                        continue;
-                    }
-                    if let Some((lo, hi)) = bounds[g] {
-                        let e = Vector3::repeat(r + margin);
-                        if (x + e).zip_map(&lo, |a, b| (a < b) as u8).sum() > 0
-                            || (x - e).zip_map(&hi, |a, b| (a > b) as u8).sum() > 0
-                        {
-                            continue;
-                        }
-                    }
-                    buf.clear();
-                    match body {
-                        GeomRef::Plane(w) => w.contacts(&x, r, margin, &mut buf),
-                        GeomRef::Other(g) => g.contacts(&x, r, margin, &mut buf),
-                    }
-                    for sc in &buf {
-                        let mut h = carried_history(prev, g as u32, body.body(), sc);
-                        let lever = sc.point - x;
-                        let v_rel = p.s_vel[s] + p.s_omega[s].cross(&lever) - motions[g].velocity_at(&sc.point);
-                        let mut di = 0.0;
-                        if R {
-                            di = (p.s_arm[s] + lever).norm();
-                        }
-                        let c = ContactData {
-                            n: sc.normal,
-                            delta: sc.overlap,
-                            r_star: r,
-                            m_star: 1.0 / p.s_inv_mass[s],
-                            v_rel,
-                        };
-                        if let Some(cf) = interact::<D, R, J>(pc, &c, &mut h, dt) {
-                            let fnv = sc.normal * cf.f_n;
-                            let torque = lever.cross(&(fnv + cf.f_t));
-                            // Eq. 11: the particle's couple acts against its own
-                            // spin, whatever the surface's; the wheel's is not applied.
-                            let roll = if R { cf.roll * di } else { 0.0 };
-                            recs.push(GeoContact {
-                                sphere: s as u32,
-                                geometry: g as u32,
-                                feature: sc.feature,
-                                point: sc.point,
-                                normal: sc.normal,
-                                overlap: sc.overlap,
-                                f_normal: fnv,
-                                f_tangential: cf.f_t,
-                                torque,
-                                roll,
-                                hist: h,
-                            });
-                        }
-                    }
+                    cx.rows::<D, R, J>(a, b, recs)
                 }
             }
         })
     });
     balance::close(span);
+}
+
+/// What the geometry stage's chunks read.
+struct GeoCtx<'a> {
+    pc: &'a PairCoeffs,
+    p: &'a Particles,
+    bodies: &'a [GeomRef<'a>],
+    bounds: &'a [Bounds],
+    near: &'a [u32],
+    filtered: u32,
+    visit: Option<&'a [u32]>,
+    old: &'a [GeoContact],
+    old_start: &'a [u32],
+    motions: &'a [BodyMotion],
+    dmp: lanes::Damping,
+    dt: f64,
+    batched: bool,
+}
+
+impl GeoCtx<'_> {
+    /// [`GeoCtx::rows`] compiled for AVX2: the batched law's lanes pack four
+    /// to a register. Fused multiply-add stays off, so every operation is the
+    /// same IEEE operation as in the portable build (bitwise the same).
+    ///
+    /// # Safety
+    /// The CPU has AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn rows_wide<const D: bool, const R: bool, const J: bool>(
+        &self,
+        a: usize,
+        b: usize,
+        recs: &mut Vec<GeoContact>,
+    ) {
+        self.rows::<D, R, J>(a, b, recs)
+    }
+
+    /// The portable build (no AVX2 on other architectures).
+    #[cfg(not(target_arch = "x86_64"))]
+    unsafe fn rows_wide<const D: bool, const R: bool, const J: bool>(
+        &self,
+        a: usize,
+        b: usize,
+        recs: &mut Vec<GeoContact>,
+    ) {
+        self.rows::<D, R, J>(a, b, recs)
+    }
+
+    /// The contacts of the visited spheres `a..b` (indices into the visit
+    /// list, or spheres), appended to `recs` in sphere order.
+    #[inline(always)]
+    fn rows<const D: bool, const R: bool, const J: bool>(&self, a: usize, b: usize, recs: &mut Vec<GeoContact>) {
+        let (pc, p, dt, dmp) = (self.pc, self.p, self.dt, &self.dmp);
+        let (old, old_start, visit) = (self.old, self.old_start, self.visit);
+        let mut buf = Vec::new();
+        let mut lanes_buf = GeoLanes::default();
+        for k in a..b {
+            if let Some(v) = visit {
+                ask_ahead::<R>(p, v, k, (old, old_start));
+            }
+            let s = visit.map_or(k, |v| v[k] as usize);
+            if !p.s_active[s] {
+                continue;
+            }
+            let (x, r) = (p.s_pos[s], p.s_radius[s]);
+            let margin = if J { -pc.jkr_break_overlap(r) } else { 0.0 };
+            let prev =
+                if s + 1 < old_start.len() { &old[old_start[s] as usize..old_start[s + 1] as usize] } else { &[][..] };
+            // Bodies to query: those not filtered, and the filtered ones near s.
+            let query = if self.filtered == 0 { !0 } else { !self.filtered | self.near[s] };
+            if query == 0 && self.bodies.len() <= 32 {
+                continue;
+            }
+            for (g, body) in self.bodies.iter().enumerate() {
+                if g < 32 && query & (1 << g) == 0 {
+                    continue;
+                }
+                if let Some((lo, hi)) = self.bounds[g] {
+                    let e = Vector3::repeat(r + margin);
+                    if (x + e).zip_map(&lo, |a, b| (a < b) as u8).sum() > 0
+                        || (x - e).zip_map(&hi, |a, b| (a > b) as u8).sum() > 0
+                    {
+                        continue;
+                    }
+                }
+                buf.clear();
+                match body {
+                    GeomRef::Plane(w) => w.contacts(&x, r, margin, &mut buf),
+                    GeomRef::Other(g) => g.contacts(&x, r, margin, &mut buf),
+                }
+                for sc in &buf {
+                    let h = carried_history(prev, g as u32, body.body(), sc);
+                    let lever = sc.point - x;
+                    let v_rel = p.s_vel[s] + p.s_omega[s].cross(&lever) - self.motions[g].velocity_at(&sc.point);
+                    let mut di = 0.0;
+                    if R {
+                        di = (p.s_arm[s] + lever).norm();
+                    }
+                    let c = ContactData {
+                        n: sc.normal,
+                        delta: sc.overlap,
+                        r_star: r,
+                        m_star: 1.0 / p.s_inv_mass[s],
+                        v_rel,
+                    };
+                    let rec = Pending { s: s as u32, g: g as u32, sc: *sc, lever, di };
+                    if J || !self.batched {
+                        scalar_contact::<D, R, J>(pc, &c, h, &rec, dt, recs);
+                    } else {
+                        lanes_buf.push::<D, R>((pc, dmp, dt), &c, &h, rec, recs);
+                    }
+                }
+            }
+        }
+        lanes_buf.flush::<D, R>((pc, dmp, dt), recs);
+    }
 }
 
 impl World {
@@ -402,6 +456,14 @@ impl World {
     #[doc(hidden)]
     pub fn set_near_lists(&mut self, on: bool) {
         self.near_lists = on;
+    }
+
+    /// Evaluate the particle–geometry contacts a batch at a time with the
+    /// batched law (the default), or one at a time with the scalar law. The
+    /// state is bitwise the same either way (JKR always takes the scalar law).
+    #[doc(hidden)]
+    pub fn set_geometry_batches(&mut self, on: bool) {
+        self.geo_lanes = on;
     }
 
     /// Times a bounded geometry body's spheres were listed again between two
@@ -438,7 +500,7 @@ impl World {
                     near,
                     (&st.geo, &st.geo_start),
                     &mut self.geo_chunks,
-                    st.dt
+                    (st.dt, self.geo_lanes)
                 )
             );
             let refs: Vec<_> = self.geometry.iter().map(|g| g.motion().reference).collect();

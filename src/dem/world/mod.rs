@@ -28,6 +28,7 @@
 mod chunks;
 mod fused;
 mod gather;
+mod geo_lanes;
 mod geometry;
 mod integration;
 mod near_bodies;
@@ -147,6 +148,9 @@ pub struct World {
     /// Whether the geometry stage skips far bodies and spheres (see
     /// [`World::set_near_lists`]).
     near_lists: bool,
+    /// Whether the geometry stage evaluates its contacts a batch at a time
+    /// (see [`World::set_geometry_batches`]).
+    geo_lanes: bool,
     /// Per-chunk geometry contact buffers (reused scratch).
     geo_chunks: Vec<Vec<GeoContact>>,
     /// Each record's share of its body's load, beside `st.geo` (made by the
@@ -243,6 +247,7 @@ impl World {
             stats: PairStats::default(),
             near: NearBodies::new(),
             near_lists: true,
+            geo_lanes: true,
             geo_chunks: Vec::new(),
             geo_shares: Vec::new(),
             fused: cfg.fused,

@@ -54,8 +54,14 @@ pub fn rotate_free(q: &mut UnitQuaternion<f64>, l: &Vector3<f64>, inertia: &Vect
     Vector3::new(w[0], w[1], w[2])
 }
 
-/// Bodies per batch of [`rotate_free_batch`].
-pub const ROT_W: usize = 4;
+/// Bodies per batch of [`rotate_free_batch`]. Why 16: the five sub-rotations
+/// and the normalisation are one chain of dependent divisions per body, so a
+/// batch costs about its chain's latency whatever its width; with four
+/// bodies (one AVX2 register) the stage waited on that chain, and sixteen
+/// spread it over four times the bodies (the first half 14 % and 8 % faster
+/// at 8 and 16 on the default scene, issue 10; the same operations per lane,
+/// so the same bits).
+pub const ROT_W: usize = 16;
 
 /// One number per body of a batch.
 type Lanes = [f64; ROT_W];
@@ -251,7 +257,7 @@ mod tests {
 
     #[test]
     fn batched_rotation_equals_one_body_at_a_time_bitwise() {
-        // The world rotates clumps four at a time (unused lanes repeat lane 0);
+        // The world rotates clumps ROT_W at a time (unused lanes repeat lane 0);
         // each body must come out exactly as from the plain one-body code, and
         // as from `rotate_free` (a batch of one).
         let mut s = Lcg(5);
@@ -289,7 +295,8 @@ mod tests {
                 1 => rotate_free_batch::<1>(&mut c, dt),
                 2 => rotate_free_batch::<2>(&mut c, dt),
                 3 => rotate_free_batch::<3>(&mut c, dt),
-                _ => rotate_free_batch::<4>(&mut c, dt),
+                4 => rotate_free_batch::<4>(&mut c, dt),
+                _ => rotate_free_batch::<ROT_W>(&mut c, dt),
             }
             for (k, &(q0, _)) in want.iter().enumerate().take(n_used) {
                 let (q2, w2) = plain_rotation(q0, b.inv_i.map(|x| x[k]), [1e-3, -2e-3, 5e-4], dt);

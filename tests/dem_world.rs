@@ -624,7 +624,7 @@ fn moving_mesh_listing_and_full_scan_agree_bitwise() {
     assert!(fingerprint(&a) == fingerprint(&b), "the near-body listing and the full scan differ");
 }
 
-/// The geometry stage evaluates its contacts four at a time with the batched
+/// The geometry stage evaluates its contacts a batch at a time with the batched
 /// law (issue 10); against the scalar law one contact at a time, on plane
 /// walls and a rolling mesh wheel, with damping and rolling friction:
 /// bitwise the same records, loads and state.

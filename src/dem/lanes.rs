@@ -17,8 +17,12 @@ use crate::dem::contact::History;
 use crate::dem::material::PairCoeffs;
 use nalgebra::Vector3;
 
-/// Contacts per batch.
-pub const W: usize = 4;
+/// Contacts per batch. Why 8, two AVX2 registers per quantity: a batch is
+/// one chain of dependent square roots and divisions, and with four
+/// contacts the stage waited on that chain; eight spread it over twice the
+/// contacts (the default scene's pair stage 6 % faster on one thread, issue
+/// 10), sixteen spilled more than they overlapped (7 % slower than eight).
+pub const W: usize = 8;
 
 type L = [f64; W];
 

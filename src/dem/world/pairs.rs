@@ -292,7 +292,7 @@ unsafe fn rows<const D: bool, const R: bool, const J: bool>(
         }
     };
     if !J {
-        // One batch for the whole chunk, not a fresh (zeroed, some 800
+        // One batch for the whole chunk, not a fresh (zeroed, some 1,600
         // bytes) one per batch of contacts: every input the law reads is
         // written for every lane before each evaluation.
         let mut bt = lanes::Batch::default();

@@ -161,6 +161,9 @@ pub struct BatchOut {
     pub touching: [bool; W],
     /// Overlap.
     pub delta: L,
+    /// Overlap over the smaller radius (a packed division here instead of
+    /// a scalar one per contact in the caller).
+    pub ovl: L,
     /// Force on i.
     pub f: V3,
     /// Torque on i about its centre.
@@ -229,6 +232,7 @@ pub fn pair_batch<const DAMP: bool, const ROLL: bool>(p: &PairCoeffs, dmp: &Damp
     }
     let mut out = BatchOut {
         delta,
+        ovl: map(|l| delta[l] / b.ri[l].min(b.rj[l])),
         f: f.scale(&on),
         ti: ti.scale(&on),
         tj: tj.scale(&on),

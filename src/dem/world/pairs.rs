@@ -342,8 +342,7 @@ unsafe fn rows<const D: bool, const R: bool, const J: bool>(
                 *h = lanes::history(&o, l);
                 let i = pi[q] as usize;
                 if o.touching[l] {
-                    let ovl = o.delta[l] / bt.ri[l].min(bt.rj[l]);
-                    apply(q, i, (o.f.get(l), o.ti.get(l), o.tj.get(l)), (o.roll_i[l], o.roll_j[l]), ovl);
+                    apply(q, i, (o.f.get(l), o.ti.get(l), o.tj.get(l)), (o.roll_i[l], o.roll_j[l]), o.ovl[l]);
                 } else {
                     unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() };
                     if R {

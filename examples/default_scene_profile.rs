@@ -3,6 +3,7 @@
 //!     cargo run --release --example default_scene_profile                 # 1 and 2 threads
 //!     cargo run --release --example default_scene_profile -- --threads 2 --reps 3
 //!     cargo run --release --example default_scene_profile -- --fidelity 3   # the standard preset
+//!     cargo run --release --example default_scene_profile -- --balance      # each region's work balance
 //!
 //! The scene is the FMU's: every parameter at its start value (the default
 //! bed, zone, step), built by the same code as `fmi2ExitInitializationMode`
@@ -50,6 +51,12 @@ struct Args {
     /// AVX2 (`World::set_wide_kernels`); the results are the same.
     #[arg(long)]
     portable: bool,
+    /// Instead of the table: one run on one thread with every parallel
+    /// region's chunks timed (`wheelsoil::dem::balance`), and what they
+    /// predict for 2 workers: per region, its work, its chunks and the time
+    /// a shared queue of them would take on 2 workers; the serial rest.
+    #[arg(long)]
+    balance: bool,
 }
 
 struct Run {
@@ -64,6 +71,66 @@ struct Run {
     /// Fx, Fz and sinkage of the last communication step (to check that a
     /// change of speed changed no result).
     last: [f64; 3],
+}
+
+/// `--balance`: the regions of one recorded one-thread run, summed per name.
+fn balance_report(a: &Args) -> Result<(), String> {
+    use wheelsoil::dem::balance::{self, Schedule};
+    balance::record(true);
+    let r = run(1, a)?;
+    balance::record(false);
+    let regions = balance::take();
+    let wall_ns = (r.wall * 1e9) as u64;
+    // name -> (instances, chunks, work, makespan on 2, wall)
+    let mut sums: Vec<(&'static str, usize, usize, u64, u64, u64)> = Vec::new();
+    for g in &regions {
+        let k = match sums.iter().position(|s| s.0 == g.name) {
+            Some(k) => k,
+            None => {
+                sums.push((g.name, 0, 0, 0, 0, 0));
+                sums.len() - 1
+            }
+        };
+        let s = &mut sums[k];
+        s.1 += 1;
+        s.2 += g.chunks.len();
+        s.3 += g.work_ns();
+        s.4 += balance::makespan(&g.chunks, 2, Schedule::Shared);
+        s.5 += g.wall_ns;
+    }
+    sums.sort_by_key(|s| std::cmp::Reverse(s.3));
+    let per_sim = |ns: u64| ns as f64 * 1e-9 / r.sim;
+    println!(
+        "one thread, {} s simulated ({} DEM steps), every region's chunks timed; wall/sim {:.3} (recording on)",
+        r.sim,
+        r.steps,
+        r.wall / r.sim
+    );
+    println!("| region | per step | chunks per instance | work (s/sim) | region wall beyond its chunks (s/sim) | on 2 workers, shared queue (s/sim) | 2-worker efficiency |");
+    println!("| --- | --- | --- | --- | --- | --- | --- |");
+    let (mut inside, mut spans, mut fork) = (0u64, 0u64, 0u64);
+    for (name, n, ch, work, span2, wall) in &sums {
+        inside += wall;
+        spans += span2;
+        fork += wall.saturating_sub(*work);
+        println!(
+            "| {name} | {:.2} | {:.1} | {:.3} | {:.3} | {:.3} | {:.2} |",
+            *n as f64 / r.steps as f64,
+            *ch as f64 / *n as f64,
+            per_sim(*work),
+            per_sim(wall.saturating_sub(*work)),
+            per_sim(*span2),
+            *work as f64 / (2.0 * *span2 as f64).max(1.0)
+        );
+    }
+    let serial = wall_ns.saturating_sub(inside);
+    println!(
+        "serial (outside every region): {:.3} s/sim; predicted 2-worker wall/sim {:.3} (serial + regions' own cost + makespans), {:.2}x the one-thread run",
+        per_sim(serial),
+        per_sim(serial + fork + spans),
+        wall_ns as f64 / (serial + fork + spans).max(1) as f64
+    );
+    Ok(())
 }
 
 fn run(threads: usize, a: &Args) -> Result<Run, String> {
@@ -124,6 +191,9 @@ fn main() -> Result<(), String> {
     let positive = |x: f64| x.is_finite() && x > 0.0;
     if a.reps == 0 || !positive(a.t_end) || !positive(a.h) {
         return Err("--reps, --t-end and --h must be positive".into());
+    }
+    if a.balance {
+        return balance_report(&a);
     }
     let mut rows = Vec::new();
     let mut reference: Option<[u64; 3]> = None;

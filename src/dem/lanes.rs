@@ -54,6 +54,13 @@ impl V3 {
         self.y[l] = v.y;
         self.z[l] = v.z;
     }
+    /// Lane `from` copied to lane `to`.
+    #[inline(always)]
+    fn copy_lane(&mut self, from: usize, to: usize) {
+        self.x[to] = self.x[from];
+        self.y[to] = self.y[from];
+        self.z[to] = self.z[from];
+    }
     /// Lane `l` as a vector.
     #[inline(always)]
     pub fn get(&self, l: usize) -> Vector3<f64> {
@@ -144,9 +151,7 @@ impl Batch {
             &mut self.arm_i,
             &mut self.arm_j,
         ] {
-            v.x[to] = v.x[from];
-            v.y[to] = v.y[from];
-            v.z[to] = v.z[from];
+            v.copy_lane(from, to);
         }
         for s in [&mut self.ri, &mut self.rj, &mut self.inv_m] {
             s[to] = s[from];
@@ -273,9 +278,7 @@ impl LawIn {
     #[inline(always)]
     pub fn copy_lane(&mut self, from: usize, to: usize) {
         for v in [&mut self.n, &mut self.v, &mut self.xi] {
-            v.x[to] = v.x[from];
-            v.y[to] = v.y[from];
-            v.z[to] = v.z[from];
+            v.copy_lane(from, to);
         }
         for s in [&mut self.delta, &mut self.r_star, &mut self.m_star] {
             s[to] = s[from];

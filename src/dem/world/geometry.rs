@@ -312,6 +312,7 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
     // time, and the page faults cost more than the contacts.
     let grain = grain(visit);
     chunks.resize_with(n.div_ceil(grain).max(1), Vec::new);
+    #[cfg(target_arch = "x86_64")]
     let wide = batched && wide_available();
     let cx =
         GeoCtx { pc, p, bodies, bounds, near, filtered, visit, old, old_start, motions: &motions, dmp, dt, batched };
@@ -320,14 +321,12 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
         balance::chunk(&span, c, || {
             let (a, b) = (c * grain, ((c + 1) * grain).min(n));
             recs.clear();
-            // SAFETY: `rows_wide` runs only where the CPU has AVX2.
-            unsafe {
-                if wide {
-                    cx.rows_wide::<D, R, J>(a, b, recs)
-                } else {
-                    cx.rows::<D, R, J>(a, b, recs)
-                }
+            #[cfg(target_arch = "x86_64")]
+            if wide {
+                // SAFETY: `wide` holds only where the CPU has AVX2.
+                return unsafe { cx.rows_wide::<D, R, J>(a, b, recs) };
             }
+            cx.rows::<D, R, J>(a, b, recs)
         })
     });
     balance::close(span);
@@ -359,17 +358,6 @@ impl GeoCtx<'_> {
     /// The CPU has AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn rows_wide<const D: bool, const R: bool, const J: bool>(
-        &self,
-        a: usize,
-        b: usize,
-        recs: &mut Vec<GeoContact>,
-    ) {
-        self.rows::<D, R, J>(a, b, recs)
-    }
-
-    /// The portable build (no AVX2 on other architectures).
-    #[cfg(not(target_arch = "x86_64"))]
     unsafe fn rows_wide<const D: bool, const R: bool, const J: bool>(
         &self,
         a: usize,

@@ -164,8 +164,6 @@ impl Batch {
 pub struct BatchOut {
     /// Whether the lane is in contact (overlap > 0).
     pub touching: [bool; W],
-    /// Overlap.
-    pub delta: L,
     /// Overlap over the smaller radius (a packed division here instead of
     /// a scalar one per contact in the caller).
     pub ovl: L,
@@ -236,7 +234,6 @@ pub fn pair_batch<const DAMP: bool, const ROLL: bool>(p: &PairCoeffs, dmp: &Damp
         roll_j = map(|l| mag[l] * dj_v.dot(&dj_v)[l].sqrt() * on[l]);
     }
     let mut out = BatchOut {
-        delta,
         ovl: map(|l| delta[l] / b.ri[l].min(b.rj[l])),
         f: f.scale(&on),
         ti: ti.scale(&on),

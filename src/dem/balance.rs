@@ -12,8 +12,8 @@
 //!
 //! [`makespan`] schedules a region's chunks on P workers, two ways:
 //! [`Schedule::Shared`], each free worker taking the next chunk in order (a
-//! shared queue: what rayon's splitting and stealing approaches on even
-//! work, without its overhead), and [`Schedule::Blocks`], P contiguous runs
+//! shared queue: what the engine's hand-out of chunks, contiguous blocks
+//! whose untaken chunks idle threads take, approaches), and [`Schedule::Blocks`], P contiguous runs
 //! of equal chunk counts (threads that own fixed spatial tiles). Neither
 //! model knows that the cores share the memory bus and the last-level
 //! cache, so a prediction is an upper bound; comparing it with a measured

@@ -329,8 +329,8 @@ impl NeighborList {
         let nch = n.div_ceil(CHUNK);
         let span = balance::open("neighbors/rows", nch);
         // Leaves of at most two chunks: the active spheres' rows, nearly all
-        // of the work, lie in a few stretches of the bed (see `LEAF` in
-        // `world/chunks.rs`).
+        // of the work, lie in a few stretches of the bed, and rayon splits a
+        // run only when another thread steals from it.
         let rows: Vec<(Vec<u32>, Vec<u32>)> = (0..nch)
             .into_par_iter()
             .with_max_len(2)

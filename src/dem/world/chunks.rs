@@ -3,7 +3,6 @@
 //! not depend on the thread count.
 
 use crate::dem::balance;
-use rayon::prelude::*;
 
 /// Whether this CPU can run the kernels compiled a second time for AVX2 (the
 /// integration stage's first half and the pair stage's batched law).
@@ -95,17 +94,6 @@ impl<T> Disjoint<T> {
 /// items for two threads (issue 10 item 4).
 pub(super) const GRAIN: usize = 128;
 
-/// At most this many chunks in one of rayon's leaves (the runs it hands a
-/// thread without splitting further unless another thread steals). Why:
-/// rayon splits a range only about as often as there are threads until a
-/// thread runs dry, so on a bed whose active soil lies in one stretch of
-/// the arrays (the zone around the wheel, in cell order) one thread was
-/// handed a quarter of the chunks holding most of the work and ran it
-/// alone while the other waited: on the paper's scene two threads ran the
-/// pair stage 1.5× faster than one. Results do not depend on how chunks are
-/// handed out.
-pub(super) const LEAF: usize = 8;
-
 /// Run `f(start, end)` over fixed chunks of `grain` items of `0..n`, in
 /// parallel when there are several; `name` labels the region for
 /// [`crate::dem::balance`].
@@ -121,16 +109,134 @@ pub(super) fn map_grains<R: Send>(
     grain: usize,
     f: impl Fn(usize, usize) -> R + Sync + Send,
 ) -> Vec<R> {
-    let span = balance::open(name, n.div_ceil(grain).max(1));
-    let out = if n <= grain {
-        vec![balance::chunk(&span, 0, || f(0, n))]
-    } else {
-        (0..n.div_ceil(grain))
-            .into_par_iter()
-            .with_max_len(LEAF)
-            .map(|c| balance::chunk(&span, c, || f(c * grain, ((c + 1) * grain).min(n))))
-            .collect()
+    map_chunks(name, n.div_ceil(grain).max(1), |c| f(c * grain, ((c + 1) * grain).min(n)))
+}
+
+/// `f(c)` for every chunk `c` of `0..count`, in parallel on the current
+/// pool, collected in chunk order; `name` labels the region for
+/// [`crate::dem::balance`].
+///
+/// How the chunks are handed out: each of the T threads taking part owns a
+/// contiguous block of `count / T` chunks and works through it from the
+/// front; a thread whose block is done takes the next chunk from the front
+/// of the other blocks, in turn. Why not rayon's splitting: rayon hands a
+/// thread a run of chunks and splits it further only when another thread
+/// steals, so at the end of a region one thread often ran the last run
+/// alone (on the FMU's default scene, with five regions a step, two threads
+/// ran 1.68× faster than one where a shared queue of the same chunks
+/// predicts 1.86×; on the paper's scene, before runs were capped, the pair
+/// stage ran 1.5× faster). Here no thread waits while a chunk is left, and
+/// the blocks keep each thread's chunks together (its partners' slots,
+/// written by the pair stage, mostly lie in its own block). Which thread
+/// runs which chunk changes no result: chunk c's result is `f(c)` and the
+/// results are kept in chunk order.
+pub(super) fn map_chunks<R: Send>(name: &'static str, count: usize, f: impl Fn(usize) -> R + Sync + Send) -> Vec<R> {
+    use std::mem::MaybeUninit;
+    use std::sync::atomic::AtomicU64;
+    let span = balance::open(name, count);
+    let threads = rayon::current_num_threads().min(count);
+    if threads <= 1 {
+        let out = (0..count).map(|c| balance::chunk(&span, c, || f(c))).collect();
+        balance::close(span);
+        return out;
+    }
+    // Block t is chunks lo(t)..lo(t + 1); its cursor holds the untaken
+    // chunks front..back, packed as front << 32 | back.
+    let lo = |t: usize| t * count / threads;
+    let cursors: Vec<Cursor> =
+        (0..threads).map(|t| Cursor(AtomicU64::new(((lo(t) as u64) << 32) | lo(t + 1) as u64))).collect();
+    let mut out: Vec<MaybeUninit<R>> = Vec::with_capacity(count);
+    // SAFETY: MaybeUninit needs no initialisation.
+    unsafe { out.set_len(count) };
+    let slots = Disjoint::new(&mut out);
+    let run = |c: usize| {
+        let r = balance::chunk(&span, c, || f(c));
+        // SAFETY: a cursor hands each chunk out once, so slot c is written
+        // by this thread alone.
+        unsafe { slots.at(c).write(r) };
     };
+    let work = |t: usize| {
+        while let Some(c) = cursors[t].take(true) {
+            run(c);
+        }
+        for v in (1..threads).map(|k| (t + k) % threads) {
+            while let Some(c) = cursors[v].take(false) {
+                run(c);
+            }
+        }
+    };
+    rayon::scope(|s| {
+        for t in 1..threads {
+            let work = &work;
+            s.spawn(move |_| work(t));
+        }
+        work(0);
+    });
     balance::close(span);
-    out
+    // SAFETY: the scope has ended (every thread is done) and every chunk's
+    // counter value below its block's end was taken exactly once, so all
+    // `count` slots were written. (Had `f` panicked, the scope would have
+    // panicked before this, leaking the written results.)
+    let mut out = std::mem::ManuallyDrop::new(out);
+    unsafe { Vec::from_raw_parts(out.as_mut_ptr() as *mut R, count, out.capacity()) }
+}
+
+/// A block's untaken chunks, `front << 32 | back`, on a cache line of its
+/// own: the owner takes from the front and the others from the back, so
+/// a thief's chunks lie away from the owner's (their slots at the chunks'
+/// borders, and the partners' slots the pair stage writes, stay on one
+/// core), and the owners' bumps all through a region do not move a shared
+/// line between cores.
+#[repr(align(128))]
+struct Cursor(std::sync::atomic::AtomicU64);
+
+impl Cursor {
+    /// The next chunk from the front (`front`) or the back, if any is left.
+    #[inline]
+    fn take(&self, front: bool) -> Option<usize> {
+        use std::sync::atomic::Ordering::Relaxed;
+        let mut cur = self.0.load(Relaxed);
+        loop {
+            let (a, b) = (cur >> 32, cur & 0xffff_ffff);
+            if a >= b {
+                return None;
+            }
+            let (new, c) = if front { (((a + 1) << 32) | b, a) } else { ((a << 32) | (b - 1), b - 1) };
+            match self.0.compare_exchange_weak(cur, new, Relaxed, Relaxed) {
+                Ok(_) => return Some(c as usize),
+                Err(x) => cur = x,
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::map_chunks;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// Every chunk runs exactly once and its result lands in its own place,
+    /// whatever the thread count and however uneven the chunks (slow chunks
+    /// at a block's front make the other threads take its back).
+    #[test]
+    fn every_chunk_runs_once_and_results_keep_chunk_order() {
+        for threads in [1, 2, 3, 5] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            for count in [1, 2, 3, 7, 64, 301] {
+                let runs: Vec<AtomicUsize> = (0..count).map(|_| AtomicUsize::new(0)).collect();
+                let out = pool.install(|| {
+                    map_chunks("test", count, |c| {
+                        runs[c].fetch_add(1, Ordering::Relaxed);
+                        if c % 16 == 0 {
+                            std::thread::sleep(std::time::Duration::from_millis(2));
+                        }
+                        vec![c; c % 3]
+                    })
+                });
+                let want: Vec<Vec<usize>> = (0..count).map(|c| vec![c; c % 3]).collect();
+                assert_eq!(out, want, "{threads} threads, {count} chunks");
+                assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 1), "{threads} threads, {count} chunks");
+            }
+        }
+    }
 }

@@ -1,7 +1,7 @@
 //! The geometry stage: each sphere queries the geometry bodies and applies
 //! the particle–geometry law; its records and the loads they sum to.
 
-use super::chunks::{prefetch, wide_available, Disjoint, GRAIN};
+use super::chunks::{map_chunks, prefetch, wide_available, Disjoint, GRAIN};
 use super::geo_lanes::{scalar_contact, GeoLanes, Pending};
 use super::near_bodies::Bounds;
 use super::World;
@@ -131,9 +131,9 @@ fn concat_records(
         c if c >= chunks.len() => n,
         c => visit.map_or(c * g, |v| v[c * g] as usize),
     };
-    let span = balance::open("geometry/records", chunks.len());
-    chunks.par_iter().enumerate().for_each(|(c, recs)| {
-        balance::chunk(&span, c, || {
+    map_chunks("geometry/records", chunks.len(), |c| {
+        let recs = &chunks[c];
+        {
             let (a, b) = (lo(c), lo(c + 1));
             let first = start[c];
             // SAFETY: slots start[c]..start[c + 1] of the records and a..b of
@@ -152,9 +152,8 @@ fn concat_records(
                 }
             }
             idx[next..].fill((first + recs.len()) as u32);
-        })
+        }
     });
-    balance::close(span);
     // SAFETY: every slot below `total` was written above (the chunks' slots
     // tile 0..total).
     unsafe {
@@ -316,20 +315,19 @@ pub(super) fn geometry_stage<const D: bool, const R: bool, const J: bool>(
     let wide = batched && wide_available();
     let cx =
         GeoCtx { pc, p, bodies, bounds, near, filtered, visit, old, old_start, motions: &motions, dmp, dt, batched };
-    let span = balance::open("geometry/contacts", chunks.len());
-    chunks.par_iter_mut().enumerate().for_each(|(c, recs)| {
-        balance::chunk(&span, c, || {
-            let (a, b) = (c * grain, ((c + 1) * grain).min(n));
-            recs.clear();
-            #[cfg(target_arch = "x86_64")]
-            if wide {
-                // SAFETY: `wide` holds only where the CPU has AVX2.
-                return unsafe { cx.rows_wide::<D, R, J>(a, b, recs) };
-            }
-            cx.rows::<D, R, J>(a, b, recs)
-        })
+    let bufs = Disjoint::new(&mut chunks[..]);
+    map_chunks("geometry/contacts", chunks.len(), |c| {
+        // SAFETY: chunk c's buffer is its own.
+        let recs = unsafe { bufs.at(c) };
+        let (a, b) = (c * grain, ((c + 1) * grain).min(n));
+        recs.clear();
+        #[cfg(target_arch = "x86_64")]
+        if wide {
+            // SAFETY: `wide` holds only where the CPU has AVX2.
+            return unsafe { cx.rows_wide::<D, R, J>(a, b, recs) };
+        }
+        cx.rows::<D, R, J>(a, b, recs)
     });
-    balance::close(span);
 }
 
 /// What the geometry stage's chunks read.

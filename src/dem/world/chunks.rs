@@ -118,21 +118,21 @@ pub(super) fn map_grains<R: Send>(
 ///
 /// How the chunks are handed out: each of the T threads taking part owns a
 /// contiguous block of `count / T` chunks and works through it from the
-/// front; a thread whose block is done takes the next chunk from the front
-/// of the other blocks, in turn. Why not rayon's splitting: rayon hands a
-/// thread a run of chunks and splits it further only when another thread
-/// steals, so at the end of a region one thread often ran the last run
-/// alone (on the FMU's default scene, with five regions a step, two threads
+/// front; a thread whose block is done takes the back half of another
+/// thread's untaken chunks as its new block (one chunk when one is left).
+/// Why not rayon's splitting: rayon hands a thread a run of chunks and
+/// splits it only when another thread steals, and a parallel iterator is a
+/// tree of joins, so at the end of a region one thread often ran the last
+/// run alone (on the FMU's default scene, five regions a step, two threads
 /// ran 1.68× faster than one where a shared queue of the same chunks
-/// predicts 1.86×; on the paper's scene, before runs were capped, the pair
-/// stage ran 1.5× faster). Here no thread waits while a chunk is left, and
-/// the blocks keep each thread's chunks together (its partners' slots,
-/// written by the pair stage, mostly lie in its own block). Which thread
-/// runs which chunk changes no result: chunk c's result is `f(c)` and the
+/// predicts 1.86×). Here no thread waits while a chunk is left untaken, and
+/// each thread's chunks come in ascending runs (its partners' slots,
+/// written by the pair stage, mostly lie in its own run). Which thread runs
+/// which chunk changes no result: chunk c's result is `f(c)` and the
 /// results are kept in chunk order.
 pub(super) fn map_chunks<R: Send>(name: &'static str, count: usize, f: impl Fn(usize) -> R + Sync + Send) -> Vec<R> {
     use std::mem::MaybeUninit;
-    use std::sync::atomic::AtomicU64;
+    use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
     let span = balance::open(name, count);
     let threads = rayon::current_num_threads().min(count);
     if threads <= 1 {
@@ -143,8 +143,7 @@ pub(super) fn map_chunks<R: Send>(name: &'static str, count: usize, f: impl Fn(u
     // Block t is chunks lo(t)..lo(t + 1); its cursor holds the untaken
     // chunks front..back, packed as front << 32 | back.
     let lo = |t: usize| t * count / threads;
-    let cursors: Vec<Cursor> =
-        (0..threads).map(|t| Cursor(AtomicU64::new(((lo(t) as u64) << 32) | lo(t + 1) as u64))).collect();
+    let cursors: Vec<Cursor> = (0..threads).map(|t| Cursor(AtomicU64::new(pack(lo(t), lo(t + 1))))).collect();
     let mut out: Vec<MaybeUninit<R>> = Vec::with_capacity(count);
     // SAFETY: MaybeUninit needs no initialisation.
     unsafe { out.set_len(count) };
@@ -155,14 +154,16 @@ pub(super) fn map_chunks<R: Send>(name: &'static str, count: usize, f: impl Fn(u
         // by this thread alone.
         unsafe { slots.at(c).write(r) };
     };
-    let work = |t: usize| {
-        while let Some(c) = cursors[t].take(true) {
+    let work = |t: usize| loop {
+        while let Some(c) = cursors[t].take_front() {
             run(c);
         }
-        for v in (1..threads).map(|k| (t + k) % threads) {
-            while let Some(c) = cursors[v].take(false) {
-                run(c);
-            }
+        // Own block done: take the back half of another thread's untaken
+        // chunks as this thread's block, and go on with it.
+        let stolen = (1..threads).map(|k| (t + k) % threads).find_map(|v| cursors[v].steal_half());
+        match stolen {
+            Some((a, b)) => cursors[t].0.store(pack(a, b), Relaxed),
+            None => break,
         }
     };
     rayon::scope(|s| {
@@ -181,29 +182,56 @@ pub(super) fn map_chunks<R: Send>(name: &'static str, count: usize, f: impl Fn(u
     unsafe { Vec::from_raw_parts(out.as_mut_ptr() as *mut R, count, out.capacity()) }
 }
 
-/// A block's untaken chunks, `front << 32 | back`, on a cache line of its
-/// own: the owner takes from the front and the others from the back, so
-/// a thief's chunks lie away from the owner's (their slots at the chunks'
-/// borders, and the partners' slots the pair stage writes, stay on one
-/// core), and the owners' bumps all through a region do not move a shared
-/// line between cores.
+/// A block's untaken chunks `a..b` as a cursor's word.
+fn pack(a: usize, b: usize) -> u64 {
+    debug_assert!(a <= b && b < 1 << 32);
+    ((a as u64) << 32) | b as u64
+}
+
+/// A thread's untaken chunks, `front << 32 | back`, on a cache line of its
+/// own. The owner takes them from the front; a thread out of work takes the
+/// back half at once, as a block of its own (so each thread runs contiguous
+/// chunks in ascending order, as the prefetchers and the partners' slots
+/// like, and the owners' bumps through a region move no shared line between
+/// cores). Only the owner writes its cursor while it is empty.
 #[repr(align(128))]
 struct Cursor(std::sync::atomic::AtomicU64);
 
 impl Cursor {
-    /// The next chunk from the front (`front`) or the back, if any is left.
+    /// The next chunk from the front, if any is left.
     #[inline]
-    fn take(&self, front: bool) -> Option<usize> {
+    fn take_front(&self) -> Option<usize> {
+        self.update(|a, b| (a + 1, b, a..a + 1)).map(|r| r.start)
+    }
+
+    /// The back half of the untaken chunks (the larger half, so a single
+    /// chunk left is taken), if any is left.
+    #[inline]
+    fn steal_half(&self) -> Option<(usize, usize)> {
+        self.update(|a, b| {
+            let mid = b - (b - a).div_ceil(2);
+            (a, mid, mid..b)
+        })
+        .map(|r| (r.start, r.end))
+    }
+
+    /// Apply `f(front, back) -> (front', back', taken)` atomically while
+    /// some chunk is left.
+    #[inline]
+    fn update(
+        &self,
+        f: impl Fn(usize, usize) -> (usize, usize, std::ops::Range<usize>),
+    ) -> Option<std::ops::Range<usize>> {
         use std::sync::atomic::Ordering::Relaxed;
         let mut cur = self.0.load(Relaxed);
         loop {
-            let (a, b) = (cur >> 32, cur & 0xffff_ffff);
+            let (a, b) = ((cur >> 32) as usize, (cur & 0xffff_ffff) as usize);
             if a >= b {
                 return None;
             }
-            let (new, c) = if front { (((a + 1) << 32) | b, a) } else { ((a << 32) | (b - 1), b - 1) };
-            match self.0.compare_exchange_weak(cur, new, Relaxed, Relaxed) {
-                Ok(_) => return Some(c as usize),
+            let (na, nb, taken) = f(a, b);
+            match self.0.compare_exchange_weak(cur, pack(na, nb), Relaxed, Relaxed) {
+                Ok(_) => return Some(taken),
                 Err(x) => cur = x,
             }
         }

@@ -4,6 +4,7 @@
 //!     cargo run --release --example default_scene_profile -- --threads 2 --reps 3
 //!     cargo run --release --example default_scene_profile -- --fidelity 3   # the standard preset
 //!     cargo run --release --example default_scene_profile -- --balance      # each region's work balance
+//!     cargo run --release --example default_scene_profile -- --balance --balance-threads 2   # as measured on 2
 //!
 //! The scene is the FMU's: every parameter at its start value (the default
 //! bed, zone, step), built by the same code as `fmi2ExitInitializationMode`
@@ -57,6 +58,12 @@ struct Args {
     /// a shared queue of them would take on 2 workers; the serial rest.
     #[arg(long)]
     balance: bool,
+    /// With `--balance`: record the run on this many threads instead of one;
+    /// then the table shows each region's measured efficiency (its chunks'
+    /// work over threads × its wall time: what imbalance and hand-offs cost
+    /// it), not a prediction
+    #[arg(long, default_value_t = 1)]
+    balance_threads: usize,
 }
 
 struct Run {
@@ -68,6 +75,7 @@ struct Run {
     particles: usize,
     spheres: usize,
     pair_contacts: usize,
+    geometry_contacts: usize,
     /// Fx, Fz and sinkage of the last communication step (to check that a
     /// change of speed changed no result).
     last: [f64; 3],
@@ -77,9 +85,12 @@ struct Run {
 fn balance_report(a: &Args) -> Result<(), String> {
     use wheelsoil::dem::balance::{self, Schedule};
     balance::record(true);
-    let r = run(1, a)?;
+    let r = run(a.balance_threads.max(1), a)?;
     balance::record(false);
     let regions = balance::take();
+    if a.balance_threads > 1 {
+        return measured_balance(a.balance_threads, &r, &regions);
+    }
     let wall_ns = (r.wall * 1e9) as u64;
     // name -> (instances, chunks, work, makespan on 2, wall)
     let mut sums: Vec<(&'static str, usize, usize, u64, u64, u64)> = Vec::new();
@@ -133,6 +144,54 @@ fn balance_report(a: &Args) -> Result<(), String> {
     Ok(())
 }
 
+/// `--balance --balance-threads T`: each region as it ran on T threads.
+fn measured_balance(threads: usize, r: &Run, regions: &[wheelsoil::dem::balance::Region]) -> Result<(), String> {
+    // name -> (instances, work, wall)
+    let mut sums: Vec<(&'static str, usize, u64, u64)> = Vec::new();
+    for g in regions {
+        let k = match sums.iter().position(|s| s.0 == g.name) {
+            Some(k) => k,
+            None => {
+                sums.push((g.name, 0, 0, 0));
+                sums.len() - 1
+            }
+        };
+        sums[k].1 += 1;
+        sums[k].2 += g.work_ns();
+        sums[k].3 += g.wall_ns;
+    }
+    sums.sort_by_key(|s| std::cmp::Reverse(s.2));
+    let per_sim = |ns: u64| ns as f64 * 1e-9 / r.sim;
+    println!(
+        "{threads} threads, {} s simulated ({} DEM steps), every region's chunks timed; wall/sim {:.3} (recording on)",
+        r.sim,
+        r.steps,
+        r.wall / r.sim
+    );
+    println!("| region | per step | work, all threads (s/sim) | wall (s/sim) | efficiency (work / threads × wall) | lost (s/sim) |");
+    println!("| --- | --- | --- | --- | --- | --- |");
+    let (mut inside, mut lost) = (0u64, 0.0);
+    for (name, n, work, wall) in &sums {
+        inside += wall;
+        let l = per_sim(*wall) - per_sim(*work) / threads as f64;
+        lost += l;
+        println!(
+            "| {name} | {:.2} | {:.3} | {:.3} | {:.2} | {:.3} |",
+            *n as f64 / r.steps as f64,
+            per_sim(*work),
+            per_sim(*wall),
+            *work as f64 / (threads as f64 * *wall as f64).max(1.0),
+            l
+        );
+    }
+    let wall_ns = (r.wall * 1e9) as u64;
+    println!(
+        "outside every region: {:.3} s/sim; the regions lost {lost:.3} s/sim to waiting (imbalance and hand-offs)",
+        per_sim(wall_ns.saturating_sub(inside))
+    );
+    Ok(())
+}
+
 fn run(threads: usize, a: &Args) -> Result<Run, String> {
     let mut v = Values::from_table(VARIABLES);
     let r = v.real(WHEEL_DIAMETER) / 2.0;
@@ -174,6 +233,7 @@ fn run(threads: usize, a: &Args) -> Result<Run, String> {
         particles: w.particles().n_bodies(),
         spheres: w.particles().n_spheres(),
         pair_contacts: st.pair_contacts,
+        geometry_contacts: st.geometry_contacts,
         last,
     })
 }
@@ -246,7 +306,7 @@ fn main() -> Result<(), String> {
             .collect();
         println!(
             "{{\"fidelity\": {}, \"t_end\": {}, \"h\": {}, \"reps\": {}, \"dt\": {:.4e}, \"particles\": {}, \"spheres\": {}, \
-             \"pair_contacts\": {}, \"last_fx_fz_sinkage\": [{:e}, {:e}, {:e}], \"rows\": [{}]}}",
+             \"pair_contacts\": {}, \"geometry_contacts\": {}, \"last_fx_fz_sinkage\": [{:e}, {:e}, {:e}], \"rows\": [{}]}}",
             a.fidelity,
             a.t_end,
             a.h,
@@ -255,6 +315,7 @@ fn main() -> Result<(), String> {
             r0.particles,
             r0.spheres,
             r0.pair_contacts,
+            r0.geometry_contacts,
             last[0],
             last[1],
             last[2],
@@ -263,9 +324,9 @@ fn main() -> Result<(), String> {
         return Ok(());
     }
     println!(
-        "dem.fidelity {}: {} particles ({} spheres), DEM step {:.3e} s, {} pair contacts at the end; 21.6 % slip, rim 0.3 m/s, \
+        "dem.fidelity {}: {} particles ({} spheres), DEM step {:.3e} s, {} pair and {} geometry contacts at the end; 21.6 % slip, rim 0.3 m/s, \
          {} s in communication steps of {} s; medians of {} runs",
-        a.fidelity, r0.particles, r0.spheres, r0.dt, r0.pair_contacts, a.t_end, a.h, a.reps
+        a.fidelity, r0.particles, r0.spheres, r0.dt, r0.pair_contacts, r0.geometry_contacts, a.t_end, a.h, a.reps
     );
     println!("last step, every run alike: Fx {:e} N, Fz {:e} N, sinkage {:e} m", last[0], last[1], last[2]);
     println!("| threads | wall/sim | µs/DEM step | neighbours | pairs | geometry | gather | integration | outside the stages | runs (wall/sim) |");

@@ -2,6 +2,7 @@
 //! slots: every parallel stage partitions its work this way, so results do
 //! not depend on the thread count.
 
+use super::workers::Team;
 use crate::dem::balance;
 
 /// Whether this CPU can run the kernels compiled a second time for AVX2 (the
@@ -134,8 +135,9 @@ pub(super) fn map_chunks<R: Send>(name: &'static str, count: usize, f: impl Fn(u
     use std::mem::MaybeUninit;
     use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
     let span = balance::open(name, count);
-    let threads = rayon::current_num_threads().min(count);
-    if threads <= 1 {
+    let team = Team::current();
+    let threads = team.map_or_else(|| rayon::current_num_threads().min(count), |t| t.1);
+    if threads <= 1 || count <= 1 {
         let out = (0..count).map(|c| balance::chunk(&span, c, || f(c))).collect();
         balance::close(span);
         return out;
@@ -166,13 +168,16 @@ pub(super) fn map_chunks<R: Send>(name: &'static str, count: usize, f: impl Fn(u
             None => break,
         }
     };
-    rayon::scope(|s| {
-        for t in 1..threads {
-            let work = &work;
-            s.spawn(move |_| work(t));
-        }
-        work(0);
-    });
+    match team {
+        Some((team, _)) => team.run(&work),
+        None => rayon::scope(|s| {
+            for t in 1..threads {
+                let work = &work;
+                s.spawn(move |_| work(t));
+            }
+            work(0);
+        }),
+    }
     balance::close(span);
     // SAFETY: the scope has ended (every thread is done) and every chunk's
     // counter value below its block's end was taken exactly once, so all
@@ -242,6 +247,43 @@ impl Cursor {
 mod tests {
     use super::map_chunks;
     use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// The same on a hot pool's team ([`super::super::workers::Team`]), which
+    /// runs every region of `install_hot`: also a region opened inside a
+    /// chunk (it takes rayon's way), and a chunk that panics (the panic
+    /// reaches the caller and the team runs the next region).
+    #[test]
+    fn a_hot_pools_team_runs_every_chunk_once_and_survives_a_panic() {
+        use super::super::workers::Workers;
+        for threads in [2, 3, 5] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let w = Workers(Some(std::sync::Arc::new(pool)), true);
+            w.install_hot(|| {
+                for count in [1, 2, 3, 7, 64, 301] {
+                    for _ in 0..20 {
+                        let runs: Vec<AtomicUsize> = (0..count).map(|_| AtomicUsize::new(0)).collect();
+                        let out = map_chunks("test", count, |c| {
+                            runs[c].fetch_add(1, Ordering::Relaxed);
+                            let inner = map_chunks("inner", c % 4, |k| k);
+                            vec![c; inner.len()]
+                        });
+                        let want: Vec<Vec<usize>> = (0..count).map(|c| vec![c; c % 4]).collect();
+                        assert_eq!(out, want, "{threads} threads, {count} chunks");
+                        assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 1));
+                    }
+                }
+                let hit = std::panic::catch_unwind(|| {
+                    map_chunks("test", 40, |c| {
+                        if c == 29 {
+                            panic!("chunk 29");
+                        }
+                    })
+                });
+                assert!(hit.is_err(), "the chunk's panic reaches the caller");
+                assert_eq!(map_chunks("test", 40, |c| c * 2), (0..40).map(|c| c * 2).collect::<Vec<_>>());
+            });
+        }
+    }
 
     /// Every chunk runs exactly once and its result lands in its own place,
     /// whatever the thread count and however uneven the chunks (slow chunks

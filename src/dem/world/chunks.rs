@@ -131,6 +131,10 @@ pub(super) fn map_grains<R: Send>(
 /// written by the pair stage, mostly lie in its own run). Which thread runs
 /// which chunk changes no result: chunk c's result is `f(c)` and the
 /// results are kept in chunk order.
+///
+/// Who takes part: inside [`Workers::install_hot`](super::Workers::install_hot),
+/// the hot pool's team (this thread and the spinners that join, see
+/// [`Team`]); elsewhere, rayon's threads of the current pool, one task each.
 pub(super) fn map_chunks<R: Send>(name: &'static str, count: usize, f: impl Fn(usize) -> R + Sync + Send) -> Vec<R> {
     use std::mem::MaybeUninit;
     use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
@@ -179,10 +183,10 @@ pub(super) fn map_chunks<R: Send>(name: &'static str, count: usize, f: impl Fn(u
         }),
     }
     balance::close(span);
-    // SAFETY: the scope has ended (every thread is done) and every chunk's
-    // counter value below its block's end was taken exactly once, so all
-    // `count` slots were written. (Had `f` panicked, the scope would have
-    // panicked before this, leaking the written results.)
+    // SAFETY: the region has ended (the scope, or the team's run: every
+    // participant is done) and the cursors handed out every chunk exactly
+    // once, so all `count` slots were written. (Had `f` panicked, the region
+    // would have raised it before this, leaking the written results.)
     let mut out = std::mem::ManuallyDrop::new(out);
     unsafe { Vec::from_raw_parts(out.as_mut_ptr() as *mut R, count, out.capacity()) }
 }

@@ -93,23 +93,16 @@ fn balance_report(a: &Args) -> Result<(), String> {
     }
     let wall_ns = (r.wall * 1e9) as u64;
     // name -> (instances, chunks, work, makespan on 2, wall)
-    let mut sums: Vec<(&'static str, usize, usize, u64, u64, u64)> = Vec::new();
+    let mut sums: Vec<(&'static str, (usize, usize, u64, u64, u64))> = Vec::new();
     for g in &regions {
-        let k = match sums.iter().position(|s| s.0 == g.name) {
-            Some(k) => k,
-            None => {
-                sums.push((g.name, 0, 0, 0, 0, 0));
-                sums.len() - 1
-            }
-        };
-        let s = &mut sums[k];
-        s.1 += 1;
-        s.2 += g.chunks.len();
-        s.3 += g.work_ns();
-        s.4 += balance::makespan(&g.chunks, 2, Schedule::Shared);
-        s.5 += g.wall_ns;
+        let s = by_name(&mut sums, g.name);
+        s.0 += 1;
+        s.1 += g.chunks.len();
+        s.2 += g.work_ns();
+        s.3 += balance::makespan(&g.chunks, 2, Schedule::Shared);
+        s.4 += g.wall_ns;
     }
-    sums.sort_by_key(|s| std::cmp::Reverse(s.3));
+    sums.sort_by_key(|s| std::cmp::Reverse(s.1 .2));
     let per_sim = |ns: u64| ns as f64 * 1e-9 / r.sim;
     println!(
         "one thread, {} s simulated ({} DEM steps), every region's chunks timed; wall/sim {:.3} (recording on)",
@@ -120,7 +113,7 @@ fn balance_report(a: &Args) -> Result<(), String> {
     println!("| region | per step | chunks per instance | work (s/sim) | region wall beyond its chunks (s/sim) | on 2 workers, shared queue (s/sim) | 2-worker efficiency |");
     println!("| --- | --- | --- | --- | --- | --- | --- |");
     let (mut inside, mut spans, mut fork) = (0u64, 0u64, 0u64);
-    for (name, n, ch, work, span2, wall) in &sums {
+    for (name, (n, ch, work, span2, wall)) in &sums {
         inside += wall;
         spans += span2;
         fork += wall.saturating_sub(*work);
@@ -144,23 +137,30 @@ fn balance_report(a: &Args) -> Result<(), String> {
     Ok(())
 }
 
+/// The sums of region `name` in `sums` (new ones start at zero), so the
+/// regions' instances add up per name in the order they first ran.
+fn by_name<'a, T: Default>(sums: &'a mut Vec<(&'static str, T)>, name: &'static str) -> &'a mut T {
+    let k = match sums.iter().position(|s| s.0 == name) {
+        Some(k) => k,
+        None => {
+            sums.push((name, T::default()));
+            sums.len() - 1
+        }
+    };
+    &mut sums[k].1
+}
+
 /// `--balance --balance-threads T`: each region as it ran on T threads.
 fn measured_balance(threads: usize, r: &Run, regions: &[wheelsoil::dem::balance::Region]) -> Result<(), String> {
     // name -> (instances, work, wall)
-    let mut sums: Vec<(&'static str, usize, u64, u64)> = Vec::new();
+    let mut sums: Vec<(&'static str, (usize, u64, u64))> = Vec::new();
     for g in regions {
-        let k = match sums.iter().position(|s| s.0 == g.name) {
-            Some(k) => k,
-            None => {
-                sums.push((g.name, 0, 0, 0));
-                sums.len() - 1
-            }
-        };
-        sums[k].1 += 1;
-        sums[k].2 += g.work_ns();
-        sums[k].3 += g.wall_ns;
+        let s = by_name(&mut sums, g.name);
+        s.0 += 1;
+        s.1 += g.work_ns();
+        s.2 += g.wall_ns;
     }
-    sums.sort_by_key(|s| std::cmp::Reverse(s.2));
+    sums.sort_by_key(|s| std::cmp::Reverse(s.1 .1));
     let per_sim = |ns: u64| ns as f64 * 1e-9 / r.sim;
     println!(
         "{threads} threads, {} s simulated ({} DEM steps), every region's chunks timed; wall/sim {:.3} (recording on)",
@@ -171,7 +171,7 @@ fn measured_balance(threads: usize, r: &Run, regions: &[wheelsoil::dem::balance:
     println!("| region | per step | work, all threads (s/sim) | wall (s/sim) | efficiency (work / threads × wall) | lost (s/sim) |");
     println!("| --- | --- | --- | --- | --- | --- |");
     let (mut inside, mut lost) = (0u64, 0.0);
-    for (name, n, work, wall) in &sums {
+    for (name, (n, work, wall)) in &sums {
         inside += wall;
         let l = per_sim(*wall) - per_sim(*work) / threads as f64;
         lost += l;

@@ -13,7 +13,7 @@ impl Workers {
     /// [`Workers::install`], with the pool's other threads kept awake for
     /// the whole of `f` (when the world has a private pool of 2 or more
     /// threads and [`World::set_hot_workers`](super::World::set_hot_workers) is on): each spins,
-    /// polling for the regions `f`'s stages open on them as a [`Team`] and
+    /// polling for the regions `f`'s stages open on them as a team and
     /// for rayon's jobs, so a parallel stage's work is taken at once instead
     /// of a futex wake per stage. A step opens several parallel
     /// stages, thousands of times per simulated second on a small scene,

@@ -93,7 +93,8 @@ fn balance_report(a: &Args) -> Result<(), String> {
     }
     let wall_ns = (r.wall * 1e9) as u64;
     // name -> (instances, chunks, work, makespan on 2, wall)
-    let mut sums: Vec<(&'static str, (usize, usize, u64, u64, u64))> = Vec::new();
+    type Sums = (usize, usize, u64, u64, u64);
+    let mut sums: Vec<(&'static str, Sums)> = Vec::new();
     for g in &regions {
         let s = by_name(&mut sums, g.name);
         s.0 += 1;

@@ -13,8 +13,8 @@
 //! [`makespan`] schedules a region's chunks on P workers, two ways:
 //! [`Schedule::Shared`], each free worker taking the next chunk in order (a
 //! shared queue: what the engine's hand-out of chunks, contiguous blocks
-//! whose untaken chunks idle threads take, approaches), and [`Schedule::Blocks`], P contiguous runs
-//! of equal chunk counts (threads that own fixed spatial tiles). Neither
+//! whose untaken chunks idle threads take, approaches), and
+//! [`Schedule::Blocks`], P contiguous runs of equal chunk counts (threads that own fixed spatial tiles). Neither
 //! model knows that the cores share the memory bus and the last-level
 //! cache, so a prediction is an upper bound; comparing it with a measured
 //! two-thread run shows how far it is from one.

@@ -133,26 +133,23 @@ fn concat_records(
     };
     map_chunks("geometry/records", chunks.len(), |c| {
         let recs = &chunks[c];
-        {
-            let (a, b) = (lo(c), lo(c + 1));
-            let first = start[c];
-            // SAFETY: slots start[c]..start[c + 1] of the records and a..b of
-            // the index belong to chunk c alone.
-            let (out, sh, idx) =
-                unsafe { (dg.range(first, start[c + 1]), ds.range(first, start[c + 1]), di.range(a, b)) };
-            let mut next = 0;
-            for (k, r) in recs.iter().enumerate() {
-                out[k].write(*r);
-                sh[k].write(LoadShare::of(r, &refs[r.geometry as usize]));
-                let s = r.sphere as usize - a;
-                debug_assert!(s < b - a, "record of sphere {} outside chunk {c}'s spheres {a}..{b}", s + a);
-                if s >= next {
-                    idx[next..=s].fill((first + k) as u32);
-                    next = s + 1;
-                }
+        let (a, b) = (lo(c), lo(c + 1));
+        let first = start[c];
+        // SAFETY: slots start[c]..start[c + 1] of the records and a..b of
+        // the index belong to chunk c alone.
+        let (out, sh, idx) = unsafe { (dg.range(first, start[c + 1]), ds.range(first, start[c + 1]), di.range(a, b)) };
+        let mut next = 0;
+        for (k, r) in recs.iter().enumerate() {
+            out[k].write(*r);
+            sh[k].write(LoadShare::of(r, &refs[r.geometry as usize]));
+            let s = r.sphere as usize - a;
+            debug_assert!(s < b - a, "record of sphere {} outside chunk {c}'s spheres {a}..{b}", s + a);
+            if s >= next {
+                idx[next..=s].fill((first + k) as u32);
+                next = s + 1;
             }
-            idx[next..].fill((first + recs.len()) as u32);
         }
+        idx[next..].fill((first + recs.len()) as u32);
     });
     // SAFETY: every slot below `total` was written above (the chunks' slots
     // tile 0..total).

@@ -23,7 +23,6 @@ impl Workers {
     /// (`WorldConfig::threads`) does it. Which thread
     /// runs which chunk does not change any result.
     pub fn install_hot<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
-        use std::sync::atomic::Ordering;
         let pool = match &self.0 {
             Some(pool) if self.1 && pool.current_num_threads() > 1 => pool,
             _ => return self.install(f),
@@ -159,10 +158,8 @@ impl Team {
             idle = idle.wrapping_add(1);
             if idle.is_multiple_of(16) && rayon::yield_now() == Some(rayon::Yield::Executed) {
                 idle = 0;
-            } else if idle.is_multiple_of(512) {
-                std::thread::yield_now();
             } else {
-                std::hint::spin_loop();
+                pause(idle);
             }
         }
     }
@@ -203,11 +200,7 @@ impl Team {
         let mut spins = 0u32;
         while self.state.0.load(Ordering::Acquire) != 0 {
             spins = spins.wrapping_add(1);
-            if spins.is_multiple_of(512) {
-                std::thread::yield_now();
-            } else {
-                std::hint::spin_loop();
-            }
+            pause(spins);
         }
         TEAM.set(self);
         if let Err(p) = mine {
@@ -216,5 +209,17 @@ impl Team {
         if let Some(p) = self.panic.lock().unwrap_or_else(|e| e.into_inner()).take() {
             std::panic::resume_unwind(p);
         }
+    }
+}
+
+/// One poll's pause in a spinning wait (`polls` so far): a spin-loop hint,
+/// and every 512th poll the core handed to any other runnable thread (more
+/// threads than cores: a sweep's workers, say).
+#[inline]
+fn pause(polls: u32) {
+    if polls.is_multiple_of(512) {
+        std::thread::yield_now();
+    } else {
+        std::hint::spin_loop();
     }
 }

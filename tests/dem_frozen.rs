@@ -180,3 +180,91 @@ fn waking_frozen_soil_reads_no_stale_contact_sums() {
     assert!(contacts > 100, "a bed in contact: {contacts} pair contacts");
     assert!(fingerprint(&w) == fingerprint(&fresh), "the woken soil saw the sums of its frozen steps");
 }
+
+/// A longer walled bed (some ten chunks of bodies), settled, not frozen.
+fn long_bed(live: bool) -> World {
+    let mat = Material::resolve("1311").unwrap();
+    let r = 0.005;
+    let templates = sphere_and_pair(r, mat.density);
+    let mut cfg = WorldConfig::new(mat, templates);
+    let (lx, ly) = (0.6, 0.08);
+    cfg.domain = Domain { lo: Vector3::zeros(), hi: Vector3::new(lx, ly, 0.4), periodic: [false, false] };
+    let mut w = World::new(cfg).unwrap();
+    w.set_live_chunks(live);
+    let z = Vector3::zeros();
+    for (p, n) in [(z, Vector3::z()), (z, Vector3::x()), (Vector3::new(lx, 0.0, 0.0), -Vector3::x())] {
+        w.add_geometry(Box::new(PlaneWall::new(p, n)));
+    }
+    let mut rng = Lcg(77);
+    let h = 2.3 * r;
+    for k in 0..4 {
+        for j in 0..(ly / h) as usize {
+            for i in 0..(lx / h) as usize - 1 {
+                let p =
+                    Vector3::new((i + 1) as f64 * h, (j as f64 + 0.5) * h, 1.2 * r + k as f64 * h) + rng.vec(0.1 * r);
+                let q = UnitQuaternion::from_euler_angles(rng.range(0.0, 3.0), rng.range(0.0, 3.0), 0.0);
+                w.add_body((i + j + k) % 2, p, z, q, z).unwrap();
+            }
+        }
+    }
+    w.step_n(1500);
+    w
+}
+
+/// Tags of the bodies whose x lies in `lo..hi`.
+fn tags_in(w: &World, lo: f64, hi: f64) -> Vec<u32> {
+    (0..w.particles().n_bodies() as u32).filter(|&t| (lo..hi).contains(&w.body(t).pos.x)).collect()
+}
+
+/// issue 10: the stages hand out only the chunks that hold work (active
+/// bodies; active spheres or listed pairs). Against every chunk handed out,
+/// bitwise the same: with bands of frozen soil (whole chunks frozen, and
+/// frozen rows whose pairs reach active spheres), after a snapshot is
+/// restored into a world that has frozen more since, and after the frozen
+/// soil wakes.
+#[test]
+fn frozen_chunks_skipped_change_no_result() {
+    let mut counts = Vec::new();
+    let mut states = Vec::new();
+    for live in [true, false] {
+        let mut w = long_bed(live);
+        // Bands of 9 cm frozen, 3 cm awake.
+        for k in 0..5 {
+            let x0 = 0.12 * k as f64;
+            for t in tags_in(&w, x0, x0 + 0.09) {
+                w.set_active(t, false);
+            }
+        }
+        w.step_n(300);
+        counts.push(w.live_chunk_counts());
+        let frozen = w.snapshot();
+        // Freeze more without a list build, then go back.
+        for t in tags_in(&w, 0.0, 0.6) {
+            w.set_active(t, false);
+        }
+        w.step();
+        counts.push(w.live_chunk_counts());
+        w.restore(&frozen).unwrap();
+        w.step_n(300);
+        let restored = fingerprint(&w);
+        for t in tags_in(&w, 0.0, 0.6) {
+            w.set_active(t, true);
+        }
+        w.step_n(200);
+        counts.push(w.live_chunk_counts());
+        assert!(w.stability().pair_contacts > 500, "a bed in contact");
+        states.push([restored, fingerprint(&w)]);
+    }
+    assert!(states[0][0] == states[1][0], "skipping frozen chunks changed the restored run");
+    assert!(states[0][1] == states[1][1], "skipping frozen chunks changed the woken run");
+    let c = &counts[0];
+    let ((lb, nb), (lr, nr)) = (c.bodies, c.rows);
+    assert!(nb >= 8 && lb + 2 <= nb, "live body chunks {lb} of {nb} with 3/4 of the soil frozen in bands");
+    assert!(lr < nr, "live row chunks {lr} of {nr}");
+    assert!(c.frozen_rows_with_pairs > 0, "no frozen row chunk with pairs to active spheres: {c:?}");
+    assert_eq!(counts[1].bodies.0, 0, "all frozen: {:?}", counts[1]);
+    assert_eq!((counts[2].bodies, counts[2].rows), ((nb, nb), (nr, nr)), "all awake");
+    for c in &counts[3..] {
+        assert_eq!((c.bodies, c.rows), ((nb, nb), (nr, nr)), "every chunk handed out with the lists off");
+    }
+}

@@ -2,8 +2,9 @@
 //! contributions in a fixed order (and takes its closing half kick); the
 //! per-geometry loads are summed serially.
 
-use super::chunks::{for_grains, Disjoint, GRAIN};
+use super::chunks::Disjoint;
 use super::geometry::{GeoContact, GeometryLoad};
+use super::live::map_live;
 use super::pairs::PairSlots;
 use super::state::State;
 use super::World;
@@ -86,7 +87,7 @@ impl World {
         let bodies = BodySlots::of(&mut self.st.particles);
         let g = GatherCtx::new(&self.st, pair, bodies, kick);
         // SAFETY: the chunks of bodies are disjoint, and the pair stage is done.
-        for_grains("gather/bodies", n, GRAIN, |a, b| unsafe { gather_bodies(&g, a, b) });
+        map_live("gather/bodies", self.live.bodies.as_deref(), n, |a, b| unsafe { gather_bodies(&g, a, b) });
         self.sum_loads();
     }
 

@@ -2,7 +2,8 @@
 //! placement) and the sphere update from body poses; the closing half kick
 //! runs inside the gather (see [`super::gather`]).
 
-use super::chunks::{for_grains, map_grains, wide_available, Disjoint, GRAIN};
+use super::chunks::{for_grains, wide_available, Disjoint, GRAIN};
+use super::live::map_live;
 use super::World;
 use crate::dem::clump::ClumpTemplate;
 use crate::dem::integrate;
@@ -15,6 +16,7 @@ impl World {
     /// positions and velocities, in chunks ([`FirstHalf::rows`]). Returns
     /// whether any sphere moved more than skin/2 since the last list build.
     pub(super) fn first_half(&mut self) -> bool {
+        let live = self.live.bodies.as_deref();
         let st = &mut self.st;
         let p = &mut st.particles;
         // 1/I per template, not per body and step (three divisions saved per
@@ -44,7 +46,7 @@ impl World {
             lim2: 0.25 * st.list.skin * st.list.skin,
         };
         let wide = self.wide && wide_available();
-        let moved = map_grains("integrate/bodies", p.body.len(), GRAIN, |a, b| {
+        let moved = map_live("integrate/bodies", live, p.body.len(), |a, b| {
             // SAFETY: the chunks are disjoint, and `rows_wide` runs only
             // where the CPU has its features (checked above).
             unsafe {

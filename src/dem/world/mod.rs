@@ -31,6 +31,7 @@ mod gather;
 mod geo_lanes;
 mod geometry;
 mod integration;
+mod live;
 mod near_bodies;
 mod neighbors;
 mod pairs;
@@ -55,6 +56,8 @@ use crate::dispatch_parts;
 use chunks::Disjoint;
 use fused::fused_pass;
 use gather::{BodySlots, GatherCtx};
+use live::LiveChunks;
+pub use live::LiveCounts;
 use nalgebra::{UnitQuaternion, Vector3};
 use near_bodies::NearBodies;
 use pairs::{pair_stage, PairCtx, PairOutJ, PairSlots, PairStats};
@@ -162,6 +165,10 @@ pub struct World {
     fused_ranges: Option<usize>,
     /// See [`World::set_wide_kernels`].
     wide: bool,
+    /// The chunks the per-step stages hand out (`live.rs`).
+    live: LiveChunks,
+    /// See [`World::set_live_chunks`].
+    live_on: bool,
 }
 
 impl World {
@@ -253,6 +260,8 @@ impl World {
             fused: cfg.fused,
             fused_ranges: None,
             wide: true,
+            live: LiveChunks::default(),
+            live_on: true,
         })
     }
 
@@ -282,6 +291,7 @@ impl World {
         let n = self.st.particles.n_spheres();
         self.st.geo_start.resize(n + 1, *self.st.geo_start.last().unwrap());
         self.st.list.valid = false;
+        self.live.invalidate();
         // Once running, a new body joins at the next force evaluation (its first
         // half kick sees no contact force); re-evaluating now would advance
         // every contact history twice.
@@ -324,6 +334,7 @@ impl World {
             return;
         }
         p.body_active[b] = active;
+        self.live.invalidate();
         let t = &self.st.templates[p.body_template[b] as usize];
         if !active {
             let k = &mut p.body[b];
@@ -548,6 +559,7 @@ impl World {
             self.forces_and_kick(false);
             self.st.forces_ready = true;
         }
+        self.refresh_live();
         let t0 = Instant::now();
         let moved = self.first_half();
         for g in &mut self.geometry {
@@ -610,6 +622,8 @@ impl World {
             self.s_roll.resize(n, 0.0);
         }
         if !self.fused {
+            // After the neighbour stage: a rebuild changes the pair rows.
+            self.refresh_live();
             let t0 = Instant::now();
             self.pair_forces();
             let t1 = Instant::now();
@@ -652,6 +666,6 @@ impl World {
         let hist = Disjoint::new(&mut self.st.list.hist);
         let st = &self.st;
         let ctx = PairCtx::new(&pp, &st.particles, &st.domain, (&st.list, hist), slots, (st.dt, self.wide));
-        self.stats = dispatch_parts!(pp.parts, pair_stage(&ctx));
+        self.stats = dispatch_parts!(pp.parts, pair_stage(&ctx, self.live.rows.as_deref()));
     }
 }

@@ -2,7 +2,8 @@
 //! cohesion go through the batched law of [`crate::dem::lanes`], JKR contacts
 //! through the scalar law.
 
-use super::chunks::{map_grains, prefetch, wide_available, Disjoint, GRAIN};
+use super::chunks::{prefetch, wide_available, Disjoint};
+use super::live::map_live;
 use crate::dem::contact::{interact, pair_wrench, ContactData, History};
 use crate::dem::lanes;
 use crate::dem::material::PairCoeffs;
@@ -104,15 +105,19 @@ impl<'a> PairCtx<'a> {
     }
 }
 
-/// The staged pass: every row, in fixed chunks of rows (spheres), in parallel.
-pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(ctx: &PairCtx<'_>) -> PairStats {
+/// The staged pass: every row, in fixed chunks of rows (spheres), in
+/// parallel; only the chunks in `live` (see `live.rs`), all for `None`.
+pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(
+    ctx: &PairCtx<'_>,
+    live: Option<&[u32]>,
+) -> PairStats {
     let n = ctx.p.n_spheres();
     thread_local! {
         // Each worker's selection scratch, kept from step to step (a fresh
         // vector per chunk and step was an allocation each time).
         static SEL: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
     }
-    let parts = map_grains("pair_forces/rows", n, GRAIN, |a, b| {
+    let parts = map_live("pair_forces/rows", live, n, |a, b| {
         SEL.with_borrow_mut(|sel| {
             // SAFETY: the chunks of rows are disjoint.
             unsafe { pair_rows::<D, R, J>(ctx, a, b, sel) }

@@ -95,6 +95,7 @@ impl World {
         st.list.rebuild(&st.particles, &st.domain, Some(&perm));
         self.reset_pair_slots();
         self.near.invalidate();
+        self.live.invalidate();
         self.timers.rebuilds += 1;
         Ok(tag_map)
     }

@@ -68,6 +68,8 @@ impl World {
         self.stats = PairStats::default();
         // The near-plane masks belong to the list they were made with.
         self.near.invalidate();
+        // Activity comes with the state.
+        self.live.invalidate();
         // Every touching pair rewrites its slots each step and the others must
         // be zero, so zeroed scratch continues bitwise; only `pair_contacts` and
         // `stability` see no pair forces until the next step.

@@ -117,15 +117,21 @@ fn main() -> Result<(), String> {
                 1e6 * wall / t.steps.max(1) as f64,
                 t.steps
             );
+            let live = scene.world_mut().live_chunk_counts();
             let list = scene.world().neighbor_list();
             let ps = scene.world().particles();
             let active_spheres = ps.s_active.iter().filter(|&&a| a).count();
             eprintln!(
-                "{mat} beta {beta_deg}: at the end {} active spheres of {}, {} listed pairs, {} touching",
+                "{mat} beta {beta_deg}: at the end {} active spheres of {}, {} listed pairs, {} touching; \
+                 chunks handed out: bodies {} of {}, pair rows {} of {}",
                 active_spheres,
                 ps.n_spheres(),
                 list.pair_i.len(),
-                list.hist.iter().filter(|h| h.touching).count()
+                list.hist.iter().filter(|h| h.touching).count(),
+                live.bodies.0,
+                live.bodies.1,
+                live.rows.0,
+                live.rows.1
             );
             let m = win.len() as f64;
             let mean = |f: &dyn Fn(&Outputs) -> f64| win.iter().map(f).sum::<f64>() / m;

@@ -34,10 +34,16 @@ fn hertz(m_star: f64, r_star: f64, e_star: f64, v: f64) -> Hertz {
 /// Two equal spheres approaching head-on with relative speed `v`; returns
 /// (max overlap, max force, contact time, restitution).
 fn sphere_pair(mat: Material, r: f64, v: f64, dt: f64) -> (f64, f64, f64, f64) {
+    sphere_pair_in(mat, r, v, dt, true)
+}
+
+/// [`sphere_pair`] with the pair law in single (the default) or double precision.
+fn sphere_pair_in(mat: Material, r: f64, v: f64, dt: f64, single: bool) -> (f64, f64, f64, f64) {
     let mut cfg = WorldConfig::new(mat.clone(), vec![ClumpTemplate::sphere(r, mat.density).unwrap()]);
     cfg.gravity = zero();
     cfg.dt = Some(dt);
     let mut w = World::new(cfg).unwrap();
+    w.set_single_precision_law(single);
     let gap = 0.5 * v * dt * 10.0;
     let a = w
         .add_body(
@@ -167,6 +173,33 @@ fn chung_ooi_t3_restitution_comes_out_as_input() {
         assert!(rel(e_pp, e) < 0.01, "pp: e = {e} came out {}", e_pp);
         let (_, _, _, v, _) = sphere_wall(mat, r, Vector3::new(0.0, 0.0, -3.0), tc / 500.0);
         assert!(rel(v.z / 3.0, e) < 0.01, "pg: e = {e} came out {}", v.z / 3.0);
+    }
+}
+
+/// issue 10: the pair law in single precision against the same law in
+/// double, on T1 (elastic, glass) and T3 (restitution 0.1, 0.5, 0.9): every
+/// figure within 5e-7 of the double law's (measured: 1.4e-7 at most), far
+/// inside the 1 % the tests above hold both to. The overlap comes from
+/// double-precision positions; computed from single-precision ones it put
+/// T1's maximum force 1.0e-6 off (checked once).
+#[test]
+fn single_precision_pair_law_keeps_chung_ooi_t1_and_t3() {
+    let mut cases = vec![(Material::elastic("glass", 4.8e10, 0.20, 2800.0), 20.0)];
+    for e in [0.1, 0.5, 0.9] {
+        let mut mat = Material::elastic("glass", 4.8e10, 0.20, 2800.0);
+        mat.restitution_pp = e;
+        cases.push((mat, 10.0));
+    }
+    for (mat, v) in cases {
+        let r: f64 = 0.01;
+        let m = mat.density * 4.0 / 3.0 * PI * r.powi(3);
+        let tc = hertz(m / 2.0, r / 2.0, 2.5e10, v).tc;
+        let s = sphere_pair_in(mat.clone(), r, v, tc / 500.0, true);
+        let d = sphere_pair_in(mat.clone(), r, v, tc / 500.0, false);
+        eprintln!("e = {}: single {s:?}, double {d:?}", mat.restitution_pp);
+        for (what, a, b) in [("delta_max", s.0, d.0), ("F_max", s.1, d.1), ("t_c", s.2, d.2), ("e", s.3, d.3)] {
+            assert!(rel(a, b) < 5e-7, "e = {}: {what} {a} in single, {b} in double", mat.restitution_pp);
+        }
     }
 }
 

@@ -69,7 +69,7 @@ pub(super) fn scalar_contact<const D: bool, const R: bool, const J: bool>(
 /// contacts were found.
 #[derive(Default)]
 pub(super) struct GeoLanes {
-    inp: lanes::LawIn,
+    inp: lanes::LawIn<f64, { lanes::W }>,
     rec: [Option<Pending>; lanes::W],
     n: usize,
 }
@@ -116,7 +116,7 @@ impl GeoLanes {
         for l in self.n..lanes::W {
             self.inp.copy_lane(0, l);
         }
-        let o = lanes::law::<D>(pc, dmp, &self.inp, dt);
+        let o = lanes::law::<f64, { lanes::W }, D>(&lanes::Coeffs::of(pc, dmp, dt), &self.inp);
         for l in 0..self.n {
             if let Some(rec) = &self.rec[l] {
                 let mut h = History { touching: true, ..Default::default() };

@@ -169,6 +169,8 @@ pub struct World {
     live: LiveChunks,
     /// See [`World::set_live_chunks`].
     live_on: bool,
+    /// See [`World::set_single_precision_law`].
+    single_law: bool,
 }
 
 impl World {
@@ -262,6 +264,7 @@ impl World {
             wide: true,
             live: LiveChunks::default(),
             live_on: true,
+            single_law: true,
         })
     }
 
@@ -542,6 +545,17 @@ impl World {
         self.wide = on;
     }
 
+    /// Whether the pair stage's batched law (every particle–particle contact
+    /// without cohesion) computes in single precision (the default) or in
+    /// double. Either way the centre distance, normal and overlap come from
+    /// double-precision positions, and the forces are stored and summed as
+    /// before; single precision is not bitwise the double law's
+    /// (README "The pair law in single precision"). For tests and measurement.
+    #[doc(hidden)]
+    pub fn set_single_precision_law(&mut self, on: bool) {
+        self.single_law = on;
+    }
+
     /// Advance one step.
     pub fn step(&mut self) {
         self.step_n(1)
@@ -643,7 +657,8 @@ impl World {
         let hist = Disjoint::new(&mut self.st.list.hist);
         let bodies = BodySlots::of(&mut self.st.particles);
         let st = &self.st;
-        let pctx = PairCtx::new(&pp, &st.particles, &st.domain, (&st.list, hist), slots, (st.dt, self.wide));
+        let pctx =
+            PairCtx::new(&pp, &st.particles, &st.domain, (&st.list, hist), slots, (st.dt, self.wide, self.single_law));
         let gctx = GatherCtx::new(st, slots, bodies, kick);
         let lists = (&st.list.row_start[..], &st.list.pair_j[..], &st.particles.sphere_start[..]);
         let out = dispatch_parts!(pp.parts, fused_pass(&pctx, &gctx, lists, self.fused_ranges));
@@ -665,7 +680,8 @@ impl World {
         let slots = self.pair_slots();
         let hist = Disjoint::new(&mut self.st.list.hist);
         let st = &self.st;
-        let ctx = PairCtx::new(&pp, &st.particles, &st.domain, (&st.list, hist), slots, (st.dt, self.wide));
+        let ctx =
+            PairCtx::new(&pp, &st.particles, &st.domain, (&st.list, hist), slots, (st.dt, self.wide, self.single_law));
         self.stats = dispatch_parts!(pp.parts, pair_stage(&ctx, self.live.rows.as_deref()));
     }
 }

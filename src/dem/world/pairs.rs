@@ -87,21 +87,24 @@ pub(super) struct PairCtx<'a> {
     dt: f64,
     // The batched law's AVX2 build (see `pair_rows`).
     wide: bool,
+    // The batched law in single precision (see `World::set_single_precision_law`).
+    single: bool,
 }
 
 impl<'a> PairCtx<'a> {
     /// `hist` writes `list.hist`, which nothing else touches meanwhile;
-    /// `wide` asks for the AVX2 build where the CPU has it.
+    /// `wide` asks for the AVX2 build where the CPU has it, `single` for the
+    /// batched law in single precision.
     pub(super) fn new(
         pc: &'a PairCoeffs,
         p: &'a Particles,
         dom: &'a Domain,
         (list, hist): (&'a NeighborList, Disjoint<History>),
         slots: PairSlots,
-        (dt, wide): (f64, bool),
+        (dt, wide, single): (f64, bool, bool),
     ) -> Self {
         let (rs, pi, pj, rp) = (&list.row_start[..], &list.pair_i[..], &list.pair_j[..], &list.rev_pos[..]);
-        PairCtx { pc, p, dom, rs, pi, pj, rp, hist, slots, dt, wide: wide && wide_available() }
+        PairCtx { pc, p, dom, rs, pi, pj, rp, hist, slots, dt, wide: wide && wide_available(), single }
     }
 }
 
@@ -297,64 +300,17 @@ unsafe fn rows<const D: bool, const R: bool, const J: bool>(
         }
     };
     if !J {
-        // One batch for the whole chunk, not a fresh (zeroed, some 1,600
-        // bytes) one per batch of contacts: every input the law reads is
-        // written for every lane before each evaluation.
-        let mut bt = lanes::Batch::default();
-        let dmp = lanes::Damping::of(pc);
-        let mut k = 0;
-        while k < m {
-            let mut qs = [0usize; lanes::W];
-            let mut cnt = 0;
-            while cnt < lanes::W && k < m {
-                let q = sel[k] as usize;
-                ahead(k);
-                k += 1;
-                if !movable(q) {
-                    continue;
-                }
-                let (i, j) = (pi[q] as usize, pj[q] as usize);
-                let mut d = p.s_pos[i] - p.s_pos[j];
-                dom.min_image(&mut d);
-                bt.d.set(cnt, &d);
-                bt.ri[cnt] = p.s_radius[i];
-                bt.rj[cnt] = p.s_radius[j];
-                bt.inv_m[cnt] = p.s_inv_mass[i] + p.s_inv_mass[j];
-                bt.vi.set(cnt, &p.s_vel[i]);
-                bt.vj.set(cnt, &p.s_vel[j]);
-                bt.wi.set(cnt, &p.s_omega[i]);
-                bt.wj.set(cnt, &p.s_omega[j]);
-                // SAFETY: as above.
-                bt.xi.set(cnt, &unsafe { hist.at(q) }.xi());
-                if R {
-                    bt.arm_i.set(cnt, &p.s_arm[i]);
-                    bt.arm_j.set(cnt, &p.s_arm[j]);
-                }
-                qs[cnt] = q;
-                cnt += 1;
+        let clear = |q: usize| unsafe {
+            *outj.at(rp[q] as usize) = PairOutJ::default();
+            if R {
+                *rj_out.at(rp[q] as usize) = 0.0;
             }
-            if cnt == 0 {
-                break;
-            }
-            // Unused lanes repeat lane 0 (finite inputs); their results are dropped.
-            for l in cnt..lanes::W {
-                bt.copy_lane(0, l);
-            }
-            let o = lanes::pair_batch::<D, R>(pc, &dmp, &bt, dt);
-            for (l, &q) in qs.iter().enumerate().take(cnt) {
-                // SAFETY: as above.
-                let h = unsafe { hist.at(q) };
-                *h = lanes::history(&o, l);
-                let i = pi[q] as usize;
-                if o.touching[l] {
-                    apply(q, i, (o.f.get(l), o.ti.get(l), o.tj.get(l)), (o.roll_i[l], o.roll_j[l]), o.ovl[l]);
-                } else {
-                    unsafe { *outj.at(rp[q] as usize) = PairOutJ::default() };
-                    if R {
-                        unsafe { *rj_out.at(rp[q] as usize) = 0.0 };
-                    }
-                }
-            }
+        };
+        let parts = (&ahead, &movable, &clear);
+        if c.single {
+            batched::<f32, { lanes::W32 }, D, R>(c, sel, parts, &mut apply);
+        } else {
+            batched::<f64, { lanes::W }, D, R>(c, sel, parts, &mut apply);
         }
     } else {
         for (k, &q) in sel.iter().enumerate() {
@@ -403,4 +359,84 @@ unsafe fn rows<const D: bool, const R: bool, const J: bool>(
         }
     }
     st
+}
+
+/// What pass 2 applies per contact: the pair, its row's sphere, the wrench
+/// (force on i, torques on i and j), the rolling couples, overlap ratio.
+type Wrench = (Vector3<f64>, Vector3<f64>, Vector3<f64>);
+
+/// Pass 2 of [`rows`] for contacts without cohesion: the selected pairs
+/// `sel` through the batched law in precision `T`, `N` at a time, in pair
+/// order. `ahead` asks for a contact's partner a few contacts ahead,
+/// `movable` drops pairs of two frozen spheres, `clear` empties the slots of
+/// a pair that turned out apart, `apply` stores a contact's result.
+///
+/// # Safety
+/// As [`rows`]: the pairs in `sel` belong to the caller's chunk alone.
+#[inline(always)]
+unsafe fn batched<T: lanes::Real, const N: usize, const D: bool, const R: bool>(
+    c: &PairCtx<'_>,
+    sel: &[u32],
+    (ahead, movable, clear): (&impl Fn(usize), &impl Fn(usize) -> bool, &impl Fn(usize)),
+    apply: &mut impl FnMut(usize, usize, Wrench, (f64, f64), f64),
+) {
+    let (p, dom, pi, pj) = (c.p, c.dom, c.pi, c.pj);
+    let hist = &c.hist;
+    // One batch for the whole chunk, not a fresh (zeroed, some 1,600
+    // bytes) one per batch of contacts: every input the law reads is
+    // written for every lane before each evaluation.
+    let mut bt = lanes::Batch::<T, N>::default();
+    let coef = lanes::Coeffs::<T>::of(c.pc, &lanes::Damping::of(c.pc), c.dt);
+    let m = sel.len();
+    let mut k = 0;
+    while k < m {
+        let mut qs = [0usize; N];
+        let mut cnt = 0;
+        while cnt < N && k < m {
+            let q = sel[k] as usize;
+            ahead(k);
+            k += 1;
+            if !movable(q) {
+                continue;
+            }
+            let (i, j) = (pi[q] as usize, pj[q] as usize);
+            let mut d = p.s_pos[i] - p.s_pos[j];
+            dom.min_image(&mut d);
+            bt.d.set(cnt, &d);
+            bt.ri[cnt] = p.s_radius[i];
+            bt.rj[cnt] = p.s_radius[j];
+            bt.inv_m[cnt] = T::of(p.s_inv_mass[i] + p.s_inv_mass[j]);
+            bt.vi.set(cnt, &p.s_vel[i]);
+            bt.vj.set(cnt, &p.s_vel[j]);
+            bt.wi.set(cnt, &p.s_omega[i]);
+            bt.wj.set(cnt, &p.s_omega[j]);
+            // SAFETY: pair q belongs to this chunk only.
+            bt.xi.set(cnt, &unsafe { hist.at(q) }.xi());
+            if R {
+                bt.arm_i.set(cnt, &p.s_arm[i]);
+                bt.arm_j.set(cnt, &p.s_arm[j]);
+            }
+            qs[cnt] = q;
+            cnt += 1;
+        }
+        if cnt == 0 {
+            break;
+        }
+        // Unused lanes repeat lane 0 (finite inputs); their results are dropped.
+        for l in cnt..N {
+            bt.copy_lane(0, l);
+        }
+        let o = lanes::pair_batch::<T, N, D, R>(&coef, &bt);
+        for (l, &q) in qs.iter().enumerate().take(cnt) {
+            // SAFETY: as above.
+            let h = unsafe { hist.at(q) };
+            *h = lanes::history(&o, l);
+            if o.touching[l] {
+                let w = (o.f.get(l), o.ti.get(l), o.tj.get(l));
+                apply(q, pi[q] as usize, w, (o.roll_i[l].wide(), o.roll_j[l].wide()), o.ovl[l].wide());
+            } else {
+                clear(q);
+            }
+        }
+    }
 }

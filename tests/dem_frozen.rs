@@ -126,18 +126,24 @@ fn woken_soil_finds_its_walls_and_the_wheel_on_the_next_step() {
 /// A walled bed of spheres and two-sphere clumps dropped from a lattice,
 /// not yet stepped (the same bed every call).
 fn dropped_bed() -> World {
+    lattice_bed(0.12, 99)
+}
+
+/// A walled bed `lx` long and 0.08 m wide, four layers of spheres and
+/// two-sphere clumps on a jittered lattice (seed `seed`), not yet stepped.
+fn lattice_bed(lx: f64, seed: u64) -> World {
     let mat = Material::resolve("1311").unwrap();
     let r = 0.005;
     let templates = sphere_and_pair(r, mat.density);
     let mut cfg = WorldConfig::new(mat, templates);
-    let (lx, ly) = (0.12, 0.08);
+    let ly = 0.08;
     cfg.domain = Domain { lo: Vector3::zeros(), hi: Vector3::new(lx, ly, 0.4), periodic: [false, false] };
     let mut w = World::new(cfg).unwrap();
     let z = Vector3::zeros();
     for (p, n) in [(z, Vector3::z()), (z, Vector3::x()), (Vector3::new(lx, 0.0, 0.0), -Vector3::x())] {
         w.add_geometry(Box::new(PlaneWall::new(p, n)));
     }
-    let mut rng = Lcg(99);
+    let mut rng = Lcg(seed);
     let h = 2.3 * r;
     for k in 0..4 {
         for j in 0..(ly / h) as usize {
@@ -183,30 +189,8 @@ fn waking_frozen_soil_reads_no_stale_contact_sums() {
 
 /// A longer walled bed (some ten chunks of bodies), settled, not frozen.
 fn long_bed(live: bool) -> World {
-    let mat = Material::resolve("1311").unwrap();
-    let r = 0.005;
-    let templates = sphere_and_pair(r, mat.density);
-    let mut cfg = WorldConfig::new(mat, templates);
-    let (lx, ly) = (0.6, 0.08);
-    cfg.domain = Domain { lo: Vector3::zeros(), hi: Vector3::new(lx, ly, 0.4), periodic: [false, false] };
-    let mut w = World::new(cfg).unwrap();
+    let mut w = lattice_bed(0.6, 77);
     w.set_live_chunks(live);
-    let z = Vector3::zeros();
-    for (p, n) in [(z, Vector3::z()), (z, Vector3::x()), (Vector3::new(lx, 0.0, 0.0), -Vector3::x())] {
-        w.add_geometry(Box::new(PlaneWall::new(p, n)));
-    }
-    let mut rng = Lcg(77);
-    let h = 2.3 * r;
-    for k in 0..4 {
-        for j in 0..(ly / h) as usize {
-            for i in 0..(lx / h) as usize - 1 {
-                let p =
-                    Vector3::new((i + 1) as f64 * h, (j as f64 + 0.5) * h, 1.2 * r + k as f64 * h) + rng.vec(0.1 * r);
-                let q = UnitQuaternion::from_euler_angles(rng.range(0.0, 3.0), rng.range(0.0, 3.0), 0.0);
-                w.add_body((i + j + k) % 2, p, z, q, z).unwrap();
-            }
-        }
-    }
     w.step_n(1500);
     w
 }

@@ -62,61 +62,39 @@ pub trait Real:
     fn flag(b: bool) -> Self;
 }
 
-impl Real for f64 {
-    const MIN_POS: f64 = f64::MIN_POSITIVE;
-    #[inline(always)]
-    fn of(x: f64) -> f64 {
-        x
-    }
-    #[inline(always)]
-    fn wide(self) -> f64 {
-        self
-    }
-    #[inline(always)]
-    fn sqrt(self) -> f64 {
-        f64::sqrt(self)
-    }
-    #[inline(always)]
-    fn max(self, o: f64) -> f64 {
-        f64::max(self, o)
-    }
-    #[inline(always)]
-    fn min(self, o: f64) -> f64 {
-        f64::min(self, o)
-    }
-    #[inline(always)]
-    fn flag(b: bool) -> f64 {
-        b as u8 as f64
-    }
+macro_rules! real {
+    ($t:ident) => {
+        impl Real for $t {
+            const MIN_POS: $t = $t::MIN_POSITIVE;
+            #[inline(always)]
+            fn of(x: f64) -> $t {
+                x as $t
+            }
+            #[inline(always)]
+            fn wide(self) -> f64 {
+                self as f64
+            }
+            #[inline(always)]
+            fn sqrt(self) -> $t {
+                $t::sqrt(self)
+            }
+            #[inline(always)]
+            fn max(self, o: $t) -> $t {
+                $t::max(self, o)
+            }
+            #[inline(always)]
+            fn min(self, o: $t) -> $t {
+                $t::min(self, o)
+            }
+            #[inline(always)]
+            fn flag(b: bool) -> $t {
+                b as u8 as $t
+            }
+        }
+    };
 }
-
-impl Real for f32 {
-    const MIN_POS: f32 = f32::MIN_POSITIVE;
-    #[inline(always)]
-    fn of(x: f64) -> f32 {
-        x as f32
-    }
-    #[inline(always)]
-    fn wide(self) -> f64 {
-        self as f64
-    }
-    #[inline(always)]
-    fn sqrt(self) -> f32 {
-        f32::sqrt(self)
-    }
-    #[inline(always)]
-    fn max(self, o: f32) -> f32 {
-        f32::max(self, o)
-    }
-    #[inline(always)]
-    fn min(self, o: f32) -> f32 {
-        f32::min(self, o)
-    }
-    #[inline(always)]
-    fn flag(b: bool) -> f32 {
-        b as u8 as f32
-    }
-}
+real!(f64);
+real!(f32);
 
 #[inline(always)]
 fn map<T: Copy + Default, const N: usize>(f: impl Fn(usize) -> T) -> [T; N] {

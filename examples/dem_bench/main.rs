@@ -89,6 +89,10 @@ struct Args {
     /// With `--private-pool`: let its threads sleep between stages.
     #[arg(long)]
     cold_workers: bool,
+    /// The pair stage's batched law in double precision (the bed factory's)
+    /// instead of single (the wheel scene's, and the default here).
+    #[arg(long)]
+    double_law: bool,
     /// Work balance (issue 10 item 2): time every chunk of every parallel
     /// region on one thread, on the sweep's bed of each `--balance-sizes`,
     /// and predict the speed-up on `--balance-workers` cores; beside it, a
@@ -116,6 +120,8 @@ struct Args {
 
 /// `--private-pool`: (threads, hot) for every world made.
 static POOL: std::sync::OnceLock<Option<(usize, bool)>> = std::sync::OnceLock::new();
+/// Whether the worlds' pair law computes in single precision (`--double-law` clears it).
+static SINGLE_LAW: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
 
 /// A JSON object with number and string fields, written by hand: the fields
 /// are plain keys, finite numbers and short ASCII strings.
@@ -239,6 +245,7 @@ fn scene_on(
         Domain { lo: Vector3::new(0.0, -0.24, 0.0), hi: Vector3::new(lx, 0.24, 0.6), periodic: [false, false] };
     let mut w = World::new(cfg).unwrap();
     w.set_hot_workers(pool.is_some_and(|p| p.1));
+    w.set_single_precision_law(SINGLE_LAW.load(std::sync::atomic::Ordering::Relaxed));
     for (p, nrm) in [
         (Vector3::new(0.0, 0.0, 0.0), Vector3::x()),
         (Vector3::new(lx, 0.0, 0.0), -Vector3::x()),
@@ -347,6 +354,7 @@ fn main() {
     }
     let threads = rayon::current_num_threads();
     POOL.set(args.private_pool.then_some((threads, !args.cold_workers))).unwrap();
+    SINGLE_LAW.store(!args.double_law, std::sync::atomic::Ordering::Relaxed);
     say!(
         json,
         "threads: {threads}{}",

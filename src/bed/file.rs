@@ -15,9 +15,7 @@ pub const BED_KIND: &[u8; 8] = b"BED\0\0\0\0\0";
 /// (issue 10 item 1): beds settle to different (statistically equal) states.
 /// 4: [`TemplateSpec`](super::TemplateSpec) holds the last sphere's radius
 /// ratio (the beds themselves are those of format 3).
-/// 5: the pair law computes in single precision (issue 10): beds settle to
-/// different (statistically equal) states.
-pub const BED_FORMAT_VERSION: u32 = 5;
+pub const BED_FORMAT_VERSION: u32 = 4;
 
 /// Write a bed file (atomically: a crash never leaves a half-written file).
 pub fn save(bed: &Bed, path: &Path) -> Result<(), String> {

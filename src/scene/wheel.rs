@@ -137,6 +137,10 @@ impl WheelScene {
         wc.dt_fraction = cfg.dt_fraction;
         wc.threads = cfg.threads;
         let mut world = World::new(wc)?;
+        // The scene's run time is what a user waits for: the pair law in
+        // single precision, 1.03-1.06x faster, its results within the noise
+        // of the double law's (README "The pair law in single precision").
+        world.set_single_precision_law(true);
         let mut tags = Vec::with_capacity(bodies.len());
         if cfg.patch.is_none() {
             for (t, p, q) in bodies {

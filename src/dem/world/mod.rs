@@ -264,7 +264,7 @@ impl World {
             wide: true,
             live: LiveChunks::default(),
             live_on: true,
-            single_law: true,
+            single_law: false,
         })
     }
 
@@ -546,12 +546,14 @@ impl World {
     }
 
     /// Whether the pair stage's batched law (every particle–particle contact
-    /// without cohesion) computes in single precision (the default) or in
-    /// double. Either way the centre distance, normal and overlap come from
-    /// double-precision positions, and the forces are stored and summed as
-    /// before; single precision is not bitwise the double law's
-    /// (README "The pair law in single precision"). For tests and measurement.
-    #[doc(hidden)]
+    /// without cohesion) computes in single precision or in double (the
+    /// default). Either way the centre distance, normal and overlap come
+    /// from double-precision positions, and the forces are stored and summed
+    /// as before. Single precision is not bitwise the double law's; the
+    /// wheel scene turns it on (its run time is what users wait for), the
+    /// bed factory and the repose tests keep double, so beds and their
+    /// cache stay bitwise as they were (README "The pair law in single
+    /// precision").
     pub fn set_single_precision_law(&mut self, on: bool) {
         self.single_law = on;
     }

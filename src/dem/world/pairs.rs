@@ -87,7 +87,7 @@ pub(super) struct PairCtx<'a> {
     dt: f64,
     // The batched law's AVX2 build (see `pair_rows`).
     wide: bool,
-    // The batched law in single precision (see `World::set_single_precision_law`).
+    // The batched law in single precision (`World::set_single_precision_law`).
     single: bool,
 }
 

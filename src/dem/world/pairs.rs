@@ -361,8 +361,7 @@ unsafe fn rows<const D: bool, const R: bool, const J: bool>(
     st
 }
 
-/// What pass 2 applies per contact: the pair, its row's sphere, the wrench
-/// (force on i, torques on i and j), the rolling couples, overlap ratio.
+/// A contact's wrench: the force on i, the torques on i and j.
 type Wrench = (Vector3<f64>, Vector3<f64>, Vector3<f64>);
 
 /// Pass 2 of [`rows`] for contacts without cohesion: the selected pairs

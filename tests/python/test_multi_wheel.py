@@ -230,7 +230,14 @@ def test_a_second_wheels_bad_state_is_refused_naming_it(slave_factory):
 
 def test_dem_two_wheels_in_line_each_carry_load_and_the_rear_meets_the_rut(unzipdir, md, bed_cache):
     """Two wheels in line at the same height on the preview scene: both carry load; the rear one,
-    in the soil the front one pressed down, meets less of it than the front one does."""
+    in the soil the front one pressed down, meets less of it than it does alone on the same path.
+
+    Until 2026-12-18 the test compared the rear wheel with the front one in the same run: 221.7
+    against 224.7 N, a difference far inside what one perturbation of the run moves (the
+    single-precision pair law read 294.8 against 274.1 N). The front rolls over other soil than
+    the rear, so the two do not isolate the rut. The same rear wheel alone on the same path is the
+    control: 418.0 N before that change, 388.6 N after, against 221.7 and 294.8 N behind the front
+    (means over the last 0.4 s)."""
     zc = R - 0.02
     v, omega = speeds(0.2, 0.0, 0.4)
     settle = 0.15
@@ -243,16 +250,21 @@ def test_dem_two_wheels_in_line_each_carry_load_and_the_rear_meets_the_rut(unzip
             return state(k, [x0 + d, 0.0, zc], 0.0, vel, omega if t >= settle - 1e-12 else 0.0)
         return p
 
-    front, rear = path(1, 1.0), path(2, 0.35)
-    s = Slave(unzipdir, md, name="two").init(
-        params={**dem_params(bed_cache, kinematics=2), "dem.fidelity": 2, "dem.patch": 2, "wheels": 2},
-        inputs={**front(0), **rear(0)})
     n = int(round((settle + 0.9 / v) / H))
-    rows = run(s, [front, rear], n, wheel_names(1) + wheel_names(2))
-    s.free()
-    last = rows[-int(0.4 / H):]
-    f1 = [r["wheel[1].wheel_load.force.z"] for r in last]
-    f2 = [r["wheel[2].wheel_load.force.z"] for r in last]
-    assert all(math.isfinite(x) for x in f1 + f2)
-    assert sum(f1) / len(f1) > 100.0 and sum(f2) / len(f2) > 0.0
-    assert sum(f2) / len(f2) < sum(f1) / len(f1)
+
+    def mean_loads(paths):
+        k = len(paths)
+        s = Slave(unzipdir, md, name=f"line{k}").init(
+            params={**dem_params(bed_cache, kinematics=2), "dem.fidelity": 2, "dem.patch": 2, "wheels": k},
+            inputs={name: x for p in paths for name, x in p(0).items()})
+        rows = run(s, paths, n, [x for j in range(1, k + 1) for x in wheel_names(j)])
+        s.free()
+        last = rows[-int(0.4 / H):]
+        f = [[r[f"wheel[{j}].wheel_load.force.z"] for r in last] for j in range(1, k + 1)]
+        assert all(math.isfinite(x) for fj in f for x in fj)
+        return [sum(fj) / len(fj) for fj in f]
+
+    f1, f2 = mean_loads([path(1, 1.0), path(2, 0.35)])
+    (alone,) = mean_loads([path(1, 0.35)])
+    assert f1 > 100.0 and f2 > 0.0, (f1, f2)
+    assert f2 < alone, f"the rear wheel carries {f2:.1f} N behind the front one and {alone:.1f} N alone"

@@ -139,7 +139,8 @@ impl WheelScene {
         let mut world = World::new(wc)?;
         // The scene's run time is what a user waits for: the pair law in
         // single precision, 1.03-1.06x faster, its results within the noise
-        // of the double law's (README "The pair law in single precision").
+        // of the double law's (README "Frozen chunks skipped, and the pair
+        // law in single precision").
         world.set_single_precision_law(true);
         let mut tags = Vec::with_capacity(bodies.len());
         if cfg.patch.is_none() {

@@ -552,8 +552,8 @@ impl World {
     /// as before. Single precision is not bitwise the double law's; the
     /// wheel scene turns it on (its run time is what users wait for), the
     /// bed factory and the repose tests keep double, so beds and their
-    /// cache stay bitwise as they were (README "The pair law in single
-    /// precision").
+    /// cache stay bitwise as they were (README "Frozen chunks skipped, and
+    /// the pair law in single precision").
     pub fn set_single_precision_law(&mut self, on: bool) {
         self.single_law = on;
     }

@@ -75,6 +75,8 @@ struct Run {
     particles: usize,
     spheres: usize,
     pair_contacts: usize,
+    /// Pairs in the Verlet list at the end (candidates, touching or not).
+    listed_pairs: usize,
     geometry_contacts: usize,
     /// Fx, Fz and sinkage of the last communication step (to check that a
     /// change of speed changed no result).
@@ -234,6 +236,7 @@ fn run(threads: usize, a: &Args) -> Result<Run, String> {
         particles: w.particles().n_bodies(),
         spheres: w.particles().n_spheres(),
         pair_contacts: st.pair_contacts,
+        listed_pairs: w.neighbor_list().pair_i.len(),
         geometry_contacts: st.geometry_contacts,
         last,
     })
@@ -307,7 +310,7 @@ fn main() -> Result<(), String> {
             .collect();
         println!(
             "{{\"fidelity\": {}, \"t_end\": {}, \"h\": {}, \"reps\": {}, \"dt\": {:.4e}, \"particles\": {}, \"spheres\": {}, \
-             \"pair_contacts\": {}, \"geometry_contacts\": {}, \"last_fx_fz_sinkage\": [{:e}, {:e}, {:e}], \"rows\": [{}]}}",
+             \"pair_contacts\": {}, \"listed_pairs\": {}, \"geometry_contacts\": {}, \"last_fx_fz_sinkage\": [{:e}, {:e}, {:e}], \"rows\": [{}]}}",
             a.fidelity,
             a.t_end,
             a.h,
@@ -316,6 +319,7 @@ fn main() -> Result<(), String> {
             r0.particles,
             r0.spheres,
             r0.pair_contacts,
+            r0.listed_pairs,
             r0.geometry_contacts,
             last[0],
             last[1],
@@ -325,9 +329,9 @@ fn main() -> Result<(), String> {
         return Ok(());
     }
     println!(
-        "dem.fidelity {}: {} particles ({} spheres), DEM step {:.3e} s, {} pair and {} geometry contacts at the end; 21.6 % slip, rim 0.3 m/s, \
+        "dem.fidelity {}: {} particles ({} spheres), DEM step {:.3e} s, {} pair ({} listed) and {} geometry contacts at the end; 21.6 % slip, rim 0.3 m/s, \
          {} s in communication steps of {} s; medians of {} runs",
-        a.fidelity, r0.particles, r0.spheres, r0.dt, r0.pair_contacts, r0.geometry_contacts, a.t_end, a.h, a.reps
+        a.fidelity, r0.particles, r0.spheres, r0.dt, r0.pair_contacts, r0.listed_pairs, r0.geometry_contacts, a.t_end, a.h, a.reps
     );
     println!("last step, every run alike: Fx {:e} N, Fz {:e} N, sinkage {:e} m", last[0], last[1], last[2]);
     println!("| threads | wall/sim | µs/DEM step | neighbours | pairs | geometry | gather | integration | outside the stages | runs (wall/sim) |");

@@ -10,6 +10,7 @@
 //!     cargo run --release --example dem_bench -- --steps 12000
 //!     cargo run --release --example dem_bench -- --sweep --sweep-steps 100
 //!     cargo run --release --example dem_bench -- --no-fill --sweep --json > sweep.json
+//!     cargo run --release --example dem_bench -- --no-fill --sweep --sweep-rounds 7 --sweep-steps 40 --threads 1
 //!     cargo run --release --example dem_bench -- --steps 3000 --threads 2 --ab-blocks 8   # staged vs fused pass
 //!     cargo run --release --example dem_bench -- --no-fill --balance --threads 1   # work balance, 200 k spheres
 //!     cargo run --release --example dem_bench -- --balance --balance-sizes 0 --threads 1   # on the settled peer bed
@@ -23,8 +24,10 @@
 //! Prints `RESULT key=value …` lines for `benches/liggghts/run.sh`. With
 //! `--json` the report goes to stderr and stdout carries one JSON object:
 //! `threads`, `fill` (the fill-and-settle run, or null), `sweep` (one row
-//! per point: kind, bodies, spheres, steps, us_per_sphere_step, ms_per_step and
-//! the stage shares in per cent) and `balance` (with `--balance`, one row per
+//! per point: kind, bodies, spheres, steps, rounds, us_per_sphere_step (the
+//! median over the rounds), us_per_sphere_step_min, ms_per_step,
+//! rounds_us_per_sphere_step and the stage shares in per cent, of the last
+//! round) and `balance` (with `--balance`, one row per
 //! bed: kind, bodies, spheres, steps per block, ms_per_step_1t, the serial and
 //! region costs per step, `workers` and the predicted speed-ups for each
 //! (`predicted_queue`, `predicted_blocks`), measured_2t, recording_cost, and
@@ -57,6 +60,11 @@ struct Args {
     /// Timed steps per sweep point (after 100 warm-up steps).
     #[arg(long, default_value_t = 100)]
     sweep_steps: usize,
+    /// Rounds of the sweep: each round times every point once, in an order
+    /// rotating by round; each point shows the median and the minimum over
+    /// the rounds, and the sweep its dearest point over its cheapest.
+    #[arg(long, default_value_t = 1)]
+    sweep_rounds: usize,
     /// Rayon threads (default: RAYON_NUM_THREADS or all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -429,47 +437,112 @@ fn main() {
             .text();
     }
     if args.sweep {
-        say!(json, "scaling sweep: dense jittered lattice at rest (gap 2 % of 2r) in the peer box scaled along x; 100 warm-up steps, {} timed", args.sweep_steps);
-        say!(json, "{:>8} {:>8} {:>9} {:>12} {:>10}  stages", "kind", "bodies", "spheres", "us/sph-step", "ms/step");
+        if args.sweep_rounds == 0 || args.sweep_steps == 0 || args.sizes.is_empty() {
+            eprintln!("--sweep-rounds and --sweep-steps must be positive and --sizes not empty");
+            std::process::exit(2);
+        }
+        say!(
+            json,
+            "scaling sweep: dense jittered lattice at rest (gap 2 % of 2r) in the peer box scaled along x; 100 warm-up steps, \
+             then {} round(s) of {} timed steps per point (the points' order rotating by round)",
+            args.sweep_rounds,
+            args.sweep_steps
+        );
+        say!(
+            json,
+            "{:>8} {:>8} {:>9} {:>12} {:>12} {:>10}  stages (last round)",
+            "kind",
+            "bodies",
+            "spheres",
+            "us/sph-step",
+            "min",
+            "ms/step"
+        );
         for clumps in [false, true] {
-            for &n in &args.sizes {
-                let nb = if clumps { n / 2 } else { n };
-                // Depth fixed at 0.2 m (the settled peer bed): the box grows along x.
-                let per_len = if clumps { 8_000.0 } else { 16_500.0 };
-                let xscale = nb as f64 / per_len;
-                let mut w = scene(nb, clumps, xscale, 0.2, 1.02, args.fused);
-                w.step_n(100);
-                w.reset_timers();
-                let t0 = Instant::now();
-                w.step_n(args.sweep_steps);
-                let wall = t0.elapsed().as_secs_f64();
+            let kind = if clumps { "clumps" } else { "spheres" };
+            // Every point's world at once, so that the rounds interleave the
+            // points: a spell of load on the shared machine then slows one
+            // block of one point, not one point's whole measurement.
+            let mut worlds: Vec<World> = args
+                .sizes
+                .iter()
+                .map(|&n| {
+                    let nb = if clumps { n / 2 } else { n };
+                    // Depth fixed at 0.2 m (the settled peer bed): the box grows along x.
+                    let per_len = if clumps { 8_000.0 } else { 16_500.0 };
+                    let mut w = scene(nb, clumps, nb as f64 / per_len, 0.2, 1.02, args.fused);
+                    w.step_n(100);
+                    w
+                })
+                .collect();
+            let np = worlds.len();
+            let mut us = vec![Vec::new(); np];
+            let mut ms = vec![Vec::new(); np];
+            let mut timers = vec![None; np];
+            for round in 0..args.sweep_rounds {
+                for k in (0..np).map(|k| (k + round) % np) {
+                    let w = &mut worlds[k];
+                    w.reset_timers();
+                    let t0 = Instant::now();
+                    w.step_n(args.sweep_steps);
+                    let wall = t0.elapsed().as_secs_f64();
+                    us[k].push(1e6 * wall / (args.sweep_steps * w.particles().n_spheres()) as f64);
+                    ms[k].push(1e3 * wall / args.sweep_steps as f64);
+                    timers[k] = Some(*w.timers());
+                }
+            }
+            let (mut meds, mut mins) = (Vec::new(), Vec::new());
+            for (k, w) in worlds.iter().enumerate() {
                 let ns = w.particles().n_spheres();
-                let us = 1e6 * wall / (args.sweep_steps * ns) as f64;
+                let (u, umin, m) =
+                    (median(us[k].clone()), us[k].iter().copied().fold(f64::INFINITY, f64::min), median(ms[k].clone()));
+                let t = timers[k].expect("every point ran");
+                meds.push(u);
+                mins.push(umin);
                 say!(
                     json,
-                    "{:>8} {:>8} {:>9} {:>12.4} {:>10.3}  {}",
-                    if clumps { "clumps" } else { "spheres" },
+                    "{:>8} {:>8} {:>9} {:>12.4} {:>12.4} {:>10.3}  {}",
+                    kind,
                     w.particles().n_bodies(),
                     ns,
-                    us,
-                    1e3 * wall / args.sweep_steps as f64,
-                    split(w.timers())
+                    u,
+                    umin,
+                    m,
+                    split(&t)
                 );
-                say!(
-                    json,
-                    "RESULT kind=sweep_{} threads={threads} spheres={ns} us_per_particle_step={us:.5}",
-                    if clumps { "clumps" } else { "spheres" }
-                );
+                say!(json, "RESULT kind=sweep_{kind} threads={threads} spheres={ns} us_per_particle_step={u:.5}");
+                let runs: Vec<String> = us[k].iter().map(|x| format!("{x}")).collect();
                 sweep_json.push(
                     Obj::default()
-                        .str("kind", if clumps { "clumps" } else { "spheres" })
+                        .str("kind", kind)
                         .int("bodies", w.particles().n_bodies())
                         .int("spheres", ns)
                         .int("steps", args.sweep_steps)
-                        .num("us_per_sphere_step", us)
-                        .num("ms_per_step", 1e3 * wall / args.sweep_steps as f64)
-                        .stages(w.timers())
+                        .int("rounds", args.sweep_rounds)
+                        .num("us_per_sphere_step", u)
+                        .num("us_per_sphere_step_min", umin)
+                        .num("ms_per_step", m)
+                        .raw("rounds_us_per_sphere_step", format!("[{}]", runs.join(", ")))
+                        .stages(&t)
                         .text(),
+                );
+            }
+            if np > 1 {
+                // Flatness: the dearest point over the cheapest, of the medians
+                // and of the minima, and per round (the points of one round
+                // ran within seconds of each other).
+                let spread =
+                    |v: &[f64]| v.iter().copied().fold(0.0, f64::max) / v.iter().copied().fold(f64::INFINITY, f64::min);
+                let per_round: Vec<f64> =
+                    (0..args.sweep_rounds).map(|r| spread(&us.iter().map(|u| u[r]).collect::<Vec<_>>())).collect();
+                say!(
+                    json,
+                    "{kind}: dearest over cheapest point {:.3} (medians), {:.3} (minima); per round: median {:.3}, range {:.3}–{:.3}",
+                    spread(&meds),
+                    spread(&mins),
+                    median(per_round.clone()),
+                    per_round.iter().copied().fold(f64::INFINITY, f64::min),
+                    per_round.iter().copied().fold(0.0, f64::max)
                 );
             }
         }

@@ -41,6 +41,34 @@ def test_dem_bench_json_is_one_object_with_a_row_per_sweep_point():
     assert "scaling sweep" in out.stderr
 
 
+def test_dem_bench_sweep_rounds_give_each_point_its_median_and_minimum_over_the_rounds():
+    # issue 10: the sweep in rounds; each row's figures are those of its own
+    # rounds, which JSON lists.
+    out = subprocess.run(
+        [str(bench_binary()), "--no-fill", "--sweep", "--sizes", "1500,3000", "--sweep-steps", "2", "--sweep-rounds",
+         "3", "--threads", "1", "--json"],
+        cwd=ROOT, check=True, capture_output=True, text=True, timeout=300,
+    )
+    rows = json.loads(out.stdout)["sweep"]
+    assert [(r["kind"], r["spheres"]) for r in rows] == [
+        ("spheres", 1500), ("spheres", 3000), ("clumps", 1500), ("clumps", 3000)]
+    for r in rows:
+        runs = r["rounds_us_per_sphere_step"]
+        assert r["rounds"] == 3 and len(runs) == 3 and all(x > 0 for x in runs)
+        assert r["us_per_sphere_step"] == sorted(runs)[1]
+        assert r["us_per_sphere_step_min"] == min(runs)
+    assert out.stderr.count("dearest over cheapest point") == 2
+
+
+def test_dem_bench_sweep_refuses_zero_rounds():
+    out = subprocess.run(
+        [str(bench_binary()), "--no-fill", "--sweep", "--sweep-rounds", "0", "--threads", "1"],
+        cwd=ROOT, capture_output=True, text=True, timeout=60,
+    )
+    assert out.returncode == 2
+    assert "--sweep-rounds" in out.stderr
+
+
 def test_dem_bench_balance_json_predicts_at_most_linear_speed_up_from_every_stage():
     # issue 10 item 2: the work-balance rows, on tiny beds.
     out = subprocess.run(

@@ -210,6 +210,64 @@ impl Grid {
     }
 }
 
+impl Grid {
+    /// The cells of the 3×3×3 block around `p` (those of
+    /// [`Grid::for_each_neighbor_cell`]) as runs of consecutive cell indices:
+    /// `f(first, last)` for each run. Along the axis of stride 1 a block's
+    /// cells are neighbours in `start`, so the items of a run are one slice of
+    /// `items` (three cells at once where the block does not wrap).
+    #[inline]
+    pub fn for_each_neighbor_run(&self, p: &Vector3<f64>, mut f: impl FnMut(usize, usize)) {
+        let c = self.coord(p);
+        let mut r: [[usize; 3]; 3] = [[0; 3]; 3];
+        let mut len = [0usize; 3];
+        for k in 0..3 {
+            let n = self.n[k] as isize;
+            let ci = c[k] as isize;
+            for d in -1isize..=1 {
+                let mut i = ci + d;
+                if self.periodic[k] {
+                    i = i.rem_euclid(n);
+                } else if i < 0 || i >= n {
+                    continue;
+                }
+                let i = i as usize;
+                if !r[k][..len[k]].contains(&i) {
+                    r[k][len[k]] = i;
+                    len[k] += 1;
+                }
+            }
+        }
+        let s = self.stride;
+        // The axis of stride 1 innermost (the others in any order: a run's
+        // cells, and so the set of cells, are the same).
+        let k0 = (0..3).find(|&k| s[k] == 1).unwrap_or(0);
+        let (k1, k2) = ((k0 + 1) % 3, (k0 + 2) % 3);
+        for &b in &r[k2][..len[k2]] {
+            for &a in &r[k1][..len[k1]] {
+                let base = b * s[k2] + a * s[k1];
+                let xs = &r[k0][..len[k0]];
+                // The block's cells along the axis, in index order where it
+                // did not wrap: runs of consecutive indices.
+                let mut sorted = [0usize; 3];
+                sorted[..xs.len()].copy_from_slice(xs);
+                sorted[..xs.len()].sort_unstable();
+                let mut k = 0;
+                while k < xs.len() {
+                    let first = sorted[k];
+                    let mut last = first;
+                    while k + 1 < xs.len() && sorted[k + 1] == last + 1 {
+                        k += 1;
+                        last += 1;
+                    }
+                    f(base + first, base + last);
+                    k += 1;
+                }
+            }
+        }
+    }
+}
+
 /// A half Verlet list (each pair once, i < j) in rows by i, with the reverse
 /// index for gathering, and the contact history of every listed pair.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -327,6 +385,9 @@ impl NeighborList {
             }
         }
         let nch = n.div_ceil(CHUNK);
+        // Read once, not per candidate (the flags are reloaded there, as the
+        // row's pushes might alias them).
+        let periodic = dom.periodic[0] || dom.periodic[1];
         let span = balance::open("neighbors/rows", nch);
         // Leaves of at most two chunks: the active spheres' rows, nearly all
         // of the work, lie in a few stretches of the bed, and rayon splits a
@@ -349,24 +410,35 @@ impl NeighborList {
                             counts.push(0);
                             continue;
                         }
-                        grid.for_each_neighbor_cell(&xi, |cell| {
-                            if !ai && !cell_active[cell] {
-                                return;
-                            }
-                            let (s, e) = (grid.start[cell] as usize, grid.start[cell + 1] as usize);
+                        // The candidates of cells first..=last, kept when
+                        // within reach, of another body and (for a frozen
+                        // sphere) active; the distance first, as most fail it.
+                        let mut scan = |first: usize, last: usize| {
+                            let (s, e) = (grid.start[first] as usize, grid.start[last + 1] as usize);
                             for &j in &grid.items[s..e] {
                                 let ju = j as usize;
-                                if ju <= i || p.s_body[ju] == bi || !(ai || p.s_active[ju]) {
+                                if ju <= i {
                                     continue;
                                 }
                                 let mut d = xi - p.s_pos[ju];
-                                dom.min_image(&mut d);
+                                if periodic {
+                                    dom.min_image(&mut d);
+                                }
                                 let cut = ri + p.s_radius[ju] + skin;
-                                if d.norm_squared() < cut * cut {
+                                if d.norm_squared() < cut * cut && p.s_body[ju] != bi && (ai || p.s_active[ju]) {
                                     js.push(j);
                                 }
                             }
-                        });
+                        };
+                        if ai {
+                            grid.for_each_neighbor_run(&xi, &mut scan);
+                        } else {
+                            grid.for_each_neighbor_cell(&xi, |cell| {
+                                if cell_active[cell] {
+                                    scan(cell, cell)
+                                }
+                            });
+                        }
                         // Sorting a row makes it independent of cell layout, and
                         // keeps j accesses monotone.
                         js[before..].sort_unstable();
@@ -525,8 +597,54 @@ pub fn cell_order(p: &Particles, h: f64, dom: &Domain) -> Vec<u32> {
 
 #[cfg(test)]
 mod tests {
-    use super::{concat_rows, CHUNK};
+    use super::{concat_rows, Domain, Grid, CHUNK};
     use crate::test_rng::Lcg;
+    use nalgebra::Vector3;
+
+    #[test]
+    fn neighbour_runs_cover_the_block_cells_each_once() {
+        // issue 10: the search reads a block's cells as runs of consecutive
+        // indices; against the cells one by one, in grids of one to five
+        // cells per axis, periodic or not, for points anywhere (outside the
+        // points' box too).
+        let mut rng = Lcg(11);
+        for nx in 1..=5usize {
+            for ny in [1usize, 2, 4] {
+                for periodic in [[false, false], [true, false], [false, true], [true, true]] {
+                    let h = 1.0;
+                    let dom = Domain {
+                        lo: Vector3::zeros(),
+                        hi: Vector3::new(nx as f64 * h, ny as f64 * h, 3.0 * h),
+                        periodic,
+                    };
+                    let pts: Vec<Vector3<f64>> = (0..40)
+                        .map(|_| Vector3::new(rng.next() * nx as f64, rng.next() * ny as f64, rng.next() * 3.0))
+                        .collect();
+                    let g = Grid::build(&pts, h, &dom);
+                    for k in 0..60 {
+                        let x = if k < 40 {
+                            pts[k]
+                        } else {
+                            Vector3::new(rng.next() * 9.0 - 2.0, rng.next() * 7.0 - 2.0, 1.5)
+                        };
+                        let mut cells = Vec::new();
+                        g.for_each_neighbor_cell(&x, |c| cells.push(c));
+                        let mut runs = Vec::new();
+                        g.for_each_neighbor_run(&x, |a, b| {
+                            assert!(a <= b);
+                            runs.extend(a..=b)
+                        });
+                        cells.sort_unstable();
+                        let n = runs.len();
+                        runs.sort_unstable();
+                        runs.dedup();
+                        assert_eq!(runs.len(), n, "a cell twice: nx {nx}, ny {ny}, {periodic:?}");
+                        assert_eq!(runs, cells, "nx {nx}, ny {ny}, {periodic:?}, point {x:?}");
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn rows_filled_in_parallel_equal_a_serial_concatenation() {

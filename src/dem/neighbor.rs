@@ -175,9 +175,11 @@ impl Grid {
         c[0] * self.stride[0] + c[1] * self.stride[1] + c[2] * self.stride[2]
     }
 
-    /// Call `f` with each distinct cell of the 3×3×3 block around `p`.
+    /// Each axis's distinct cell indices of the 3×3×3 block around `p`:
+    /// `r[k][..len[k]]` (fewer than three where the grid ends, or where a
+    /// periodic axis has fewer than three cells).
     #[inline]
-    pub fn for_each_neighbor_cell(&self, p: &Vector3<f64>, mut f: impl FnMut(usize)) {
+    fn block_axes(&self, p: &Vector3<f64>) -> ([[usize; 3]; 3], [usize; 3]) {
         let c = self.coord(p);
         let mut r: [[usize; 3]; 3] = [[0; 3]; 3];
         let mut len = [0usize; 3];
@@ -198,6 +200,13 @@ impl Grid {
                 }
             }
         }
+        (r, len)
+    }
+
+    /// Call `f` with each distinct cell of the 3×3×3 block around `p`.
+    #[inline]
+    pub fn for_each_neighbor_cell(&self, p: &Vector3<f64>, mut f: impl FnMut(usize)) {
+        let (r, len) = self.block_axes(p);
         let s = self.stride;
         for &z in &r[2][..len[2]] {
             for &y in &r[1][..len[1]] {
@@ -208,9 +217,7 @@ impl Grid {
             }
         }
     }
-}
 
-impl Grid {
     /// The cells of the 3×3×3 block around `p` (those of
     /// [`Grid::for_each_neighbor_cell`]) as runs of consecutive cell indices:
     /// `f(first, last)` for each run. Along the axis of stride 1 a block's
@@ -218,26 +225,7 @@ impl Grid {
     /// `items` (three cells at once where the block does not wrap).
     #[inline]
     pub fn for_each_neighbor_run(&self, p: &Vector3<f64>, mut f: impl FnMut(usize, usize)) {
-        let c = self.coord(p);
-        let mut r: [[usize; 3]; 3] = [[0; 3]; 3];
-        let mut len = [0usize; 3];
-        for k in 0..3 {
-            let n = self.n[k] as isize;
-            let ci = c[k] as isize;
-            for d in -1isize..=1 {
-                let mut i = ci + d;
-                if self.periodic[k] {
-                    i = i.rem_euclid(n);
-                } else if i < 0 || i >= n {
-                    continue;
-                }
-                let i = i as usize;
-                if !r[k][..len[k]].contains(&i) {
-                    r[k][len[k]] = i;
-                    len[k] += 1;
-                }
-            }
-        }
+        let (r, len) = self.block_axes(p);
         let s = self.stride;
         // The axis of stride 1 innermost (the others in any order: a run's
         // cells, and so the set of cells, are the same).
@@ -246,17 +234,16 @@ impl Grid {
         for &b in &r[k2][..len[k2]] {
             for &a in &r[k1][..len[k1]] {
                 let base = b * s[k2] + a * s[k1];
-                let xs = &r[k0][..len[k0]];
-                // The block's cells along the axis, in index order where it
-                // did not wrap: runs of consecutive indices.
-                let mut sorted = [0usize; 3];
-                sorted[..xs.len()].copy_from_slice(xs);
-                sorted[..xs.len()].sort_unstable();
+                // The block's cells along the axis, in index order (where it
+                // wrapped they are not): runs of consecutive indices.
+                let mut xs = r[k0];
+                let xs = &mut xs[..len[k0]];
+                xs.sort_unstable();
                 let mut k = 0;
                 while k < xs.len() {
-                    let first = sorted[k];
+                    let first = xs[k];
                     let mut last = first;
-                    while k + 1 < xs.len() && sorted[k + 1] == last + 1 {
+                    while k + 1 < xs.len() && xs[k + 1] == last + 1 {
                         k += 1;
                         last += 1;
                     }

@@ -477,8 +477,6 @@ fn main() {
                 .collect();
             let np = worlds.len();
             let mut us = vec![Vec::new(); np];
-            let mut ms = vec![Vec::new(); np];
-            let mut timers = vec![None; np];
             for round in 0..args.sweep_rounds {
                 for k in (0..np).map(|k| (k + round) % np) {
                     let w = &mut worlds[k];
@@ -487,16 +485,15 @@ fn main() {
                     w.step_n(args.sweep_steps);
                     let wall = t0.elapsed().as_secs_f64();
                     us[k].push(1e6 * wall / (args.sweep_steps * w.particles().n_spheres()) as f64);
-                    ms[k].push(1e3 * wall / args.sweep_steps as f64);
-                    timers[k] = Some(*w.timers());
                 }
             }
             let (mut meds, mut mins) = (Vec::new(), Vec::new());
             for (k, w) in worlds.iter().enumerate() {
                 let ns = w.particles().n_spheres();
-                let (u, umin, m) =
-                    (median(us[k].clone()), us[k].iter().copied().fold(f64::INFINITY, f64::min), median(ms[k].clone()));
-                let t = timers[k].expect("every point ran");
+                let (u, umin) = (median(us[k].clone()), us[k].iter().copied().fold(f64::INFINITY, f64::min));
+                // The stage split of the last round: the timers were reset
+                // before each of the point's blocks.
+                let (t, m) = (*w.timers(), 1e-3 * u * ns as f64);
                 meds.push(u);
                 mins.push(umin);
                 say!(

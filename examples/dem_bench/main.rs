@@ -11,6 +11,7 @@
 //!     cargo run --release --example dem_bench -- --sweep --sweep-steps 100
 //!     cargo run --release --example dem_bench -- --no-fill --sweep --json > sweep.json
 //!     cargo run --release --example dem_bench -- --no-fill --sweep --sweep-rounds 7 --sweep-steps 40 --threads 1
+//!     cargo run --release --example dem_bench -- --no-fill --sweep --sweep-warmup 2000 --sweep-rounds 5 --sweep-steps 40 --threads 1   # beds in contact
 //!     cargo run --release --example dem_bench -- --steps 3000 --threads 2 --ab-blocks 8   # staged vs fused pass
 //!     cargo run --release --example dem_bench -- --no-fill --balance --threads 1   # work balance, 200 k spheres
 //!     cargo run --release --example dem_bench -- --balance --balance-sizes 0 --threads 1   # on the settled peer bed
@@ -24,8 +25,9 @@
 //! Prints `RESULT key=value …` lines for `benches/liggghts/run.sh`. With
 //! `--json` the report goes to stderr and stdout carries one JSON object:
 //! `threads`, `fill` (the fill-and-settle run, or null), `sweep` (one row
-//! per point: kind, bodies, spheres, steps, rounds, us_per_sphere_step (the
-//! median over the rounds), us_per_sphere_step_min, ms_per_step,
+//! per point: kind, bodies, spheres, steps, warmup, rounds, us_per_sphere_step
+//! (the median over the rounds), us_per_sphere_step_min, ms_per_step,
+//! pair_contacts_per_sphere and listed_pairs_per_sphere at the end,
 //! rounds_us_per_sphere_step and the stage shares in per cent, of the last
 //! round) and `balance` (with `--balance`, one row per
 //! bed: kind, bodies, spheres, steps per block, ms_per_step_1t, the serial and
@@ -57,9 +59,15 @@ struct Args {
     /// Run the scaling sweep (5k … 200k spheres, and clumps).
     #[arg(long)]
     sweep: bool,
-    /// Timed steps per sweep point (after 100 warm-up steps).
+    /// Timed steps per sweep point (after `--sweep-warmup` steps).
     #[arg(long, default_value_t = 100)]
     sweep_steps: usize,
+    /// Untimed steps per sweep point before its timing: 100 leaves the
+    /// lattice barely in contact (about 0.27 pair contacts per sphere, 0.007
+    /// for clumps); some 2,000 let it settle into a bed (see the contacts
+    /// column).
+    #[arg(long, default_value_t = 100)]
+    sweep_warmup: usize,
     /// Rounds of the sweep: each round times every point once, in an order
     /// rotating by round; each point shows the median and the minimum over
     /// the rounds, and the sweep its dearest point over its cheapest.
@@ -443,20 +451,23 @@ fn main() {
         }
         say!(
             json,
-            "scaling sweep: dense jittered lattice at rest (gap 2 % of 2r) in the peer box scaled along x; 100 warm-up steps, \
+            "scaling sweep: dense jittered lattice at rest (gap 2 % of 2r) in the peer box scaled along x; {} warm-up steps, \
              then {} round(s) of {} timed steps per point (the points' order rotating by round)",
+            args.sweep_warmup,
             args.sweep_rounds,
             args.sweep_steps
         );
         say!(
             json,
-            "{:>8} {:>8} {:>9} {:>12} {:>12} {:>10}  stages (last round)",
+            "{:>8} {:>8} {:>9} {:>12} {:>12} {:>10} {:>9} {:>9}  stages (last round)",
             "kind",
             "bodies",
             "spheres",
             "us/sph-step",
             "min",
-            "ms/step"
+            "ms/step",
+            "contacts",
+            "listed"
         );
         for clumps in [false, true] {
             let kind = if clumps { "clumps" } else { "spheres" };
@@ -471,7 +482,7 @@ fn main() {
                     // Depth fixed at 0.2 m (the settled peer bed): the box grows along x.
                     let per_len = if clumps { 8_000.0 } else { 16_500.0 };
                     let mut w = scene(nb, clumps, nb as f64 / per_len, 0.2, 1.02, args.fused);
-                    w.step_n(100);
+                    w.step_n(args.sweep_warmup);
                     w
                 })
                 .collect();
@@ -496,15 +507,22 @@ fn main() {
                 let (t, m) = (*w.timers(), 1e-3 * u * ns as f64);
                 meds.push(u);
                 mins.push(umin);
+                // The work per sphere at the end of the last round: a point
+                // with more contacts or listed pairs per sphere costs more per
+                // sphere-step for that reason alone, not for its size.
+                let (cps, lps) =
+                    (w.stability().pair_contacts as f64 / ns as f64, w.neighbor_list().pair_i.len() as f64 / ns as f64);
                 say!(
                     json,
-                    "{:>8} {:>8} {:>9} {:>12.4} {:>12.4} {:>10.3}  {}",
+                    "{:>8} {:>8} {:>9} {:>12.4} {:>12.4} {:>10.3} {:>9.3} {:>9.3}  {}",
                     kind,
                     w.particles().n_bodies(),
                     ns,
                     u,
                     umin,
                     m,
+                    cps,
+                    lps,
                     split(&t)
                 );
                 say!(json, "RESULT kind=sweep_{kind} threads={threads} spheres={ns} us_per_particle_step={u:.5}");
@@ -515,10 +533,13 @@ fn main() {
                         .int("bodies", w.particles().n_bodies())
                         .int("spheres", ns)
                         .int("steps", args.sweep_steps)
+                        .int("warmup", args.sweep_warmup)
                         .int("rounds", args.sweep_rounds)
                         .num("us_per_sphere_step", u)
                         .num("us_per_sphere_step_min", umin)
                         .num("ms_per_step", m)
+                        .num("pair_contacts_per_sphere", cps)
+                        .num("listed_pairs_per_sphere", lps)
                         .raw("rounds_us_per_sphere_step", format!("[{}]", runs.join(", ")))
                         .stages(&t)
                         .text(),

@@ -60,6 +60,29 @@ def test_dem_bench_sweep_rounds_give_each_point_its_median_and_minimum_over_the_
     assert out.stderr.count("dearest over cheapest point") == 2
 
 
+def test_dem_bench_sweep_warmup_lets_the_lattice_fall_into_contact_and_rows_say_how_much():
+    # issue 10: a per-sphere cost compares only at equal work per sphere, so
+    # each row names its warm-up and its contacts and listed pairs per sphere.
+    # The lattice starts at rest with a gap between neighbours: without a
+    # warm-up nothing touches; after one, gravity has pressed it into contact.
+    def rows(warmup):
+        out = subprocess.run(
+            [str(bench_binary()), "--no-fill", "--sweep", "--sizes", "1500", "--sweep-steps", "2", "--sweep-warmup",
+             str(warmup), "--threads", "1", "--json"],
+            cwd=ROOT, check=True, capture_output=True, text=True, timeout=300,
+        )
+        assert f"{warmup} warm-up steps" in out.stderr
+        return {r["kind"]: r for r in json.loads(out.stdout)["sweep"]}
+
+    cold, warm = rows(0), rows(1500)
+    for kind in ("spheres", "clumps"):
+        for r, w in ((cold[kind], 0), (warm[kind], 1500)):
+            assert r["warmup"] == w
+            assert 0 <= r["pair_contacts_per_sphere"] <= r["listed_pairs_per_sphere"]
+        assert cold[kind]["pair_contacts_per_sphere"] < 0.01, cold[kind]
+        assert warm[kind]["pair_contacts_per_sphere"] > 0.3, warm[kind]
+
+
 def test_dem_bench_sweep_refuses_zero_rounds():
     out = subprocess.run(
         [str(bench_binary()), "--no-fill", "--sweep", "--sweep-rounds", "0", "--threads", "1"],

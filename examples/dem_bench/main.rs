@@ -22,6 +22,9 @@
 //! two-thread world on the same bed, measured (module docs of
 //! `dem::balance` for the two schedules and what the model leaves out).
 //!
+//! The sweep shows its progress on stderr where that is a terminal (a bar
+//! per kind, in sphere-steps, cleared before the kind's rows are printed).
+//!
 //! Prints `RESULT key=value …` lines for `benches/liggghts/run.sh`. With
 //! `--json` the report goes to stderr and stdout carries one JSON object:
 //! `threads`, `fill` (the fill-and-settle run, or null), `sweep` (one row
@@ -36,7 +39,9 @@
 //! per region its work per step and efficiency per worker count).
 
 use clap::Parser;
+use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::{UnitQuaternion, Vector3};
+use std::io::IsTerminal;
 use std::time::Instant;
 use wheelsoil::dem::neighbor::Domain;
 use wheelsoil::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig};
@@ -469,8 +474,17 @@ fn main() {
             "contacts",
             "listed"
         );
+        // Progress in sphere-steps (the work), on stderr where it is a
+        // terminal; drawn between timed blocks, never inside one, and cleared
+        // before a kind's rows are printed.
+        let work: usize = args.sizes.iter().sum::<usize>() * (args.sweep_warmup + args.sweep_rounds * args.sweep_steps);
         for clumps in [false, true] {
             let kind = if clumps { "clumps" } else { "spheres" };
+            let pb =
+                if std::io::stderr().is_terminal() { ProgressBar::new(work as u64) } else { ProgressBar::hidden() };
+            pb.set_style(
+                ProgressStyle::with_template("{msg} [{bar:30}] {percent} % of the sphere-steps, eta {eta}").unwrap(),
+            );
             // Every point's world at once, so that the rounds interleave the
             // points: a spell of load on the shared machine then slows one
             // block of one point, not one point's whole measurement.
@@ -482,13 +496,21 @@ fn main() {
                     // Depth fixed at 0.2 m (the settled peer bed): the box grows along x.
                     let per_len = if clumps { 8_000.0 } else { 16_500.0 };
                     let mut w = scene(nb, clumps, nb as f64 / per_len, 0.2, 1.02, args.fused);
-                    w.step_n(args.sweep_warmup);
+                    pb.set_message(format!("{kind} {n}: warm-up"));
+                    let mut left = args.sweep_warmup;
+                    while left > 0 {
+                        let k = left.min(100);
+                        w.step_n(k);
+                        pb.inc((k * w.particles().n_spheres()) as u64);
+                        left -= k;
+                    }
                     w
                 })
                 .collect();
             let np = worlds.len();
             let mut us = vec![Vec::new(); np];
             for round in 0..args.sweep_rounds {
+                pb.set_message(format!("{kind}: round {} of {}", round + 1, args.sweep_rounds));
                 for k in (0..np).map(|k| (k + round) % np) {
                     let w = &mut worlds[k];
                     w.reset_timers();
@@ -496,8 +518,10 @@ fn main() {
                     w.step_n(args.sweep_steps);
                     let wall = t0.elapsed().as_secs_f64();
                     us[k].push(1e6 * wall / (args.sweep_steps * w.particles().n_spheres()) as f64);
+                    pb.inc((args.sweep_steps * w.particles().n_spheres()) as u64);
                 }
             }
+            pb.finish_and_clear();
             let (mut meds, mut mins) = (Vec::new(), Vec::new());
             for (k, w) in worlds.iter().enumerate() {
                 let ns = w.particles().n_spheres();

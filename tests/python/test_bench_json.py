@@ -4,6 +4,7 @@ sweep's rows as asked for (issue 10, benchmark output for machines)."""
 import json
 import os
 import pathlib
+import pty
 import subprocess
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -37,8 +38,9 @@ def test_dem_bench_json_is_one_object_with_a_row_per_sweep_point():
         shares = [r[k] for k in ("neighbors_pct", "pair_forces_pct", "geometry_pct", "gather_pct", "integrate_pct")]
         assert all(s >= 0 for s in shares)
         assert abs(sum(shares) - 100.0) < 1e-6
-    # The human report went to stderr.
+    # The human report went to stderr, and no progress bar where it is not a terminal.
     assert "scaling sweep" in out.stderr
+    assert "of the sphere-steps" not in out.stderr
 
 
 def test_dem_bench_sweep_rounds_give_each_point_its_median_and_minimum_over_the_rounds():
@@ -81,6 +83,35 @@ def test_dem_bench_sweep_warmup_lets_the_lattice_fall_into_contact_and_rows_say_
             assert 0 <= r["pair_contacts_per_sphere"] <= r["listed_pairs_per_sphere"]
         assert cold[kind]["pair_contacts_per_sphere"] < 0.01, cold[kind]
         assert warm[kind]["pair_contacts_per_sphere"] > 0.3, warm[kind]
+
+
+def test_dem_bench_sweep_shows_progress_on_a_terminal_and_keeps_stdout_clean():
+    # A sweep with a long warm-up runs minutes without a row: where stderr is
+    # a terminal it shows a bar per kind, and stdout stays one JSON object.
+    master, slave = pty.openpty()
+    proc = subprocess.Popen(
+        [str(bench_binary()), "--no-fill", "--sweep", "--sizes", "1500", "--sweep-steps", "2", "--sweep-warmup", "300",
+         "--threads", "1", "--json"],
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=slave,
+    )
+    os.close(slave)
+    seen = []
+    while True:
+        try:
+            data = os.read(master, 4096)
+        except OSError:  # the terminal's other end closed: the child is done
+            break
+        if not data:
+            break
+        seen.append(data)
+    os.close(master)
+    stdout, _ = proc.communicate(timeout=300)
+    assert proc.returncode == 0
+    tty = b"".join(seen).decode("utf-8", "replace")
+    assert "spheres 1500: warm-up" in tty and "clumps 1500: warm-up" in tty
+    assert "100 % of the sphere-steps" in tty
+    rows = json.loads(stdout)["sweep"]
+    assert [(r["kind"], r["spheres"]) for r in rows] == [("spheres", 1500), ("clumps", 1500)]
 
 
 def test_dem_bench_sweep_refuses_zero_rounds():

@@ -67,10 +67,11 @@ struct Args {
     /// Timed steps per sweep point (after `--sweep-warmup` steps).
     #[arg(long, default_value_t = 100)]
     sweep_steps: usize,
-    /// Untimed steps per sweep point before its timing: 100 leaves the
-    /// lattice barely in contact (about 0.27 pair contacts per sphere, 0.007
-    /// for clumps); some 2,000 let it settle into a bed (see the contacts
-    /// column).
+    /// Untimed steps per sweep point before its timing. With 100 the beds
+    /// are still falling into contact while they are timed (pair contacts per
+    /// sphere after 2 rounds of 40 steps 0.27, after 5 rounds 0.7; clumps
+    /// 0.007 and 0.03); some 2,000 let them settle (0.91, clumps about 0.9;
+    /// see the contacts column).
     #[arg(long, default_value_t = 100)]
     sweep_warmup: usize,
     /// Rounds of the sweep: each round times every point once, in an order

@@ -16,12 +16,12 @@
 
 use clap::Parser;
 use std::time::Instant;
-use wheelsoil::dem::StageTimers;
+use wheelsoil::dem::{PairParts, StageTimers};
 use wheelsoil::fmi2::model::{IntVar, LogCategory, Values};
 use wheelsoil::soil::dem::DemSoil;
 use wheelsoil::soil::variables::*;
 
-#[derive(Parser)]
+#[derive(Parser, Clone)]
 struct Args {
     /// Thread counts to run (default: 1 and 2).
     #[arg(long, value_delimiter = ',')]
@@ -64,6 +64,11 @@ struct Args {
     /// it), not a prediction
     #[arg(long, default_value_t = 1)]
     balance_threads: usize,
+    /// After each thread count's first run: the pair stage timed by its
+    /// parts on the state it ended in (the whole stage, without its law, the
+    /// selection alone; this many calls each, 3 rounds), printed below the table
+    #[arg(long, default_value_t = 0)]
+    pair_parts: usize,
 }
 
 struct Run {
@@ -81,6 +86,8 @@ struct Run {
     /// Fx, Fz and sinkage of the last communication step (to check that a
     /// change of speed changed no result).
     last: [f64; 3],
+    /// `--pair-parts`.
+    parts: Option<PairParts>,
 }
 
 /// `--balance`: the regions of one recorded one-thread run, summed per name.
@@ -225,6 +232,10 @@ fn run(threads: usize, a: &Args) -> Result<Run, String> {
         last = [o.forces[0], o.forces[2], o.sinkage];
     }
     let wall = t0.elapsed().as_secs_f64();
+    let parts = match a.pair_parts {
+        0 => None,
+        calls => Some(PairParts::measure(soil.scene_mut().world_mut(), calls, 3)?),
+    };
     let w = soil.scene().world();
     let st = w.stability();
     Ok(Run {
@@ -239,6 +250,7 @@ fn run(threads: usize, a: &Args) -> Result<Run, String> {
         listed_pairs: w.neighbor_list().pair_i.len(),
         geometry_contacts: st.geometry_contacts,
         last,
+        parts,
     })
 }
 
@@ -262,7 +274,10 @@ fn main() -> Result<(), String> {
     let mut rows = Vec::new();
     let mut reference: Option<[u64; 3]> = None;
     for &th in &a.threads {
-        let runs: Vec<Run> = (0..a.reps).map(|_| run(th, &a)).collect::<Result<_, _>>()?;
+        // Only the first run of a thread count times the pair stage's parts.
+        let runs: Vec<Run> = (0..a.reps)
+            .map(|k| run(th, &Args { pair_parts: if k == 0 { a.pair_parts } else { 0 }, ..a.clone() }))
+            .collect::<Result<_, _>>()?;
         let per = |f: &dyn Fn(&Run) -> f64| median(runs.iter().map(f).collect());
         let s = |d: std::time::Duration, r: &Run| d.as_secs_f64() / r.sim;
         let wall = per(&|r| r.wall / r.sim);
@@ -299,12 +314,16 @@ fn main() -> Result<(), String> {
     if a.json {
         let rs: Vec<String> = rows
             .iter()
-            .map(|(th, wall, us, (st, all), _)| {
+            .map(|(th, wall, us, (st, all), r)| {
                 let stj: Vec<String> = st.iter().map(|(k, x)| format!("\"{k}\": {x:.4}")).collect();
                 format!(
-                    "{{\"threads\": {th}, \"wall_per_sim\": {wall:.4}, \"us_per_step\": {us:.2}, \"stages_wall_per_sim\": {{{}}}, \"runs\": [{}]}}",
+                    "{{\"threads\": {th}, \"wall_per_sim\": {wall:.4}, \"us_per_step\": {us:.2}, \"stages_wall_per_sim\": {{{}}}, \"runs\": [{}]{}}}",
                     stj.join(", "),
-                    all.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", ")
+                    all.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", "),
+                    r.parts.map_or(String::new(), |p| format!(
+                        ", \"pair_parts_s\": {{\"full\": {:e}, \"stand_in\": {:e}, \"selection\": {:e}, \"contacts\": {}, \"listed\": {}}}",
+                        p.full, p.stand_in, p.selection, p.contacts, p.listed
+                    ))
                 )
             })
             .collect();
@@ -342,5 +361,16 @@ fn main() -> Result<(), String> {
         println!("| {th} | {wall:.3} | {us:.1} | {} | {} |", cells.join(" | "), runs.join(", "));
     }
     println!("(stage columns: wall seconds per simulated second)");
+    for (th, _, _, _, r) in &rows {
+        if let Some(p) = r.parts {
+            println!(
+                "pair stage by its parts, {th} thread(s), on the state the first run ended in ({} calls each, medians of 3 rounds):",
+                a.pair_parts
+            );
+            for l in p.lines("  ") {
+                println!("{l}");
+            }
+        }
+    }
     Ok(())
 }

@@ -4,7 +4,7 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 use wheelsoil::dem::neighbor::Domain;
-use wheelsoil::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig};
+use wheelsoil::dem::{ClumpTemplate, Material, PairParts, PairProbe, PlaneWall, World, WorldConfig};
 
 mod common;
 use common::{fingerprint, Lcg};
@@ -473,4 +473,32 @@ fn plane_only_sphere_list_and_full_scan_agree_bitwise() {
     assert!(ga > 50 && pa > 100, "{ga} wall and {pa} pair contacts");
     assert_eq!((ga, pa), (gb, pb));
     assert!(a == b, "the near-plane list and the full scan differ");
+}
+
+#[test]
+fn timing_the_pair_stage_by_its_parts_leaves_the_world_as_it_was() {
+    // issue 10: `time_pair_stage` runs the stage (or a part of it, with the
+    // law replaced by a stand-in whose histories are not physics) many times
+    // on the current state; the world must continue bitwise as if it had not.
+    let (mut a, mut b) = (mixed_bed(7, 5), mixed_bed(7, 5));
+    assert!(b.time_pair_stage(PairProbe::Full, 1).is_err(), "a world that has not stepped is refused");
+    a.step_n(250);
+    b.step_n(250);
+    let stepped = a.stability().pair_contacts;
+    assert!(stepped > 200, "the bed is in contact: {stepped}");
+    assert!(b.time_pair_stage(PairProbe::Full, 0).is_err());
+    let full = b.time_pair_stage(PairProbe::Full, 3).unwrap();
+    // Same positions and list as the step's own stage: the same contacts.
+    assert_eq!(full.contacts, stepped);
+    assert_eq!(full.listed, b.neighbor_list().pair_i.len());
+    let stand_in = b.time_pair_stage(PairProbe::LawStandIn, 3).unwrap();
+    assert_eq!(stand_in.contacts, stepped, "the stand-in takes every selected pair as touching");
+    assert_eq!(b.time_pair_stage(PairProbe::SelectionOnly, 3).unwrap().contacts, 0);
+    let parts = PairParts::measure(&mut b, 2, 2).unwrap();
+    assert_eq!((parts.contacts, parts.listed), (stepped, full.listed));
+    assert!(parts.full > 0.0 && parts.stand_in > 0.0 && parts.selection > 0.0);
+    assert_eq!(parts.lines("").len(), 4);
+    a.step_n(200);
+    b.step_n(200);
+    assert!(fingerprint(&a) == fingerprint(&b), "timing the pair stage changed the trajectory");
 }

@@ -44,7 +44,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use std::io::IsTerminal;
 use std::time::Instant;
 use wheelsoil::dem::neighbor::Domain;
-use wheelsoil::dem::{ClumpTemplate, Material, PlaneWall, World, WorldConfig};
+use wheelsoil::dem::{ClumpTemplate, Material, PairParts, PlaneWall, World, WorldConfig};
 use wheelsoil::test_rng::Lcg;
 
 #[derive(Parser, Debug)]
@@ -138,6 +138,11 @@ struct Args {
     /// Rounds of blocks (the figures are medians over them).
     #[arg(long, default_value_t = 3)]
     balance_rounds: usize,
+    /// After the fill: the pair stage timed by its parts on the settled bed
+    /// (the whole stage, without its law, the selection alone; this many calls
+    /// each, in 3 rounds; `wheelsoil::dem::PairParts`)
+    #[arg(long, default_value_t = 0)]
+    pair_parts: usize,
 }
 
 /// `--private-pool`: (threads, hot) for every world made.
@@ -434,6 +439,20 @@ fn main() {
         );
         if args.balance {
             settled = Some(w.snapshot());
+        }
+        if args.pair_parts > 0 {
+            match PairParts::measure(&mut w, args.pair_parts, 3) {
+                Ok(p) => {
+                    say!(json, "pair stage by its parts ({} calls each, medians of 3 rounds):", args.pair_parts);
+                    for l in p.lines("  ") {
+                        say!(json, "{l}");
+                    }
+                }
+                Err(e) => {
+                    eprintln!("{e}");
+                    std::process::exit(2);
+                }
+            }
         }
         w.set_fused_ranges(args.fused_ranges);
         if args.ab_blocks > 0 {

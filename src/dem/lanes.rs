@@ -388,6 +388,26 @@ pub fn pair_batch<T: Real, const N: usize, const DAMP: bool, const ROLL: bool>(
     }
 }
 
+/// In place of [`pair_batch`], for timing the pair stage without its law
+/// (`World::time_pair_stage`): every input is read and every output written,
+/// by a few additions each, so what is left of the stage's time is its data
+/// movement. Every lane counts as touching. Not physics.
+#[inline(always)]
+pub(crate) fn stand_in<T: Real, const N: usize>(b: &Batch<T, N>) -> BatchOut<T, N> {
+    let n = b.d.narrow::<T>();
+    let ri = narrow::<T, N>(&b.ri);
+    BatchOut {
+        touching: [true; N],
+        ovl: map(|l| ri[l] + T::of(b.rj[l])),
+        f: n.add(&b.vi),
+        ti: b.wi.add(&b.arm_i),
+        tj: b.wj.sub(&b.vj),
+        roll_i: b.inv_m,
+        roll_j: b.inv_m,
+        xi: b.xi.add(&b.arm_j),
+    }
+}
+
 /// The law's inputs for `N` contacts, as [`ContactData`](crate::dem::contact::ContactData)
 /// holds them for one: unit normal (towards the sphere), overlap (≥ 0; a
 /// lane at 0 gives finite values that the caller drops), effective radius

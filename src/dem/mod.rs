@@ -70,4 +70,7 @@ pub use clump::ClumpTemplate;
 pub use geometry::{BodyMotion, GeometryBody, PlaneWall};
 pub use material::{Material, PairCoeffs};
 pub use neighbor::Domain;
-pub use world::{GeoContact, GeometryLoad, Stability, StageTimers, Workers, World, WorldConfig, WorldSnapshot};
+pub use world::{
+    GeoContact, GeometryLoad, PairParts, PairProbe, PairTiming, Stability, StageTimers, Workers, World, WorldConfig,
+    WorldSnapshot,
+};

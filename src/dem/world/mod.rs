@@ -35,6 +35,7 @@ mod live;
 mod near_bodies;
 mod neighbors;
 mod pairs;
+mod probe;
 mod remove;
 mod state;
 mod timers;
@@ -60,7 +61,8 @@ use live::LiveChunks;
 pub use live::LiveCounts;
 use nalgebra::{UnitQuaternion, Vector3};
 use near_bodies::NearBodies;
-use pairs::{pair_stage, PairCtx, PairOutJ, PairSlots, PairStats};
+use pairs::{PairCtx, PairOutJ, PairSlots, PairStats};
+pub use probe::{PairParts, PairProbe, PairTiming};
 use state::State;
 use std::sync::Arc;
 use std::time::Instant;
@@ -171,6 +173,8 @@ pub struct World {
     live_on: bool,
     /// See [`World::set_single_precision_law`].
     single_law: bool,
+    /// What the pair stage runs: all of it, except inside [`World::time_pair_stage`].
+    probe: PairProbe,
 }
 
 impl World {
@@ -265,6 +269,7 @@ impl World {
             live: LiveChunks::default(),
             live_on: true,
             single_law: false,
+            probe: PairProbe::Full,
         })
     }
 
@@ -674,16 +679,5 @@ impl World {
         let pairs = wall.mul_f64(share);
         self.timers.pair_forces += pairs;
         self.timers.gather += wall.saturating_sub(pairs);
-    }
-
-    /// Stage 3, staged: every row of the list.
-    fn pair_forces(&mut self) {
-        let pp = self.st.pp;
-        let slots = self.pair_slots();
-        let hist = Disjoint::new(&mut self.st.list.hist);
-        let st = &self.st;
-        let ctx =
-            PairCtx::new(&pp, &st.particles, &st.domain, (&st.list, hist), slots, (st.dt, self.wide, self.single_law));
-        self.stats = dispatch_parts!(pp.parts, pair_stage(&ctx, self.live.rows.as_deref()));
     }
 }

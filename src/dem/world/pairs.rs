@@ -4,6 +4,8 @@
 
 use super::chunks::{prefetch, wide_available, Disjoint};
 use super::live::map_live;
+use super::probe::PairProbe;
+use super::World;
 use crate::dem::contact::{interact, pair_wrench, ContactData, History};
 use crate::dem::lanes;
 use crate::dem::material::PairCoeffs;
@@ -104,13 +106,58 @@ impl<'a> PairCtx<'a> {
         (dt, wide, single): (f64, bool, bool),
     ) -> Self {
         let (rs, pi, pj, rp) = (&list.row_start[..], &list.pair_i[..], &list.pair_j[..], &list.rev_pos[..]);
-        PairCtx { pc, p, dom, rs, pi, pj, rp, hist, slots, dt, wide: wide && wide_available(), single }
+        let wide = wide && wide_available();
+        PairCtx { pc, p, dom, rs, pi, pj, rp, hist, slots, dt, wide, single }
     }
 }
 
+impl World {
+    /// Stage 3, staged: every row of the list.
+    pub(super) fn pair_forces(&mut self) {
+        let pp = self.st.pp;
+        let slots = self.pair_slots();
+        let hist = Disjoint::new(&mut self.st.list.hist);
+        let st = &self.st;
+        let ctx =
+            PairCtx::new(&pp, &st.particles, &st.domain, (&st.list, hist), slots, (st.dt, self.wide, self.single_law));
+        let live = self.live.rows.as_deref();
+        // The probes are compiled apart, so that the stage a step runs is the
+        // same code with or without them.
+        self.stats = match self.probe {
+            PairProbe::Full => crate::dispatch_parts!(pp.parts, pair_stage(&ctx, live)),
+            PairProbe::LawStandIn => crate::dispatch_parts!(pp.parts, stand_in_stage(&ctx, live)),
+            PairProbe::SelectionOnly => crate::dispatch_parts!(pp.parts, selection_stage(&ctx, live)),
+        };
+    }
+}
+
+/// The staged pass ([`staged`]) as a step runs it.
+pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(
+    ctx: &PairCtx<'_>,
+    live: Option<&[u32]>,
+) -> PairStats {
+    staged::<D, R, J, FULL>(ctx, live)
+}
+
+/// [`staged`] with the law's stand-in ([`PairProbe::LawStandIn`]).
+fn stand_in_stage<const D: bool, const R: bool, const J: bool>(ctx: &PairCtx<'_>, live: Option<&[u32]>) -> PairStats {
+    staged::<D, R, J, STAND_IN>(ctx, live)
+}
+
+/// [`staged`]'s selection alone ([`PairProbe::SelectionOnly`]).
+fn selection_stage<const D: bool, const R: bool, const J: bool>(ctx: &PairCtx<'_>, live: Option<&[u32]>) -> PairStats {
+    staged::<D, R, J, SELECTION>(ctx, live)
+}
+
+// What `P` of the row functions runs: the stage, or a part of it for
+// `World::time_pair_stage` (`PairProbe`).
+const FULL: u8 = 0;
+const STAND_IN: u8 = 1;
+const SELECTION: u8 = 2;
+
 /// The staged pass: every row, in fixed chunks of rows (spheres), in
 /// parallel; only the chunks in `live` (see `live.rs`), all for `None`.
-pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(
+fn staged<const D: bool, const R: bool, const J: bool, const P: u8>(
     ctx: &PairCtx<'_>,
     live: Option<&[u32]>,
 ) -> PairStats {
@@ -123,7 +170,7 @@ pub(super) fn pair_stage<const D: bool, const R: bool, const J: bool>(
     let parts = map_live("pair_forces/rows", live, n, |a, b| {
         SEL.with_borrow_mut(|sel| {
             // SAFETY: the chunks of rows are disjoint.
-            unsafe { pair_rows::<D, R, J>(ctx, a, b, sel) }
+            unsafe { rows_for::<D, R, J, P>(ctx, a, b, sel) }
         })
     });
     parts.into_iter().fold(PairStats::default(), PairStats::merge)
@@ -156,12 +203,25 @@ pub(super) unsafe fn pair_rows<const D: bool, const R: bool, const J: bool>(
     b: usize,
     sel: &mut Vec<u32>,
 ) -> PairStats {
+    unsafe { rows_for::<D, R, J, FULL>(c, a, b, sel) }
+}
+
+/// [`pair_rows`], or the part `P` of it.
+///
+/// # Safety
+/// As [`rows`].
+unsafe fn rows_for<const D: bool, const R: bool, const J: bool, const P: u8>(
+    c: &PairCtx<'_>,
+    a: usize,
+    b: usize,
+    sel: &mut Vec<u32>,
+) -> PairStats {
     #[cfg(target_arch = "x86_64")]
     if c.wide && !J {
         // SAFETY: `c.wide` holds only where the CPU has AVX2 (`PairCtx::new`).
-        return unsafe { rows_wide::<D, R, J>(c, a, b, sel) };
+        return unsafe { rows_wide::<D, R, J, P>(c, a, b, sel) };
     }
-    unsafe { rows::<D, R, J>(c, a, b, sel) }
+    unsafe { rows::<D, R, J, P>(c, a, b, sel) }
 }
 
 /// [`rows`] compiled for AVX2.
@@ -170,13 +230,13 @@ pub(super) unsafe fn pair_rows<const D: bool, const R: bool, const J: bool>(
 /// As [`rows`], and the CPU has AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn rows_wide<const D: bool, const R: bool, const J: bool>(
+unsafe fn rows_wide<const D: bool, const R: bool, const J: bool, const P: u8>(
     c: &PairCtx<'_>,
     a: usize,
     b: usize,
     sel: &mut Vec<u32>,
 ) -> PairStats {
-    unsafe { rows::<D, R, J>(c, a, b, sel) }
+    unsafe { rows::<D, R, J, P>(c, a, b, sel) }
 }
 
 /// Evaluate rows `a..b` of the list (the pairs whose first sphere is in
@@ -190,7 +250,7 @@ unsafe fn rows_wide<const D: bool, const R: bool, const J: bool>(
 /// pairs, its sphere's slots and its pairs' reverse slots belong to the row:
 /// `rev_pos` is a permutation).
 #[inline(always)]
-unsafe fn rows<const D: bool, const R: bool, const J: bool>(
+unsafe fn rows<const D: bool, const R: bool, const J: bool, const P: u8>(
     c: &PairCtx<'_>,
     a: usize,
     b: usize,
@@ -242,6 +302,9 @@ unsafe fn rows<const D: bool, const R: bool, const J: bool>(
     }
     // SAFETY: the first m slots were written above.
     unsafe { sel.set_len(m) };
+    if P == SELECTION {
+        sel.clear();
+    }
     for i in a..b {
         // Only the gather reads these sums, and only for active bodies: a
         // frozen sphere's are left as they are (on the paper's bed, with
@@ -308,9 +371,9 @@ unsafe fn rows<const D: bool, const R: bool, const J: bool>(
         };
         let parts = (&ahead, &movable, &clear);
         if c.single {
-            batched::<f32, { lanes::W32 }, D, R>(c, sel, parts, &mut apply);
+            batched::<f32, { lanes::W32 }, D, R, P>(c, sel, parts, &mut apply);
         } else {
-            batched::<f64, { lanes::W }, D, R>(c, sel, parts, &mut apply);
+            batched::<f64, { lanes::W }, D, R, P>(c, sel, parts, &mut apply);
         }
     } else {
         for (k, &q) in sel.iter().enumerate() {
@@ -373,7 +436,7 @@ type Wrench = (Vector3<f64>, Vector3<f64>, Vector3<f64>);
 /// # Safety
 /// As [`rows`]: the pairs in `sel` belong to the caller's chunk alone.
 #[inline(always)]
-unsafe fn batched<T: lanes::Real, const N: usize, const D: bool, const R: bool>(
+unsafe fn batched<T: lanes::Real, const N: usize, const D: bool, const R: bool, const P: u8>(
     c: &PairCtx<'_>,
     sel: &[u32],
     (ahead, movable, clear): (&impl Fn(usize), &impl Fn(usize) -> bool, &impl Fn(usize)),
@@ -425,7 +488,7 @@ unsafe fn batched<T: lanes::Real, const N: usize, const D: bool, const R: bool>(
         for l in cnt..N {
             bt.copy_lane(0, l);
         }
-        let o = lanes::pair_batch::<T, N, D, R>(&coef, &bt);
+        let o = if P == STAND_IN { lanes::stand_in(&bt) } else { lanes::pair_batch::<T, N, D, R>(&coef, &bt) };
         for (l, &q) in qs.iter().enumerate().take(cnt) {
             // SAFETY: as above.
             let h = unsafe { hist.at(q) };

@@ -43,7 +43,9 @@ impl World {
     ///
     /// The world must have stepped at least once (the stage reads the list and
     /// the chunks a step makes); [`PairProbe::LawStandIn`] replaces the
-    /// batched law, which cohesive (JKR) contacts do not take.
+    /// batched law, which cohesive (JKR) contacts do not take. What is timed
+    /// is the staged pass, also for a world that steps the fused one
+    /// ([`WorldConfig::fused`](super::WorldConfig::fused)).
     pub fn time_pair_stage(&mut self, probe: PairProbe, calls: usize) -> Result<PairTiming, String> {
         if calls == 0 {
             return Err("time_pair_stage: calls = 0 (time at least one call)".into());

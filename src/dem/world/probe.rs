@@ -123,13 +123,13 @@ impl PairParts {
         Ok(PairParts { full: med(&mut a), stand_in: med(&mut b), selection: med(&mut c), contacts, listed })
     }
 
-    /// What the law costs: the whole stage less the stage without it [s].
+    /// What the law costs: the whole stage less the stage without it, in seconds.
     pub fn law(&self) -> f64 {
         self.full - self.stand_in
     }
 
     /// What gathering the touching pairs' inputs and storing their results
-    /// costs: the stage without its law less the selection [s].
+    /// costs: the stage without its law less the selection, in seconds.
     pub fn data(&self) -> f64 {
         self.stand_in - self.selection
     }

@@ -4,7 +4,6 @@
 //! contacts' data costs, and what finding the touching pairs costs, on the
 //! world's own state.
 
-use super::pairs::PairStats;
 use super::World;
 use std::time::Instant;
 
@@ -61,19 +60,17 @@ impl World {
         let saved = self.snapshot();
         self.probe = probe;
         let mut times = Vec::with_capacity(calls);
-        let mut stats = PairStats::default();
         self.workers().install_hot(|| {
             for _ in 0..calls {
                 let t = Instant::now();
                 self.pair_forces();
                 times.push(t.elapsed().as_secs_f64());
-                stats = self.stats;
             }
         });
+        let (contacts, listed) = (self.stats.contacts, self.st.list.pair_i.len());
         self.probe = PairProbe::Full;
         self.restore(&saved)?;
-        times.sort_by(f64::total_cmp);
-        Ok(PairTiming { seconds: times[times.len() / 2], contacts: stats.contacts, listed: self.st.list.pair_i.len() })
+        Ok(PairTiming { seconds: median(&mut times), contacts, listed })
     }
 }
 
@@ -115,12 +112,8 @@ impl PairParts {
                 }
             }
         }
-        let med = |v: &mut Vec<f64>| {
-            v.sort_by(f64::total_cmp);
-            v[v.len() / 2]
-        };
         let [mut a, mut b, mut c] = t;
-        Ok(PairParts { full: med(&mut a), stand_in: med(&mut b), selection: med(&mut c), contacts, listed })
+        Ok(PairParts { full: median(&mut a), stand_in: median(&mut b), selection: median(&mut c), contacts, listed })
     }
 
     /// What the law costs: the whole stage less the stage without it, in seconds.
@@ -150,4 +143,10 @@ impl PairParts {
             line("  the selection", self.selection, format!("{:6.2} ns per listed pair", per(self.selection, l))),
         ]
     }
+}
+
+/// The middle value of `v` (the upper one of an even count); `v` is sorted.
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
 }
